@@ -1,0 +1,951 @@
+//! The fast f32 batch evaluator: the same lighting equation as [`crate::reference`],
+//! over many vertices at once.
+//!
+//! Vertices come as a structure of arrays and are processed in blocks of [`BLOCK`]
+//! vertices; each light adds its terms to per-block accumulators in a loop the compiler
+//! vectorises (SSE4.1, AVX2+FMA or AVX-512, chosen at run time). Large batches are split
+//! across threads with rayon.
+//!
+//! The evaluator models only what its inputs use: each light is classified once
+//! ([`LightVariant`]) and runs a loop specialised to it, with no distance work for
+//! directional lights, no attenuation for `(1, 0, 0)`, no cone work at cutoff 180, no
+//! specular work when the specular products are zero and no back side unless two-sided
+//! lighting is on. [`BatchOptions::specialize`] `= false` runs every light through one
+//! general loop instead, for benchmarks and for the tests that both agree.
+
+// The vectorised loops index several arrays with one lane index on purpose.
+#![allow(clippy::needless_range_loop)]
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::error::ValidationError;
+use crate::fastmath::pow;
+use crate::params::{Light, Lighting, Material};
+use crate::reference::{self, cos_cutoff};
+
+/// Vertices per block of the vectorised loops.
+pub const BLOCK: usize = 128;
+
+/// Batches at least this long are split across rayon's threads when
+/// [`BatchOptions::parallel`] is on.
+pub const PARALLEL_MIN_VERTICES: usize = 8 * BLOCK;
+
+/// How a light's attenuation is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AttenuationKind {
+    /// `(1, 0, 0)`: the factor is 1, no distance needed.
+    None,
+    /// `a0 > 0`: the factor is finite everywhere.
+    Finite,
+    /// `a0 = 0`: the factor is infinite at `d = 0` (or everywhere when all are 0) and
+    /// saturates positive terms, as in the reference.
+    Saturating,
+}
+
+/// The loop a light runs through, chosen from what the light and materials use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightVariant {
+    /// `w = 0`: constant direction, no attenuation, the spot factor (constant) folded
+    /// into the light's colours.
+    Directional {
+        /// Whether any specular product is non-zero.
+        specular: bool,
+    },
+    /// A light at a point.
+    Positional {
+        /// Attenuation evaluation.
+        attenuation: AttenuationKind,
+        /// Whether the cone is evaluated (cutoff other than 180).
+        spot: bool,
+        /// Whether any specular product is non-zero.
+        specular: bool,
+    },
+    /// Every light-material product is zero: the light adds nothing and is skipped.
+    Dark,
+    /// One loop for every kind of light, with nothing specialised.
+    General,
+}
+
+/// Options of a [`BatchEvaluator`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchOptions {
+    /// Clamp colours to `[0, 1]` (OpenGL's behaviour); otherwise report them unclamped.
+    pub clamp: bool,
+    /// Specialise each light's loop to what it uses (`false`: one general loop).
+    pub specialize: bool,
+    /// Split large batches across the threads of the current rayon pool.
+    pub parallel: bool,
+}
+
+impl Default for BatchOptions {
+    fn default() -> Self {
+        Self {
+            clamp: true,
+            specialize: true,
+            parallel: true,
+        }
+    }
+}
+
+/// Errors of [`BatchEvaluator::evaluate`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BatchError {
+    /// The six input arrays do not all have the same length.
+    #[error("vertex arrays differ in length: positions {positions:?}, normals {normals:?}")]
+    LengthMismatch {
+        /// Lengths of the x, y, z position arrays.
+        positions: [usize; 3],
+        /// Lengths of the x, y, z normal arrays.
+        normals: [usize; 3],
+    },
+}
+
+/// Eye-space vertices as a structure of arrays (borrowed).
+#[derive(Clone, Copy, Debug)]
+pub struct VertexBatch<'a> {
+    /// x, y and z of the positions.
+    pub positions: [&'a [f32]; 3],
+    /// x, y and z of the normals.
+    pub normals: [&'a [f32]; 3],
+}
+
+/// Eye-space vertices as a structure of arrays (owned); see [`VertexArrays::batch`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct VertexArrays {
+    /// x, y and z of the positions.
+    pub positions: [Vec<f32>; 3],
+    /// x, y and z of the normals.
+    pub normals: [Vec<f32>; 3],
+}
+
+impl VertexArrays {
+    /// Splits `(position, normal)` pairs into arrays.
+    #[must_use]
+    pub fn from_vertices(vertices: &[(Vec3, Vec3)]) -> Self {
+        let mut arrays = Self::default();
+        for (p, n) in vertices {
+            for k in 0..3 {
+                arrays.positions[k].push(p[k]);
+                arrays.normals[k].push(n[k]);
+            }
+        }
+        arrays
+    }
+
+    /// Number of vertices.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.positions[0].len()
+    }
+
+    /// Whether there are no vertices.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The vertex `i` as `(position, normal)`.
+    #[must_use]
+    pub fn vertex(&self, i: usize) -> (Vec3, Vec3) {
+        let get = |a: &[Vec<f32>; 3]| Vec3::new(a[0][i], a[1][i], a[2][i]);
+        (get(&self.positions), get(&self.normals))
+    }
+
+    /// Borrows the arrays as a [`VertexBatch`].
+    #[must_use]
+    pub fn batch(&self) -> VertexBatch<'_> {
+        VertexBatch {
+            positions: [&self.positions[0], &self.positions[1], &self.positions[2]],
+            normals: [&self.normals[0], &self.normals[1], &self.normals[2]],
+        }
+    }
+}
+
+impl VertexBatch<'_> {
+    /// Number of vertices, or the mismatch error.
+    pub fn vertex_count(&self) -> Result<usize, BatchError> {
+        let positions = self.positions.map(<[f32]>::len);
+        let normals = self.normals.map(<[f32]>::len);
+        let n = positions[0];
+        if positions.iter().chain(&normals).all(|&l| l == n) {
+            Ok(n)
+        } else {
+            Err(BatchError::LengthMismatch { positions, normals })
+        }
+    }
+}
+
+/// The colours of a batch: per vertex, its colour streams as RGBA.
+///
+/// Streams in order: front primary; front secondary (separate specular only); back
+/// primary and back secondary likewise (two-sided only).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BatchOutput {
+    streams: usize,
+    separate_specular: bool,
+    two_side: bool,
+    colors: Vec<[f32; 4]>,
+}
+
+impl BatchOutput {
+    /// Number of vertices.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.colors.len().checked_div(self.streams).unwrap_or(0)
+    }
+
+    /// Whether there are no vertices.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.colors.is_empty()
+    }
+
+    fn stream(&self, i: usize, s: usize) -> [f32; 4] {
+        self.colors[i * self.streams + s]
+    }
+
+    /// Front primary colour of vertex `i`.
+    #[must_use]
+    pub fn front(&self, i: usize) -> [f32; 4] {
+        self.stream(i, 0)
+    }
+
+    /// Front secondary colour of vertex `i` (separate specular only).
+    #[must_use]
+    pub fn front_secondary(&self, i: usize) -> Option<[f32; 4]> {
+        self.separate_specular.then(|| self.stream(i, 1))
+    }
+
+    /// Back primary colour of vertex `i` (two-sided only).
+    #[must_use]
+    pub fn back(&self, i: usize) -> Option<[f32; 4]> {
+        let s = if self.separate_specular { 2 } else { 1 };
+        self.two_side.then(|| self.stream(i, s))
+    }
+
+    /// Back secondary colour of vertex `i` (two-sided with separate specular only).
+    #[must_use]
+    pub fn back_secondary(&self, i: usize) -> Option<[f32; 4]> {
+        (self.two_side && self.separate_specular).then(|| self.stream(i, 3))
+    }
+
+    /// Every colour of vertex `i`, stream by stream.
+    #[must_use]
+    pub fn vertex(&self, i: usize) -> &[[f32; 4]] {
+        &self.colors[i * self.streams..(i + 1) * self.streams]
+    }
+}
+
+/// Light and material products of one side, as the loops use them.
+#[derive(Clone, Copy, Debug, Default)]
+struct SideProducts {
+    ambient: [f32; 3],
+    diffuse: [f32; 3],
+    specular: [f32; 3],
+}
+
+/// A light prepared for the loops: eye-space geometry in f32 and colour products.
+#[derive(Clone, Copy, Debug)]
+struct PreparedLight {
+    variant: LightVariant,
+    directional: bool,
+    /// Position `xyz / w`, or the unit direction towards a directional light.
+    position: [f32; 3],
+    /// Unit halfway vector of a directional light for the viewer at infinity (or zero
+    /// when undefined).
+    half: [f32; 3],
+    attenuation: [f32; 3],
+    /// Negated unit spot axis: `c = dot(L, neg_axis)`.
+    neg_axis: [f32; 3],
+    cos_cutoff: f32,
+    exponent: f32,
+    sides: [SideProducts; 2],
+}
+
+/// The per-side constants: `emission + global ambient * material ambient`, shininess, alpha.
+#[derive(Clone, Copy, Debug, Default)]
+struct SideConstants {
+    base: [f32; 3],
+    shininess: f32,
+    alpha: f32,
+}
+
+/// Evaluates the lighting equation for many vertices; see the module documentation.
+#[derive(Clone, Debug)]
+pub struct BatchEvaluator {
+    lighting: Lighting,
+    options: BatchOptions,
+    lights: Vec<PreparedLight>,
+    sides: [SideConstants; 2],
+    /// Colours too large for f32 arithmetic: evaluate with the f64 reference.
+    use_reference: bool,
+}
+
+/// Products of light and material colours whose sum could exceed this go to the f64
+/// reference instead, so that f32 overflow never changes a result.
+const F32_SAFE_MAGNITUDE: f64 = 1e30;
+
+/// Coordinates (of vertices or lights) at least this large would overflow squared
+/// distances in f32: such blocks go to the f64 reference.
+const F32_SAFE_COORDINATE: f32 = 1e18;
+
+fn mul3(a: glam::Vec4, b: glam::Vec4) -> [f32; 3] {
+    (a.truncate() * b.truncate()).to_array()
+}
+
+impl BatchEvaluator {
+    /// Validates `lighting` and prepares it with the default options.
+    pub fn new(lighting: &Lighting) -> Result<Self, ValidationError> {
+        Self::with_options(lighting, BatchOptions::default())
+    }
+
+    /// Validates `lighting` and prepares it.
+    pub fn with_options(
+        lighting: &Lighting,
+        options: BatchOptions,
+    ) -> Result<Self, ValidationError> {
+        lighting.validate()?;
+        let two_side = lighting.model.two_side;
+        let materials = [lighting.materials.front, lighting.materials.back];
+        let mut magnitude = 0.0f64;
+        let lights = lighting
+            .lights
+            .iter()
+            .map(|light| {
+                let prepared = prepare_light(light, &materials, two_side, options.specialize);
+                for side in &prepared.sides {
+                    for product in [side.ambient, side.diffuse, side.specular] {
+                        magnitude += product.iter().map(|c| f64::from(c.abs())).sum::<f64>();
+                    }
+                }
+                if !(prepared
+                    .position
+                    .iter()
+                    .all(|c| c.abs() < F32_SAFE_COORDINATE))
+                {
+                    magnitude = f64::INFINITY;
+                }
+                prepared
+            })
+            .collect();
+        let sides = materials.map(|m: Material| {
+            let base =
+                m.emission.truncate() + lighting.model.ambient.truncate() * m.ambient.truncate();
+            magnitude += base.abs().element_sum() as f64;
+            SideConstants {
+                base: base.to_array(),
+                shininess: m.shininess,
+                alpha: m.diffuse.w,
+            }
+        });
+        Ok(Self {
+            lighting: lighting.clone(),
+            options,
+            lights,
+            sides,
+            use_reference: magnitude.is_nan() || magnitude >= F32_SAFE_MAGNITUDE,
+        })
+    }
+
+    /// The loop each light runs through, in light order.
+    #[must_use]
+    pub fn variants(&self) -> Vec<LightVariant> {
+        self.lights.iter().map(|l| l.variant).collect()
+    }
+
+    /// Whether inputs are so large that the whole batch is evaluated by the f64 reference:
+    /// products of light and material colours summing to 1e30 or more, or a light at a
+    /// coordinate of 1e18 or more. (Blocks of vertices with such coordinates fall back
+    /// one by one.)
+    #[must_use]
+    pub fn uses_reference_fallback(&self) -> bool {
+        self.use_reference
+    }
+
+    /// The lighting this evaluator was prepared from.
+    #[must_use]
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    fn streams(&self) -> usize {
+        let per_side = if self.lighting.model.separate_specular {
+            2
+        } else {
+            1
+        };
+        per_side * if self.lighting.model.two_side { 2 } else { 1 }
+    }
+
+    /// Evaluates every vertex of `vertices`.
+    pub fn evaluate(&self, vertices: &VertexBatch<'_>) -> Result<BatchOutput, BatchError> {
+        let mut out = BatchOutput::default();
+        self.evaluate_into(vertices, &mut out)?;
+        Ok(out)
+    }
+
+    /// Evaluates every vertex of `vertices` into `out`, reusing its allocation.
+    pub fn evaluate_into(
+        &self,
+        vertices: &VertexBatch<'_>,
+        out: &mut BatchOutput,
+    ) -> Result<(), BatchError> {
+        let n = vertices.vertex_count()?;
+        let streams = self.streams();
+        out.streams = streams;
+        out.separate_specular = self.lighting.model.separate_specular;
+        out.two_side = self.lighting.model.two_side;
+        out.colors.clear();
+        out.colors.resize(n * streams, [0.0; 4]);
+        let block_len = BLOCK * streams;
+        let run = |(b, colors): (usize, &mut [[f32; 4]])| {
+            let start = b * BLOCK;
+            let count = colors.len() / streams;
+            if self.use_reference {
+                self.reference_block(vertices, start, count, colors);
+            } else {
+                self.block(vertices, start, count, colors);
+            }
+        };
+        if self.options.parallel && n >= PARALLEL_MIN_VERTICES {
+            out.colors
+                .par_chunks_mut(block_len)
+                .enumerate()
+                .with_min_len(4)
+                .for_each(run);
+        } else {
+            out.colors.chunks_mut(block_len).enumerate().for_each(run);
+        }
+        Ok(())
+    }
+
+    /// The f64 reference over one block (used only for colours too large for f32).
+    fn reference_block(
+        &self,
+        vertices: &VertexBatch<'_>,
+        start: usize,
+        count: usize,
+        out: &mut [[f32; 4]],
+    ) {
+        let streams = self.streams();
+        for i in 0..count {
+            let at = |a: &[&[f32]; 3]| {
+                DVec3::new(
+                    a[0][start + i].into(),
+                    a[1][start + i].into(),
+                    a[2][start + i].into(),
+                )
+            };
+            let mut color = reference::evaluate_vertex(
+                &self.lighting,
+                at(&vertices.positions),
+                at(&vertices.normals),
+            );
+            if self.options.clamp {
+                color = color.clamped();
+            }
+            let mut s = 0;
+            for side in std::iter::once(color.front).chain(color.back) {
+                out[i * streams + s] = side.primary.as_vec4().to_array();
+                s += 1;
+                if self.lighting.model.separate_specular {
+                    out[i * streams + s] = side.secondary.as_vec4().to_array();
+                    s += 1;
+                }
+            }
+        }
+    }
+
+    fn block(&self, vertices: &VertexBatch<'_>, start: usize, count: usize, out: &mut [[f32; 4]]) {
+        let mut block = Block::load(vertices, start, count, self.lighting.normalize);
+        let max = block.max_abs_coordinate();
+        if max.is_nan() || max >= F32_SAFE_COORDINATE {
+            return self.reference_block(vertices, start, count, out);
+        }
+        let mut acc = Accumulators::new(&self.sides);
+        let model = self.lighting.model;
+        if model.local_viewer {
+            block.compute_to_eye();
+        }
+        match (model.local_viewer, model.two_side) {
+            (false, false) => {
+                accumulate_all::<false, false>(&self.lights, &self.sides, &block, &mut acc)
+            }
+            (false, true) => {
+                accumulate_all::<false, true>(&self.lights, &self.sides, &block, &mut acc)
+            }
+            (true, false) => {
+                accumulate_all::<true, false>(&self.lights, &self.sides, &block, &mut acc)
+            }
+            (true, true) => {
+                accumulate_all::<true, true>(&self.lights, &self.sides, &block, &mut acc)
+            }
+        }
+        acc.write(
+            out,
+            count,
+            &self.sides,
+            model.separate_specular,
+            model.two_side,
+            self.options.clamp,
+        );
+    }
+}
+
+fn prepare_light(
+    light: &Light,
+    materials: &[Material; 2],
+    two_side: bool,
+    specialize: bool,
+) -> PreparedLight {
+    let directional = light.is_directional();
+    let p = light.position.as_dvec4();
+    let (position, half) = if directional {
+        let l = p.truncate().normalize_or_zero();
+        (l, (l + DVec3::Z).normalize_or_zero())
+    } else {
+        (p.truncate() / p.w, DVec3::ZERO)
+    };
+    let spot = light.is_spot();
+    let neg_axis = if spot {
+        -light.spot_direction.as_dvec3().normalize()
+    } else {
+        DVec3::ZERO
+    };
+    // A directional light's spot factor is the same at every vertex: fold it into its
+    // colours (the general loop evaluates it per vertex instead).
+    let colour_scale = if directional && spot && specialize {
+        let c = position.dot(neg_axis);
+        if c < cos_cutoff(f64::from(light.spot_cutoff)) {
+            0.0
+        } else {
+            reference::pow_limit(c.max(0.0), f64::from(light.spot_exponent))
+        }
+    } else {
+        1.0
+    };
+    let sides = [0, 1].map(|s| {
+        let m = materials[s];
+        let scale = |v: [f32; 3]| v.map(|c| (f64::from(c) * colour_scale) as f32);
+        SideProducts {
+            ambient: scale(mul3(light.ambient, m.ambient)),
+            diffuse: scale(mul3(light.diffuse, m.diffuse)),
+            specular: scale(mul3(light.specular, m.specular)),
+        }
+    });
+    let used_sides = if two_side { 2 } else { 1 };
+    let specular = sides[..used_sides].iter().any(|s| s.specular != [0.0; 3]);
+    let attenuation = if !light.is_attenuated() {
+        AttenuationKind::None
+    } else if light.constant_attenuation > 0.0 {
+        AttenuationKind::Finite
+    } else {
+        AttenuationKind::Saturating
+    };
+    let dark = sides[..used_sides]
+        .iter()
+        .all(|s| s.ambient == [0.0; 3] && s.diffuse == [0.0; 3] && s.specular == [0.0; 3]);
+    let variant = if !specialize {
+        LightVariant::General
+    } else if dark {
+        LightVariant::Dark
+    } else if directional {
+        LightVariant::Directional { specular }
+    } else {
+        LightVariant::Positional {
+            attenuation,
+            spot,
+            specular,
+        }
+    };
+    PreparedLight {
+        variant,
+        directional,
+        position: position.as_vec3().to_array(),
+        half: half.as_vec3().to_array(),
+        attenuation: [
+            light.constant_attenuation,
+            light.linear_attenuation,
+            light.quadratic_attenuation,
+        ],
+        neg_axis: neg_axis.as_vec3().to_array(),
+        // No cone: everything is inside, and the exponent is ignored.
+        cos_cutoff: if spot {
+            cos_cutoff(f64::from(light.spot_cutoff)) as f32
+        } else {
+            -2.0
+        },
+        exponent: if spot { light.spot_exponent } else { 0.0 },
+        sides,
+    }
+}
+
+/// One block of vertices, padded with zeros (a zero normal lights nothing).
+struct Block {
+    p: [[f32; BLOCK]; 3],
+    n: [[f32; BLOCK]; 3],
+    /// Unit vector to the eye (local viewer only); NaN where undefined (vertex at the eye),
+    /// which makes every specular test below fail.
+    to_eye: [[f32; BLOCK]; 3],
+}
+
+impl Block {
+    fn load(vertices: &VertexBatch<'_>, start: usize, count: usize, normalize: bool) -> Self {
+        let mut block = Block {
+            p: [[0.0; BLOCK]; 3],
+            n: [[0.0; BLOCK]; 3],
+            to_eye: [[0.0; BLOCK]; 3],
+        };
+        for k in 0..3 {
+            block.p[k][..count].copy_from_slice(&vertices.positions[k][start..start + count]);
+            block.n[k][..count].copy_from_slice(&vertices.normals[k][start..start + count]);
+        }
+        if normalize {
+            let [nx, ny, nz] = &mut block.n;
+            for i in 0..BLOCK {
+                let len2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
+                let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+                nx[i] *= inv;
+                ny[i] *= inv;
+                nz[i] *= inv;
+            }
+        }
+        block
+    }
+
+    fn max_abs_coordinate(&self) -> f32 {
+        let mut max = 0.0f32;
+        for axis in self.p.iter().chain(&self.n) {
+            for &x in axis {
+                max = max.max(x.abs());
+            }
+        }
+        max
+    }
+
+    fn compute_to_eye(&mut self) {
+        let [px, py, pz] = &self.p;
+        let [ex, ey, ez] = &mut self.to_eye;
+        for i in 0..BLOCK {
+            let len2 = px[i] * px[i] + py[i] * py[i] + pz[i] * pz[i];
+            let inv = if len2 > 0.0 {
+                -1.0 / len2.sqrt()
+            } else {
+                f32::NAN
+            };
+            ex[i] = px[i] * inv;
+            ey[i] = py[i] * inv;
+            ez[i] = pz[i] * inv;
+        }
+    }
+}
+
+/// Running sums of one block: primary and specular RGB per side.
+struct Accumulators {
+    primary: [[[f32; BLOCK]; 3]; 2],
+    specular: [[[f32; BLOCK]; 3]; 2],
+}
+
+impl Accumulators {
+    fn new(sides: &[SideConstants; 2]) -> Self {
+        let mut acc = Accumulators {
+            primary: [[[0.0; BLOCK]; 3]; 2],
+            specular: [[[0.0; BLOCK]; 3]; 2],
+        };
+        for s in 0..2 {
+            for c in 0..3 {
+                acc.primary[s][c] = [sides[s].base[c]; BLOCK];
+            }
+        }
+        acc
+    }
+
+    fn write(
+        &self,
+        out: &mut [[f32; 4]],
+        count: usize,
+        sides: &[SideConstants; 2],
+        separate: bool,
+        two_side: bool,
+        clamp: bool,
+    ) {
+        // `max` then `min` (not `clamp`) so that a NaN from opposite saturated terms
+        // becomes 0, as in the reference.
+        #[allow(clippy::manual_clamp)]
+        let finish = |x: f32| {
+            if clamp {
+                x.max(0.0).min(1.0)
+            } else if x.is_nan() {
+                0.0
+            } else {
+                x
+            }
+        };
+        let streams = (if separate { 2 } else { 1 }) * (if two_side { 2 } else { 1 });
+        for i in 0..count {
+            let mut s = 0;
+            for side in 0..(if two_side { 2 } else { 1 }) {
+                let p = &self.primary[side];
+                let q = &self.specular[side];
+                let alpha = finish(sides[side].alpha);
+                if separate {
+                    out[i * streams + s] =
+                        [finish(p[0][i]), finish(p[1][i]), finish(p[2][i]), alpha];
+                    out[i * streams + s + 1] =
+                        [finish(q[0][i]), finish(q[1][i]), finish(q[2][i]), 0.0];
+                    s += 2;
+                } else {
+                    out[i * streams + s] = [
+                        finish(p[0][i] + q[0][i]),
+                        finish(p[1][i] + q[1][i]),
+                        finish(p[2][i] + q[2][i]),
+                        alpha,
+                    ];
+                    s += 1;
+                }
+            }
+        }
+    }
+}
+
+/// Runs every light over the block, each through its specialised loop.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+    "aarch64+neon"
+))]
+fn accumulate_all<const LOCAL: bool, const TWO: bool>(
+    lights: &[PreparedLight],
+    sides: &[SideConstants; 2],
+    block: &Block,
+    acc: &mut Accumulators,
+) {
+    use AttenuationKind as A;
+    use LightVariant as V;
+    const NO: u8 = 0;
+    const FIN: u8 = 1;
+    const SAT: u8 = 2;
+    for light in lights {
+        macro_rules! positional {
+            ($att:expr, $spot:expr, $spec:expr) => {
+                light_loop::<false, false, $att, $spot, $spec, LOCAL, TWO>(light, sides, block, acc)
+            };
+        }
+        match light.variant {
+            V::Directional { specular: false } => {
+                light_loop::<true, false, NO, false, false, LOCAL, TWO>(light, sides, block, acc)
+            }
+            V::Directional { specular: true } => {
+                light_loop::<true, false, NO, false, true, LOCAL, TWO>(light, sides, block, acc)
+            }
+            V::Positional {
+                attenuation: A::None,
+                spot: false,
+                specular: false,
+            } => positional!(NO, false, false),
+            V::Positional {
+                attenuation: A::None,
+                spot: false,
+                specular: true,
+            } => positional!(NO, false, true),
+            V::Positional {
+                attenuation: A::None,
+                spot: true,
+                specular: false,
+            } => positional!(NO, true, false),
+            V::Positional {
+                attenuation: A::None,
+                spot: true,
+                specular: true,
+            } => positional!(NO, true, true),
+            V::Positional {
+                attenuation: A::Finite,
+                spot: false,
+                specular: false,
+            } => positional!(FIN, false, false),
+            V::Positional {
+                attenuation: A::Finite,
+                spot: false,
+                specular: true,
+            } => positional!(FIN, false, true),
+            V::Positional {
+                attenuation: A::Finite,
+                spot: true,
+                specular: false,
+            } => positional!(FIN, true, false),
+            V::Positional {
+                attenuation: A::Finite,
+                spot: true,
+                specular: true,
+            } => positional!(FIN, true, true),
+            V::Positional {
+                attenuation: A::Saturating,
+                spot: false,
+                specular: false,
+            } => positional!(SAT, false, false),
+            V::Positional {
+                attenuation: A::Saturating,
+                spot: false,
+                specular: true,
+            } => positional!(SAT, false, true),
+            V::Positional {
+                attenuation: A::Saturating,
+                spot: true,
+                specular: false,
+            } => positional!(SAT, true, false),
+            V::Positional {
+                attenuation: A::Saturating,
+                spot: true,
+                specular: true,
+            } => positional!(SAT, true, true),
+            V::Dark => {}
+            V::General => {
+                light_loop::<false, true, SAT, true, true, LOCAL, TWO>(light, sides, block, acc)
+            }
+        }
+    }
+}
+
+/// `factor * term`, keeping a zero term zero when the factor may be infinite.
+#[inline(always)]
+fn scaled(saturating: bool, factor: f32, term: f32) -> f32 {
+    if saturating && term == 0.0 {
+        0.0
+    } else {
+        factor * term
+    }
+}
+
+/// The loop of one light over one block.
+///
+/// `DIRECTIONAL`: constant direction, no attenuation or cone. `GENERAL`: the light's
+/// kind is read at run time (directional or not), everything is evaluated.
+/// `ATT`: 0 none, 1 finite, 2 saturating. `SPOT`: cone test and exponent.
+/// `SPEC`: specular terms. `LOCAL`: local viewer. `TWO`: two-sided.
+#[inline(always)]
+#[allow(clippy::too_many_lines)]
+fn light_loop<
+    const DIRECTIONAL: bool,
+    const GENERAL: bool,
+    const ATT: u8,
+    const SPOT: bool,
+    const SPEC: bool,
+    const LOCAL: bool,
+    const TWO: bool,
+>(
+    light: &PreparedLight,
+    sides: &[SideConstants; 2],
+    block: &Block,
+    acc: &mut Accumulators,
+) {
+    let [px, py, pz] = &block.p;
+    let [nx, ny, nz] = &block.n;
+    let [ex, ey, ez] = &block.to_eye;
+    let [lpx, lpy, lpz] = light.position;
+    let [a0, a1, a2] = light.attenuation;
+    let [sx, sy, sz] = light.neg_axis;
+    let [hx0, hy0, hz0] = light.half;
+    let cos_cut = light.cos_cutoff;
+    let exponent = light.exponent;
+    let is_dir = light.directional;
+    let front = light.sides[0];
+    let back = light.sides[1];
+    let shin_front = sides[0].shininess;
+    let shin_back = sides[1].shininess;
+    let saturating = ATT == 2;
+    let half_defined = hx0 != 0.0 || hy0 != 0.0 || hz0 != 0.0;
+    let [front_primary, back_primary] = &mut acc.primary;
+    let [front_specular, back_specular] = &mut acc.specular;
+    for i in 0..BLOCK {
+        // Direction to the light, distance, and whether the direction is defined.
+        let (lx, ly, lz, dist, dist2, defined) = if DIRECTIONAL {
+            (lpx, lpy, lpz, 1.0, 1.0, true)
+        } else {
+            let dir = GENERAL && is_dir;
+            let tx = if dir { lpx } else { lpx - px[i] };
+            let ty = if dir { lpy } else { lpy - py[i] };
+            let tz = if dir { lpz } else { lpz - pz[i] };
+            let d2 = tx * tx + ty * ty + tz * tz;
+            let d = d2.sqrt();
+            let defined = d2 > 0.0;
+            let inv = if defined { 1.0 / d } else { 0.0 };
+            (tx * inv, ty * inv, tz * inv, d, d2, defined)
+        };
+        let att = if DIRECTIONAL || ATT == 0 {
+            1.0
+        } else {
+            let den = a0 + a1 * dist + a2 * dist2;
+            let att = if den > 0.0 { 1.0 / den } else { f32::INFINITY };
+            if GENERAL && is_dir { 1.0 } else { att }
+        };
+        let spot = if SPOT && !DIRECTIONAL {
+            let c = lx * sx + ly * sy + lz * sz;
+            let inside = c >= cos_cut;
+            let s = pow(c.max(0.0), exponent);
+            if !defined {
+                1.0
+            } else if inside {
+                s
+            } else {
+                0.0
+            }
+        } else {
+            1.0
+        };
+        let factor = att * spot;
+        let n_dot_l = nx[i] * lx + ny[i] * ly + nz[i] * lz;
+        // Halfway vector: constant for a directional light and a viewer at infinity.
+        let (n_dot_h, half_ok) = if !SPEC {
+            (0.0, false)
+        } else if DIRECTIONAL && !LOCAL {
+            (nx[i] * hx0 + ny[i] * hy0 + nz[i] * hz0, half_defined)
+        } else {
+            let (ox, oy, oz) = if LOCAL {
+                (ex[i], ey[i], ez[i])
+            } else {
+                (0.0, 0.0, 1.0)
+            };
+            let hx = lx + ox;
+            let hy = ly + oy;
+            let hz = lz + oz;
+            let h2 = hx * hx + hy * hy + hz * hz;
+            let ok = h2 > 0.0;
+            let inv = if ok { 1.0 / h2.sqrt() } else { 0.0 };
+            ((nx[i] * hx + ny[i] * hy + nz[i] * hz) * inv, ok)
+        };
+        // Front side: the normal as given.
+        {
+            let diffuse = n_dot_l.max(0.0);
+            for c in 0..3 {
+                let term = front.ambient[c] + diffuse * front.diffuse[c];
+                front_primary[c][i] += scaled(saturating, factor, term);
+            }
+            if SPEC {
+                let lit = n_dot_l > 0.0 && half_ok;
+                let s = pow(n_dot_h.max(0.0), shin_front);
+                let s = if lit { s } else { 0.0 };
+                for c in 0..3 {
+                    front_specular[c][i] += scaled(saturating, factor, s * front.specular[c]);
+                }
+            }
+        }
+        // Back side: the negated normal.
+        if TWO {
+            let diffuse = (-n_dot_l).max(0.0);
+            for c in 0..3 {
+                let term = back.ambient[c] + diffuse * back.diffuse[c];
+                back_primary[c][i] += scaled(saturating, factor, term);
+            }
+            if SPEC {
+                let lit = -n_dot_l > 0.0 && half_ok;
+                let s = pow((-n_dot_h).max(0.0), shin_back);
+                let s = if lit { s } else { 0.0 };
+                for c in 0..3 {
+                    back_specular[c][i] += scaled(saturating, factor, s * back.specular[c]);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,30 @@
+//! # phong-core
+//!
+//! The OpenGL 2.1 fixed-function lighting model and planar projected shadows, as
+//! specified in `docs/lighting-model.md` of the project's shared documents:
+//!
+//! - [`params`]: materials, lights and the light model with OpenGL's defaults and legal
+//!   ranges ([`Light::gl_default`] differs for light 0), validated into
+//!   [`ValidationError`]s that name the parameter.
+//! - [`reference`]: the f64 reference evaluation, written for clarity, including every
+//!   hard case of the model (0^0, cone edge, d = 0, undefined halfway vector, ...).
+//! - [`batch`]: the fast f32 evaluator over many vertices (structure of arrays,
+//!   vectorised, multi-threaded), specialised to what each light uses.
+//! - [`shadow`]: the shadow matrix and a numerically careful point projection.
+//!
+//! Nothing here touches a GPU, a window or a file.
+
+pub mod batch;
+pub mod error;
+pub mod fastmath;
+pub mod params;
+pub mod reference;
+pub mod shadow;
+
+pub use batch::{
+    BatchEvaluator, BatchOptions, BatchOutput, LightVariant, VertexArrays, VertexBatch,
+};
+pub use error::{LegalRange, ValidationError};
+pub use params::{Light, LightModel, Lighting, Material, Materials};
+pub use reference::{SideColor, VertexColor, evaluate_vertex};
+pub use shadow::{PlanarShadow, ShadowError, ShadowLight, shadow_matrix};
