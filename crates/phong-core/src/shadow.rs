@@ -20,10 +20,11 @@
 //!
 //! Measured against exact rational line-plane intersection of the same f64 inputs
 //! (tests in `tests/shadow.rs`), the projected point satisfies
-//! `|S - S_exact| <= 16 eps kappa (|X| + |L| + |D|)` with `eps = 2^-53` and the
-//! condition number `kappa = 1 + h_L / (h_L - h_X)` (point light) or
-//! `1 + h_X / (|X| n.l)` (directional), which grows as the point approaches the light's
-//! height or the light grazes the plane: the shadow itself moves off to infinity there.
+//! `|S - S_exact| <= 16 eps kappa (|X| + |L| + |D| + |S|)` with `eps = 2^-53` and the
+//! condition number `kappa = 1 + |X - L| / n.(L - X)` (point light) or `1 + 1 / n.l`
+//! (directional): the reciprocal cosine between the ray and the plane normal, which
+//! grows as the point approaches the light's height or the ray grazes the plane (the
+//! shadow itself moves off to infinity there).
 //!
 //! For the GPU, [`PlanarShadow::matrix_about`] builds the matrix for coordinates taken
 //! relative to a local origin (the scene centre), so that single-precision vertex

@@ -26,10 +26,8 @@ fn lit_with(lighting: &Lighting, p: [f64; 3], n: [f64; 3], clamp: bool) -> Lit {
     if clamp {
         reference = reference.clamped();
     }
-    let arrays = VertexArrays::from_vertices(&[(
-        DVec3::from(p).as_vec3(),
-        DVec3::from(n).as_vec3(),
-    )]);
+    let arrays =
+        VertexArrays::from_vertices(&[(DVec3::from(p).as_vec3(), DVec3::from(n).as_vec3())]);
     for specialize in [true, false] {
         let options = BatchOptions {
             clamp,
@@ -90,7 +88,10 @@ fn no_global_ambient() -> LightModel {
 #[test]
 fn example_1_no_light_every_default() {
     let l = Lighting::default();
-    assert_rgba(lit(&l, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).front, [0.04, 0.04, 0.04, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).front,
+        [0.04, 0.04, 0.04, 1.0],
+    );
 }
 
 #[test]
@@ -106,7 +107,10 @@ fn example_2_global_ambient_part() {
         }),
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front, [0.04, 0.18, 0.06, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front,
+        [0.04, 0.18, 0.06, 1.0],
+    );
 }
 
 #[test]
@@ -126,7 +130,10 @@ fn example_3_light_ambient_term() {
         ..Lighting::default()
     };
     // Facing away from the light: only the ambient term remains.
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, -1.0]).front, [0.16, 0.2, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, -1.0]).front,
+        [0.16, 0.2, 0.0, 1.0],
+    );
 }
 
 fn example_4_lighting() -> Lighting {
@@ -144,7 +151,10 @@ fn example_4_lighting() -> Lighting {
 #[test]
 fn example_4_diffuse_term() {
     let l = example_4_lighting();
-    assert_rgba(lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front, [0.72, 0.32, 0.16, 1.0]);
+    assert_rgba(
+        lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front,
+        [0.72, 0.32, 0.16, 1.0],
+    );
 }
 
 // ---------------------------------------------------------------- section 5
@@ -198,21 +208,36 @@ fn spot_at_origin(cutoff: f32, exponent: f32) -> Lighting {
 fn vertex_exactly_on_the_cone_edge_is_inside_and_zero_to_the_zero_is_one() {
     // Cutoff 90: the vertex (1, 0, 0) sees c = 0 = cos(90) exactly; exponent 0 gives 0^0 = 1.
     let l = spot_at_origin(90.0, 0.0);
-    assert_rgba(lit(&l, [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]).front, [1.0, 1.0, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]).front,
+        [1.0, 1.0, 1.0, 1.0],
+    );
     // Just behind the edge: dark.
-    assert_rgba(lit(&l, [1.0, 0.0, 1e-3], [-1.0, 0.0, 0.0]).front, [0.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1.0, 0.0, 1e-3], [-1.0, 0.0, 0.0]).front,
+        [0.0, 0.0, 0.0, 1.0],
+    );
     // With exponent 2 the edge is still inside, but its factor is 0^2 = 0.
     let l = spot_at_origin(90.0, 2.0);
-    assert_rgba(lit(&l, [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]).front, [0.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]).front,
+        [0.0, 0.0, 0.0, 1.0],
+    );
 }
 
 #[test]
 fn spot_cutoff_zero_lights_only_the_axis() {
     let l = spot_at_origin(0.0, 0.0);
-    assert_rgba(lit(&l, [0.0, 0.0, -5.0], [0.0, 0.0, 1.0]).front, [1.0, 1.0, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0, 0.0, -5.0], [0.0, 0.0, 1.0]).front,
+        [1.0, 1.0, 1.0, 1.0],
+    );
     // 0.002 rad off the axis: dark. (Much closer, cos(angle) rounds to 1 in f32, so
     // only the f64 reference can tell.)
-    assert_rgba(lit(&l, [1e-2, 0.0, -5.0], [0.0, 0.0, 1.0]).front, [0.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1e-2, 0.0, -5.0], [0.0, 0.0, 1.0]).front,
+        [0.0, 0.0, 0.0, 1.0],
+    );
     let near = evaluate_vertex(&l, DVec3::new(1e-6, 0.0, -5.0), DVec3::Z).clamped();
     assert_rgba(near.front.primary, [0.0, 0.0, 0.0, 1.0]);
 }
@@ -221,7 +246,10 @@ fn spot_cutoff_zero_lights_only_the_axis() {
 fn spot_cutoff_180_ignores_the_exponent() {
     let l = spot_at_origin(180.0, 128.0);
     // Far off the (irrelevant) axis, behind the light: factor 1.
-    assert_rgba(lit(&l, [0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).front, [1.0, 1.0, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0, 0.0, 5.0], [0.0, 0.0, -1.0]).front,
+        [1.0, 1.0, 1.0, 1.0],
+    );
 }
 
 #[test]
@@ -292,7 +320,10 @@ fn undefined_halfway_vector_gives_no_specular() {
         }],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, -1.0]).front, [0.5, 0.5, 0.5, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, -1.0]).front,
+        [0.5, 0.5, 0.5, 1.0],
+    );
 }
 
 #[test]
@@ -311,9 +342,15 @@ fn vertex_at_the_eye_with_local_viewer_gives_no_specular() {
         lights: vec![Light::GL_LIGHT0],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front, [0.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front,
+        [0.0, 0.0, 0.0, 1.0],
+    );
     // Elsewhere it is there: vertex on the -z axis, normal +z, light from +z, eye at +z.
-    assert_rgba(lit(&l, [0.0, 0.0, -2.0], [0.0, 0.0, 1.0]).front, [1.0, 1.0, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0, 0.0, -2.0], [0.0, 0.0, 1.0]).front,
+        [1.0, 1.0, 1.0, 1.0],
+    );
 }
 
 fn light_at_vertex(a0: f32, a1: f32, ambient: Vec4) -> Lighting {
@@ -340,12 +377,21 @@ fn light_at_vertex(a0: f32, a1: f32, ambient: Vec4) -> Lighting {
 fn vertex_at_a_positional_light() {
     // No diffuse, no specular; the ambient term attenuated by 1/a0 (and the spot apex counts as inside).
     let l = light_at_vertex(2.0, 0.0, Vec4::new(0.5, 0.25, 0.0, 1.0));
-    assert_rgba(lit(&l, [1.0, 2.0, 3.0], [0.0, 0.0, 1.0]).front, [0.25, 0.125, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1.0, 2.0, 3.0], [0.0, 0.0, 1.0]).front,
+        [0.25, 0.125, 0.0, 1.0],
+    );
     // a0 = 0: a positive component saturates, a zero one stays 0, never NaN.
     let l = light_at_vertex(0.0, 1.0, Vec4::new(0.5, 0.0, 0.25, 1.0));
-    assert_rgba(lit(&l, [1.0, 2.0, 3.0], [0.0, 0.0, 1.0]).front, [1.0, 0.0, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [1.0, 2.0, 3.0], [0.0, 0.0, 1.0]).front,
+        [1.0, 0.0, 1.0, 1.0],
+    );
     let unclamped = lit_with(&l, [1.0, 2.0, 3.0], [0.0, 0.0, 1.0], false).front;
-    assert_eq!(unclamped.to_array(), [f64::INFINITY, 0.0, f64::INFINITY, 1.0]);
+    assert_eq!(
+        unclamped.to_array(),
+        [f64::INFINITY, 0.0, f64::INFINITY, 1.0]
+    );
 }
 
 #[test]
@@ -360,7 +406,10 @@ fn all_attenuation_coefficients_zero_saturates_without_nan() {
         }],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front, [1.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front,
+        [1.0, 0.0, 0.0, 1.0],
+    );
 }
 
 #[test]
@@ -377,7 +426,10 @@ fn attenuation_on_a_directional_light_is_ignored() {
         }],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0, 0.0, -100.0], [0.0, 0.0, 1.0]).front, [0.4, 0.4, 0.4, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0, 0.0, -100.0], [0.0, 0.0, 1.0]).front,
+        [0.4, 0.4, 0.4, 1.0],
+    );
 }
 
 #[test]
@@ -395,9 +447,15 @@ fn attenuation_falls_with_distance() {
 fn light_position_with_w_other_than_one_is_divided() {
     let mut l = example_4_lighting();
     l.lights[0].position = Vec4::new(4.0, 8.0, 14.0, 2.0);
-    assert_rgba(lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front, [0.72, 0.32, 0.16, 1.0]);
+    assert_rgba(
+        lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front,
+        [0.72, 0.32, 0.16, 1.0],
+    );
     l.lights[0].position = Vec4::new(-2.0, -4.0, -7.0, -1.0);
-    assert_rgba(lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front, [0.72, 0.32, 0.16, 1.0]);
+    assert_rgba(
+        lit(&l, [2.0, 4.0, 3.0], [0.0, 0.0, 1.0]).front,
+        [0.72, 0.32, 0.16, 1.0],
+    );
 }
 
 #[test]
@@ -429,7 +487,10 @@ fn colours_out_of_range_are_accepted_and_clamped() {
         }],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front, [0.0, 0.5, 1.0, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front,
+        [0.0, 0.5, 1.0, 1.0],
+    );
     let raw = lit_with(&l, [0.0; 3], [0.0, 0.0, 1.0], false).front;
     assert_rgba(raw, [-3.0, 0.5, 2.0, 1.0]);
 }
@@ -452,7 +513,10 @@ fn more_than_eight_lights_all_count() {
         lights,
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front, [0.2, 0.4, 0.6, 1.0]);
+    assert_rgba(
+        lit(&l, [0.0; 3], [0.0, 0.0, 1.0]).front,
+        [0.2, 0.4, 0.6, 1.0],
+    );
 }
 
 #[test]
@@ -532,7 +596,13 @@ fn directional_spot_light_uses_its_constant_cone_factor() {
         }],
         ..Lighting::default()
     };
-    assert_rgba(lit(&l, [3.0, 1.0, -2.0], [0.0, 0.0, 1.0]).front, [0.5, 0.5, 0.5, 1.0]);
+    assert_rgba(
+        lit(&l, [3.0, 1.0, -2.0], [0.0, 0.0, 1.0]).front,
+        [0.5, 0.5, 0.5, 1.0],
+    );
     l.lights[0].spot_cutoff = 50.0;
-    assert_rgba(lit(&l, [3.0, 1.0, -2.0], [0.0, 0.0, 1.0]).front, [0.0, 0.0, 0.0, 1.0]);
+    assert_rgba(
+        lit(&l, [3.0, 1.0, -2.0], [0.0, 0.0, 1.0]).front,
+        [0.0, 0.0, 0.0, 1.0],
+    );
 }
