@@ -1,1 +1,85 @@
-fn main() {}
+//! `phong`: the command-line front end. Argument parsing and I/O only; the work is done
+//! by the phong libraries.
+
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+
+/// phong: glTF scenes lit by the OpenGL fixed-function lighting model.
+#[derive(Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Evaluate the lighting equation at eye-space vertices (JSON in, JSON out).
+    ///
+    /// Reads the document from FILE, or from standard input when FILE is absent or `-`.
+    /// Invalid input prints one message naming the field and exits with status 2.
+    Eval {
+        /// Input document (default: standard input).
+        file: Option<PathBuf>,
+        /// Report colours before clamping to [0, 1].
+        #[arg(long)]
+        unclamped: bool,
+    },
+}
+
+/// Exit status for input that the command rejects (the `phong eval` contract).
+const EXIT_BAD_INPUT: u8 = 2;
+
+fn read_input(file: Option<&PathBuf>) -> anyhow::Result<String> {
+    let limit = phong_eval::MAX_INPUT_BYTES as u64 + 1;
+    let mut text = String::new();
+    match file {
+        Some(path) if path.as_os_str() != "-" => {
+            std::fs::File::open(path)
+                .with_context(|| format!("cannot open {}", path.display()))?
+                .take(limit)
+                .read_to_string(&mut text)
+                .with_context(|| format!("cannot read {} as UTF-8 text", path.display()))?;
+        }
+        _ => {
+            std::io::stdin()
+                .take(limit)
+                .read_to_string(&mut text)
+                .context("cannot read standard input as UTF-8 text")?;
+        }
+    }
+    Ok(text)
+}
+
+fn eval(file: Option<&PathBuf>, unclamped: bool) -> anyhow::Result<String> {
+    let text = read_input(file)?;
+    let source = file.map_or_else(|| "standard input".to_owned(), |p| p.display().to_string());
+    phong_eval::run(&text, unclamped).with_context(|| format!("invalid input in {source}"))
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Eval { file, unclamped } => match eval(file.as_ref(), unclamped) {
+            Ok(json) => {
+                let mut stdout = std::io::stdout().lock();
+                if stdout
+                    .write_all(json.as_bytes())
+                    .and_then(|()| stdout.flush())
+                    .is_err()
+                {
+                    return ExitCode::FAILURE;
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("phong eval: {e:#}");
+                ExitCode::from(EXIT_BAD_INPUT)
+            }
+        },
+    }
+}
