@@ -20,12 +20,12 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 use crate::error::ValidationError;
-use crate::fastmath::pow;
+use crate::fastmath::{madd, pow};
 use crate::params::{Light, Lighting, Material};
 use crate::reference::{self, cos_cutoff};
 
 /// Vertices per block of the vectorised loops.
-pub const BLOCK: usize = 128;
+pub const BLOCK: usize = 256;
 
 /// Batches at least this long are split across rayon's threads when
 /// [`BatchOptions::parallel`] is on.
@@ -396,16 +396,17 @@ impl BatchEvaluator {
         out.streams = streams;
         out.separate_specular = self.lighting.model.separate_specular;
         out.two_side = self.lighting.model.two_side;
-        out.colors.clear();
+        // Every element is written below: only a change of length touches memory here.
         out.colors.resize(n * streams, [0.0; 4]);
+        out.colors.truncate(n * streams);
         let block_len = BLOCK * streams;
-        let run = |(b, colors): (usize, &mut [[f32; 4]])| {
+        let run = |ws: &mut Box<Workspace>, (b, colors): (usize, &mut [[f32; 4]])| {
             let start = b * BLOCK;
             let count = colors.len() / streams;
             if self.use_reference {
                 self.reference_block(vertices, start, count, colors);
             } else {
-                self.block(vertices, start, count, colors);
+                self.block(ws, vertices, start, count, colors);
             }
         };
         if self.options.parallel && n >= PARALLEL_MIN_VERTICES {
@@ -413,9 +414,12 @@ impl BatchEvaluator {
                 .par_chunks_mut(block_len)
                 .enumerate()
                 .with_min_len(4)
-                .for_each(run);
+                .for_each_init(Workspace::new, run);
         } else {
-            out.colors.chunks_mut(block_len).enumerate().for_each(run);
+            let mut ws = Workspace::new();
+            for item in out.colors.chunks_mut(block_len).enumerate() {
+                run(&mut ws, item);
+            }
         }
         Ok(())
     }
@@ -457,29 +461,41 @@ impl BatchEvaluator {
         }
     }
 
-    fn block(&self, vertices: &VertexBatch<'_>, start: usize, count: usize, out: &mut [[f32; 4]]) {
-        let mut block = Block::load(vertices, start, count, self.lighting.normalize);
+    fn block(
+        &self,
+        ws: &mut Workspace,
+        vertices: &VertexBatch<'_>,
+        start: usize,
+        count: usize,
+        out: &mut [[f32; 4]],
+    ) {
+        let Workspace {
+            block,
+            acc,
+            scratch,
+        } = ws;
+        block.load(vertices, start, count, self.lighting.normalize);
         let max = block.max_abs_coordinate();
         if max.is_nan() || max >= F32_SAFE_COORDINATE {
             return self.reference_block(vertices, start, count, out);
         }
-        let mut acc = Accumulators::new(&self.sides);
+        acc.reset(&self.sides, self.lighting.model.two_side);
         let model = self.lighting.model;
         if model.local_viewer {
             block.compute_to_eye();
         }
         match (model.local_viewer, model.two_side) {
             (false, false) => {
-                accumulate_all::<false, false>(&self.lights, &self.sides, &block, &mut acc)
+                accumulate_all::<false, false>(&self.lights, &self.sides, block, acc, scratch)
             }
             (false, true) => {
-                accumulate_all::<false, true>(&self.lights, &self.sides, &block, &mut acc)
+                accumulate_all::<false, true>(&self.lights, &self.sides, block, acc, scratch)
             }
             (true, false) => {
-                accumulate_all::<true, false>(&self.lights, &self.sides, &block, &mut acc)
+                accumulate_all::<true, false>(&self.lights, &self.sides, block, acc, scratch)
             }
             (true, true) => {
-                accumulate_all::<true, true>(&self.lights, &self.sides, &block, &mut acc)
+                accumulate_all::<true, true>(&self.lights, &self.sides, block, acc, scratch)
             }
         }
         acc.write(
@@ -591,18 +607,16 @@ struct Block {
 }
 
 impl Block {
-    fn load(vertices: &VertexBatch<'_>, start: usize, count: usize, normalize: bool) -> Self {
-        let mut block = Block {
-            p: [[0.0; BLOCK]; 3],
-            n: [[0.0; BLOCK]; 3],
-            to_eye: [[0.0; BLOCK]; 3],
-        };
+    /// Copies vertices `start..start + count` in, zero-padding a short last block.
+    fn load(&mut self, vertices: &VertexBatch<'_>, start: usize, count: usize, normalize: bool) {
         for k in 0..3 {
-            block.p[k][..count].copy_from_slice(&vertices.positions[k][start..start + count]);
-            block.n[k][..count].copy_from_slice(&vertices.normals[k][start..start + count]);
+            self.p[k][..count].copy_from_slice(&vertices.positions[k][start..start + count]);
+            self.n[k][..count].copy_from_slice(&vertices.normals[k][start..start + count]);
+            self.p[k][count..].fill(0.0);
+            self.n[k][count..].fill(0.0);
         }
         if normalize {
-            let [nx, ny, nz] = &mut block.n;
+            let [nx, ny, nz] = &mut self.n;
             for i in 0..BLOCK {
                 let len2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
                 let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
@@ -611,7 +625,6 @@ impl Block {
                 nz[i] *= inv;
             }
         }
-        block
     }
 
     fn max_abs_coordinate(&self) -> f32 {
@@ -641,6 +654,50 @@ impl Block {
     }
 }
 
+/// Per-thread working memory of the loops, allocated once per batch (or rayon task)
+/// and reused for every block.
+struct Workspace {
+    block: Block,
+    acc: Accumulators,
+    scratch: Scratch,
+}
+
+impl Workspace {
+    fn new() -> Box<Self> {
+        Box::new(Workspace {
+            block: Block {
+                p: [[0.0; BLOCK]; 3],
+                n: [[0.0; BLOCK]; 3],
+                to_eye: [[0.0; BLOCK]; 3],
+            },
+            acc: Accumulators {
+                primary: [[[0.0; BLOCK]; 3]; 2],
+                specular: [[[0.0; BLOCK]; 3]; 2],
+            },
+            scratch: Scratch {
+                l: [[0.0; BLOCK]; 3],
+                dist2: [0.0; BLOCK],
+                factor: [0.0; BLOCK],
+                n_dot_l: [0.0; BLOCK],
+                n_dot_h: [[0.0; BLOCK]; 2],
+            },
+        })
+    }
+}
+
+/// Intermediate values of one light over one block, passed between the loop's passes.
+struct Scratch {
+    /// Unit direction to the light (zero where undefined).
+    l: [[f32; BLOCK]; 3],
+    /// Squared distance to the light.
+    dist2: [f32; BLOCK],
+    /// Attenuation times spot factor.
+    factor: [f32; BLOCK],
+    n_dot_l: [f32; BLOCK],
+    /// `(n.H)^2` per side, 0 where `n.H <= 0`, or -1 where that side gets no specular.
+    n_dot_h: [[f32; BLOCK]; 2],
+}
+
 /// Running sums of one block: primary and specular RGB per side.
 struct Accumulators {
     primary: [[[f32; BLOCK]; 3]; 2],
@@ -648,17 +705,14 @@ struct Accumulators {
 }
 
 impl Accumulators {
-    fn new(sides: &[SideConstants; 2]) -> Self {
-        let mut acc = Accumulators {
-            primary: [[[0.0; BLOCK]; 3]; 2],
-            specular: [[[0.0; BLOCK]; 3]; 2],
-        };
-        for s in 0..2 {
+    /// Starts every sum at the side's constant part (the back side only when used).
+    fn reset(&mut self, sides: &[SideConstants; 2], two_side: bool) {
+        for s in 0..(if two_side { 2 } else { 1 }) {
             for c in 0..3 {
-                acc.primary[s][c] = [sides[s].base[c]; BLOCK];
+                self.primary[s][c].fill(sides[s].base[c]);
+                self.specular[s][c].fill(0.0);
             }
         }
-        acc
     }
 
     fn write(
@@ -721,24 +775,33 @@ fn accumulate_all<const LOCAL: bool, const TWO: bool>(
     sides: &[SideConstants; 2],
     block: &Block,
     acc: &mut Accumulators,
+    scratch: &mut Scratch,
 ) {
     use AttenuationKind as A;
     use LightVariant as V;
     const NO: u8 = 0;
     const FIN: u8 = 1;
     const SAT: u8 = 2;
+    // Fused multiply-adds where this version's target has them.
+    const FMA: bool = multiversion::target::selected_target!().supports_feature_str("fma");
     for light in lights {
         macro_rules! positional {
             ($att:expr, $spot:expr, $spec:expr) => {
-                light_loop::<false, false, $att, $spot, $spec, LOCAL, TWO>(light, sides, block, acc)
+                light_loop::<false, false, $att, $spot, $spec, LOCAL, TWO, FMA>(
+                    light, sides, block, acc, scratch,
+                )
             };
         }
         match light.variant {
             V::Directional { specular: false } => {
-                light_loop::<true, false, NO, false, false, LOCAL, TWO>(light, sides, block, acc)
+                light_loop::<true, false, NO, false, false, LOCAL, TWO, FMA>(
+                    light, sides, block, acc, scratch,
+                )
             }
             V::Directional { specular: true } => {
-                light_loop::<true, false, NO, false, true, LOCAL, TWO>(light, sides, block, acc)
+                light_loop::<true, false, NO, false, true, LOCAL, TWO, FMA>(
+                    light, sides, block, acc, scratch,
+                )
             }
             V::Positional {
                 attenuation: A::None,
@@ -801,21 +864,28 @@ fn accumulate_all<const LOCAL: bool, const TWO: bool>(
                 specular: true,
             } => positional!(SAT, true, true),
             V::Dark => {}
-            V::General => {
-                light_loop::<false, true, SAT, true, true, LOCAL, TWO>(light, sides, block, acc)
-            }
+            V::General => light_loop::<false, true, SAT, true, true, LOCAL, TWO, FMA>(
+                light, sides, block, acc, scratch,
+            ),
         }
     }
 }
 
-/// `factor * term`, keeping a zero term zero when the factor may be infinite.
+/// `sum + factor * term`, leaving `sum` as it is for a zero term when the factor may be
+/// infinite (so `inf * 0` never makes NaN).
 #[inline(always)]
-fn scaled(saturating: bool, factor: f32, term: f32) -> f32 {
+fn accumulate<const FMA: bool>(saturating: bool, sum: f32, factor: f32, term: f32) -> f32 {
     if saturating && term == 0.0 {
-        0.0
+        sum
     } else {
-        factor * term
+        madd::<FMA>(factor, term, sum)
     }
+}
+
+/// `a . b` of two 3-vectors given by components.
+#[inline(always)]
+fn dot3<const FMA: bool>(ax: f32, ay: f32, az: f32, bx: f32, by: f32, bz: f32) -> f32 {
+    madd::<FMA>(ax, bx, madd::<FMA>(ay, by, az * bz))
 }
 
 /// The loop of one light over one block.
@@ -834,11 +904,13 @@ fn light_loop<
     const SPEC: bool,
     const LOCAL: bool,
     const TWO: bool,
+    const FMA: bool,
 >(
     light: &PreparedLight,
     sides: &[SideConstants; 2],
     block: &Block,
     acc: &mut Accumulators,
+    scratch: &mut Scratch,
 ) {
     let [px, py, pz] = &block.p;
     let [nx, ny, nz] = &block.n;
@@ -858,93 +930,144 @@ fn light_loop<
     let half_defined = hx0 != 0.0 || hy0 != 0.0 || hz0 != 0.0;
     let [front_primary, back_primary] = &mut acc.primary;
     let [front_specular, back_specular] = &mut acc.specular;
-    for i in 0..BLOCK {
-        // Direction to the light, distance, and whether the direction is defined.
-        let (lx, ly, lz, dist, dist2, defined) = if DIRECTIONAL {
-            (lpx, lpy, lpz, 1.0, 1.0, true)
-        } else {
+    // The work is split into short passes over the block, with the intermediate values
+    // in arrays that stay in L1: a short loop body with a short dependency chain lets the
+    // processor overlap many iterations, where one long body (two `pow` chains after a
+    // normalisation) left it waiting on latency.
+    let Scratch {
+        l,
+        dist2,
+        factor,
+        n_dot_l,
+        n_dot_h,
+    } = scratch;
+    if !DIRECTIONAL {
+        // Pass 1: direction to the light, distance, attenuation.
+        let [lx, ly, lz] = l;
+        for i in 0..BLOCK {
             let dir = GENERAL && is_dir;
             let tx = if dir { lpx } else { lpx - px[i] };
             let ty = if dir { lpy } else { lpy - py[i] };
             let tz = if dir { lpz } else { lpz - pz[i] };
-            let d2 = tx * tx + ty * ty + tz * tz;
+            let d2 = dot3::<FMA>(tx, ty, tz, tx, ty, tz);
             let d = d2.sqrt();
-            let defined = d2 > 0.0;
-            let inv = if defined { 1.0 / d } else { 0.0 };
-            (tx * inv, ty * inv, tz * inv, d, d2, defined)
-        };
-        let att = if DIRECTIONAL || ATT == 0 {
-            1.0
-        } else {
-            let den = a0 + a1 * dist + a2 * dist2;
-            let att = if den > 0.0 { 1.0 / den } else { f32::INFINITY };
-            if GENERAL && is_dir { 1.0 } else { att }
-        };
-        let spot = if SPOT && !DIRECTIONAL {
-            let c = lx * sx + ly * sy + lz * sz;
-            let inside = c >= cos_cut;
-            let s = pow(c.max(0.0), exponent);
-            if !defined {
+            // Undefined direction (vertex at the light): L = 0 lights nothing.
+            let inv = if d2 > 0.0 { 1.0 / d } else { 0.0 };
+            lx[i] = tx * inv;
+            ly[i] = ty * inv;
+            lz[i] = tz * inv;
+            dist2[i] = d2;
+            factor[i] = if ATT == 0 {
                 1.0
-            } else if inside {
+            } else {
+                let den = madd::<FMA>(a2, d2, madd::<FMA>(a1, d, a0));
+                let att = if den > 0.0 { 1.0 / den } else { f32::INFINITY };
+                if GENERAL && is_dir { 1.0 } else { att }
+            };
+        }
+    }
+    if SPOT && !DIRECTIONAL {
+        // Pass 2: the cone. At the apex (d = 0) the vertex counts as inside, factor 1.
+        let [lx, ly, lz] = &*l;
+        for i in 0..BLOCK {
+            let c = dot3::<FMA>(lx[i], ly[i], lz[i], sx, sy, sz);
+            let s = pow::<FMA>(c.max(0.0), exponent);
+            let spot = if dist2[i] == 0.0 {
+                1.0
+            } else if c >= cos_cut {
                 s
             } else {
                 0.0
-            }
-        } else {
-            1.0
-        };
-        let factor = att * spot;
-        let n_dot_l = nx[i] * lx + ny[i] * ly + nz[i] * lz;
-        // Halfway vector: constant for a directional light and a viewer at infinity.
-        let (n_dot_h, half_ok) = if !SPEC {
-            (0.0, false)
-        } else if DIRECTIONAL && !LOCAL {
-            (nx[i] * hx0 + ny[i] * hy0 + nz[i] * hz0, half_defined)
-        } else {
-            let (ox, oy, oz) = if LOCAL {
-                (ex[i], ey[i], ez[i])
-            } else {
-                (0.0, 0.0, 1.0)
             };
-            let hx = lx + ox;
-            let hy = ly + oy;
-            let hz = lz + oz;
-            let h2 = hx * hx + hy * hy + hz * hz;
-            let ok = h2 > 0.0;
-            let inv = if ok { 1.0 / h2.sqrt() } else { 0.0 };
-            ((nx[i] * hx + ny[i] * hy + nz[i] * hz) * inv, ok)
-        };
-        // Front side: the normal as given.
-        {
-            let diffuse = n_dot_l.max(0.0);
+            factor[i] *= spot;
+        }
+    }
+    let light_dir = |i: usize| {
+        if DIRECTIONAL {
+            (lpx, lpy, lpz)
+        } else {
+            (l[0][i], l[1][i], l[2][i])
+        }
+    };
+    let factor_at = |i: usize| if DIRECTIONAL { 1.0 } else { factor[i] };
+    // Pass 3: n.L and the ambient and diffuse terms of both sides.
+    for i in 0..BLOCK {
+        let (lx, ly, lz) = light_dir(i);
+        let ndl = dot3::<FMA>(nx[i], ny[i], nz[i], lx, ly, lz);
+        n_dot_l[i] = ndl;
+        let f = factor_at(i);
+        let diffuse = ndl.max(0.0);
+        for c in 0..3 {
+            let term = madd::<FMA>(diffuse, front.diffuse[c], front.ambient[c]);
+            front_primary[c][i] = accumulate::<FMA>(saturating, front_primary[c][i], f, term);
+        }
+        if TWO {
+            let diffuse = (-ndl).max(0.0);
             for c in 0..3 {
-                let term = front.ambient[c] + diffuse * front.diffuse[c];
-                front_primary[c][i] += scaled(saturating, factor, term);
-            }
-            if SPEC {
-                let lit = n_dot_l > 0.0 && half_ok;
-                let s = pow(n_dot_h.max(0.0), shin_front);
-                let s = if lit { s } else { 0.0 };
-                for c in 0..3 {
-                    front_specular[c][i] += scaled(saturating, factor, s * front.specular[c]);
-                }
+                let term = madd::<FMA>(diffuse, back.diffuse[c], back.ambient[c]);
+                back_primary[c][i] = accumulate::<FMA>(saturating, back_primary[c][i], f, term);
             }
         }
-        // Back side: the negated normal.
-        if TWO {
-            let diffuse = (-n_dot_l).max(0.0);
-            for c in 0..3 {
-                let term = back.ambient[c] + diffuse * back.diffuse[c];
-                back_primary[c][i] += scaled(saturating, factor, term);
+    }
+    if !SPEC {
+        return;
+    }
+    // Pass 4: (n.H)^2 per side (squared so that H needs no square root: the
+    // exponent is halved in pass 5), 0 where n.H <= 0, or -1 where that side gets no
+    // specular (n.L <= 0, or the halfway vector or the eye direction undefined).
+    {
+        let [front_nh, back_nh] = &mut *n_dot_h;
+        for i in 0..BLOCK {
+            let (lx, ly, lz) = light_dir(i);
+            let (nh, h2, half_ok) = if DIRECTIONAL && !LOCAL {
+                let nh = dot3::<FMA>(nx[i], ny[i], nz[i], hx0, hy0, hz0);
+                (nh, 1.0, half_defined)
+            } else {
+                let (ox, oy, oz) = if LOCAL {
+                    (ex[i], ey[i], ez[i])
+                } else {
+                    (0.0, 0.0, 1.0)
+                };
+                let hx = lx + ox;
+                let hy = ly + oy;
+                let hz = lz + oz;
+                let h2 = dot3::<FMA>(hx, hy, hz, hx, hy, hz);
+                (dot3::<FMA>(nx[i], ny[i], nz[i], hx, hy, hz), h2, h2 > 0.0)
+            };
+            let cos2 = nh * nh / h2;
+            let ndl = n_dot_l[i];
+            front_nh[i] = match (ndl > 0.0 && half_ok, nh > 0.0) {
+                (false, _) => -1.0,
+                (true, true) => cos2,
+                (true, false) => 0.0,
+            };
+            if TWO {
+                back_nh[i] = match (-ndl > 0.0 && half_ok, nh < 0.0) {
+                    (false, _) => -1.0,
+                    (true, true) => cos2,
+                    (true, false) => 0.0,
+                };
             }
-            if SPEC {
-                let lit = -n_dot_l > 0.0 && half_ok;
-                let s = pow((-n_dot_h).max(0.0), shin_back);
-                let s = if lit { s } else { 0.0 };
-                for c in 0..3 {
-                    back_specular[c][i] += scaled(saturating, factor, s * back.specular[c]);
-                }
+        }
+    }
+    // Pass 5: (n.H)^shininess = ((n.H)^2)^(shininess / 2) and the specular terms.
+    let (half_shin_front, half_shin_back) = (0.5 * shin_front, 0.5 * shin_back);
+    for i in 0..BLOCK {
+        let f = factor_at(i);
+        let nh = n_dot_h[0][i];
+        let s = pow::<FMA>(nh.max(0.0), half_shin_front);
+        let s = if nh < 0.0 { 0.0 } else { s };
+        for c in 0..3 {
+            front_specular[c][i] =
+                accumulate::<FMA>(saturating, front_specular[c][i], f, s * front.specular[c]);
+        }
+        if TWO {
+            let nh = n_dot_h[1][i];
+            let s = pow::<FMA>(nh.max(0.0), half_shin_back);
+            let s = if nh < 0.0 { 0.0 } else { s };
+            for c in 0..3 {
+                back_specular[c][i] =
+                    accumulate::<FMA>(saturating, back_specular[c][i], f, s * back.specular[c]);
             }
         }
     }

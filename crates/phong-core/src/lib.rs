@@ -11,15 +11,18 @@
 //! - [`batch`]: the fast f32 evaluator over many vertices (structure of arrays,
 //!   vectorised, multi-threaded), specialised to what each light uses.
 //! - [`shadow`]: the shadow matrix and a numerically careful point projection.
+//! - [`accuracy`] and [`workload`]: error against the reference, benchmark workloads.
 //!
 //! Nothing here touches a GPU, a window or a file.
 
+pub mod accuracy;
 pub mod batch;
 pub mod error;
 pub mod fastmath;
 pub mod params;
 pub mod reference;
 pub mod shadow;
+pub mod workload;
 
 pub use batch::{
     BatchEvaluator, BatchOptions, BatchOutput, LightVariant, VertexArrays, VertexBatch,
