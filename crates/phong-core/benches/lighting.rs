@@ -7,6 +7,9 @@
 //! Run: `cargo bench -p phong-core --bench lighting`. Record results in
 //! docs/PERFORMANCE.md with `python3 ../shared/tools/mesa_bench.py` run in the same sitting.
 
+// criterion_group! generates an undocumented function.
+#![allow(missing_docs)]
+
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
 use phong_core::accuracy::error_against_reference;

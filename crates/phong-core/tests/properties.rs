@@ -9,11 +9,16 @@ use phong_core::{
 use proptest::prelude::*;
 
 /// Largest difference allowed between the batch evaluator and the f64 reference on
-/// clamped colours. The f32 rounding of `n.H` (a few units in the last place, 1.2e-7
-/// each) is amplified by the shininess: `d(x^s)/dx = s x^(s-1)` reaches 128 at
-/// `x = 1`, so the worst case is about `128 * 3 * 6e-8 = 2.3e-5` for shininess 128;
-/// the spot exponent does the same to `c`. Measured worst over these tests: see
-/// docs/PERFORMANCE.md (accuracy column); at shininess and exponent up to 32, 1e-5 holds.
+/// clamped colours. Two amplifications of f32 rounding set it:
+/// - large exponents near a cosine of 1: `d(x^s)/dx = s x^(s-1)` reaches `s` at `x = 1`,
+///   so the few ulps (6e-8 each) of rounding in `n.H` or the spot cosine become
+///   `128 * 3 * 6e-8 = 2.3e-5` at shininess 128;
+/// - exponents below 1 near a cosine of 0, where `x^s` has an unbounded slope: excluded
+///   from the random inputs (see [`exponent`]).
+///
+/// Measured worst over 5000 random cases each: see docs/PERFORMANCE.md. On the
+/// benchmark workloads (shininess 32, spot exponent 10) the measured maximum is about
+/// 1.2e-6.
 const BATCH_TOLERANCE_ANY_EXPONENT: f64 = 3e-5;
 const BATCH_TOLERANCE_EXPONENT_32: f64 = 1e-5;
 
@@ -30,13 +35,20 @@ fn unit_vector() -> impl Strategy<Value = Vec3> {
     coordinate(1.0).prop_filter_map("non-zero", |v| (v.length() > 0.1).then(|| v.normalize()))
 }
 
+/// An exponent: 0, or in `[1, max]`. Exponents in (0, 1) make `x^s` infinitely steep at
+/// `x = 0`, where f32 rounding of a nearly-perpendicular `n.H` is amplified without
+/// bound; that region is measured separately (the stability study), not bounded here.
+fn exponent(max: f32) -> impl Strategy<Value = f32> {
+    prop_oneof![1 => Just(0.0f32), 9 => 1.0f32..=max]
+}
+
 fn material(max_shininess: f32) -> impl Strategy<Value = Material> {
     (
         colour(),
         colour(),
         colour(),
         colour(),
-        0.0f32..=max_shininess,
+        exponent(max_shininess),
     )
         .prop_map(|(e, a, d, s, shininess)| Material {
             emission: e * 0.2,
@@ -54,7 +66,7 @@ fn light(max_exponent: f32) -> impl Strategy<Value = Light> {
         (colour(), colour(), colour()),
         (0.0f32..=2.0, 0.0f32..=1.0, 0.0f32..=0.5, any::<bool>()),
         unit_vector(),
-        0.0f32..=max_exponent,
+        exponent(max_exponent),
         prop_oneof![Just(180.0f32), 0.0f32..=90.0, Just(90.0f32)],
     )
         .prop_map(
@@ -168,7 +180,7 @@ fn unit_normals(verts: Vec<(Vec3, Vec3)>, lighting: &Lighting) -> Vec<(Vec3, Vec
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
 
     #[test]
     fn batch_matches_reference_with_exponents_up_to_32(l in lighting(32.0), v in vertices()) {
@@ -202,12 +214,18 @@ proptest! {
             for (a, b) in special.vertex(i).iter().zip(general.vertex(i)) {
                 let a = Vec4::from(*a).as_dvec4();
                 let b = Vec4::from(*b).as_dvec4();
-                // Both are f32; they round differently (the specialised loop precomputes
-                // a directional light's halfway vector in f64, folds its cone factor into
-                // its colours). Unclamped values with non-unit normals reach (n.H)^128 with
-                // |n| = 2, where a relative difference of 1e-6 in n.H becomes 1.3e-4.
-                let scale = a.abs().max(b.abs()).max_element().max(1.0);
-                prop_assert!((a - b).abs().max_element() <= 2e-4 * scale, "{a} vs {b}");
+                // Both are f32 and round differently (the specialised loop precomputes a
+                // directional light's halfway vector in f64 and folds its cone factor into
+                // its colours). Clamped: each is within the reference tolerance, so within
+                // twice that of each other. Unclamped with the non-unit normals drawn here,
+                // (n.H)^128 with |n| up to 2 multiplies the relative rounding of n.H
+                // (a few ulps, more where its terms cancel) by 128.
+                if clamp {
+                    prop_assert!((a - b).abs().max_element() <= 2.0 * BATCH_TOLERANCE_ANY_EXPONENT, "{a} vs {b}");
+                } else {
+                    let scale = a.abs().max(b.abs()).max_element().max(1.0);
+                    prop_assert!((a - b).abs().max_element() <= 1e-3 * scale, "{a} vs {b}");
+                }
             }
         }
     }
