@@ -259,15 +259,17 @@ struct PreparedLight {
     /// Negated unit spot axis: `c = dot(L, neg_axis)`.
     neg_axis: [f32; 3],
     cos_cutoff: f32,
-    exponent: f32,
+    /// How the spot exponent is applied.
+    spot_power: PowerPlan,
     sides: [SideProducts; 2],
 }
 
 /// The per-side constants: `emission + global ambient * material ambient`, shininess, alpha.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 struct SideConstants {
     base: [f32; 3],
-    shininess: f32,
+    /// How `((n.H)^2)^(shininess / 2)` is evaluated.
+    half_shininess_power: PowerPlan,
     alpha: f32,
 }
 
@@ -335,7 +337,7 @@ impl BatchEvaluator {
             magnitude += base.abs().element_sum() as f64;
             SideConstants {
                 base: base.to_array(),
-                shininess: m.shininess,
+                half_shininess_power: PowerPlan::new(0.5 * m.shininess),
                 alpha: m.diffuse.w,
             }
         });
@@ -592,7 +594,7 @@ fn prepare_light(
         } else {
             -2.0
         },
-        exponent: if spot { light.spot_exponent } else { 0.0 },
+        spot_power: PowerPlan::new(if spot { light.spot_exponent } else { 0.0 }),
         sides,
     }
 }
@@ -680,6 +682,7 @@ impl Workspace {
                 factor: [0.0; BLOCK],
                 n_dot_l: [0.0; BLOCK],
                 n_dot_h: [[0.0; BLOCK]; 2],
+                powered: [[0.0; BLOCK]; 2],
             },
         })
     }
@@ -696,6 +699,8 @@ struct Scratch {
     n_dot_l: [f32; BLOCK],
     /// `(n.H)^2` per side, 0 where `n.H <= 0`, or -1 where that side gets no specular.
     n_dot_h: [[f32; BLOCK]; 2],
+    /// Spot cosines, then powers of `n_dot_h`.
+    powered: [[f32; BLOCK]; 2],
 }
 
 /// Running sums of one block: primary and specular RGB per side.
@@ -920,12 +925,9 @@ fn light_loop<
     let [sx, sy, sz] = light.neg_axis;
     let [hx0, hy0, hz0] = light.half;
     let cos_cut = light.cos_cutoff;
-    let exponent = light.exponent;
     let is_dir = light.directional;
     let front = light.sides[0];
     let back = light.sides[1];
-    let shin_front = sides[0].shininess;
-    let shin_back = sides[1].shininess;
     let saturating = ATT == 2;
     let half_defined = hx0 != 0.0 || hy0 != 0.0 || hz0 != 0.0;
     let [front_primary, back_primary] = &mut acc.primary;
@@ -940,6 +942,7 @@ fn light_loop<
         factor,
         n_dot_l,
         n_dot_h,
+        powered,
     } = scratch;
     if !DIRECTIONAL {
         // Pass 1: direction to the light, distance, attenuation.
@@ -969,17 +972,23 @@ fn light_loop<
     if SPOT && !DIRECTIONAL {
         // Pass 2: the cone. At the apex (d = 0) the vertex counts as inside, factor 1.
         let [lx, ly, lz] = &*l;
+        let cosine = &mut powered[0];
         for i in 0..BLOCK {
-            let c = dot3::<FMA>(lx[i], ly[i], lz[i], sx, sy, sz);
-            let s = pow::<FMA>(c.max(0.0), exponent);
-            let spot = if dist2[i] == 0.0 {
+            cosine[i] = dot3::<FMA>(lx[i], ly[i], lz[i], sx, sy, sz);
+        }
+        let mut spot = *cosine;
+        for v in &mut spot {
+            *v = v.max(0.0);
+        }
+        pow_block::<FMA>(&mut spot, light.spot_power);
+        for i in 0..BLOCK {
+            factor[i] *= if dist2[i] == 0.0 {
                 1.0
-            } else if c >= cos_cut {
-                s
+            } else if cosine[i] >= cos_cut {
+                spot[i]
             } else {
                 0.0
             };
-            factor[i] *= spot;
         }
     }
     let light_dir = |i: usize| {
@@ -1051,24 +1060,128 @@ fn light_loop<
         }
     }
     // Pass 5: (n.H)^shininess = ((n.H)^2)^(shininess / 2) and the specular terms.
-    let (half_shin_front, half_shin_back) = (0.5 * shin_front, 0.5 * shin_back);
-    for i in 0..BLOCK {
-        let f = factor_at(i);
-        let nh = n_dot_h[0][i];
-        let s = pow::<FMA>(nh.max(0.0), half_shin_front);
-        let s = if nh < 0.0 { 0.0 } else { s };
-        for c in 0..3 {
-            front_specular[c][i] =
-                accumulate::<FMA>(saturating, front_specular[c][i], f, s * front.specular[c]);
+    for side in 0..(if TWO { 2 } else { 1 }) {
+        let pw = &mut powered[side];
+        for i in 0..BLOCK {
+            pw[i] = n_dot_h[side][i].max(0.0);
         }
-        if TWO {
-            let nh = n_dot_h[1][i];
-            let s = pow::<FMA>(nh.max(0.0), half_shin_back);
-            let s = if nh < 0.0 { 0.0 } else { s };
+        pow_block::<FMA>(pw, sides[side].half_shininess_power);
+        let (products, sums) = if side == 0 {
+            (&front, &mut *front_specular)
+        } else {
+            (&back, &mut *back_specular)
+        };
+        for i in 0..BLOCK {
+            let f = factor_at(i);
+            let s = if n_dot_h[side][i] < 0.0 { 0.0 } else { pw[i] };
             for c in 0..3 {
-                back_specular[c][i] =
-                    accumulate::<FMA>(saturating, back_specular[c][i], f, s * back.specular[c]);
+                sums[c][i] = accumulate::<FMA>(saturating, sums[c][i], f, s * products.specular[c]);
             }
         }
+    }
+}
+
+/// How `x^e` is evaluated over a block for an exponent that is constant per light or
+/// material: integers by repeated squaring (no `log2`/`exp2`, and exact up to rounding
+/// of the products), anything else with [`pow`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum PowerPlan {
+    /// A whole exponent in `[0, 128]`.
+    Integer(u32),
+    /// Any other exponent.
+    General(f32),
+}
+
+impl PowerPlan {
+    fn new(exponent: f32) -> Self {
+        if exponent.fract() == 0.0 && (0.0..=128.0).contains(&exponent) {
+            PowerPlan::Integer(exponent as u32)
+        } else {
+            PowerPlan::General(exponent)
+        }
+    }
+}
+
+/// Raises every value (all `>= 0`) to the planned power in place; `x^0 = 1` for every `x`.
+#[inline(always)]
+fn pow_block<const FMA: bool>(values: &mut [f32; BLOCK], plan: PowerPlan) {
+    match plan {
+        PowerPlan::General(e) => {
+            for v in values.iter_mut() {
+                *v = pow::<FMA>(*v, e);
+            }
+        }
+        PowerPlan::Integer(0) => values.fill(1.0),
+        PowerPlan::Integer(mut k) => {
+            // Binary exponentiation, one pass over the block per bit of k. Values below
+            // 2^-60 flush to 0 so that no product is subnormal (subnormal arithmetic
+            // takes a slow microcode path); the error this adds is below 2^-60.
+            let flush = |x: f32| if x < TINY { 0.0 } else { x };
+            let mut base = *values;
+            let mut started = false;
+            loop {
+                if k & 1 == 1 {
+                    if started {
+                        for i in 0..BLOCK {
+                            values[i] = flush(values[i] * base[i]);
+                        }
+                    } else {
+                        for i in 0..BLOCK {
+                            values[i] = flush(base[i]);
+                        }
+                        started = true;
+                    }
+                }
+                k >>= 1;
+                if k == 0 {
+                    break;
+                }
+                for b in base.iter_mut() {
+                    *b = flush(*b * *b);
+                }
+            }
+        }
+    }
+}
+
+/// 2^-60: squares and products of values at least this large are normal f32 numbers.
+const TINY: f32 = 8.673_617e-19;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn whole_powers_by_squaring_match_f64() {
+        for k in 0..=128u32 {
+            let mut values = [0.0f32; BLOCK];
+            for (i, v) in values.iter_mut().enumerate() {
+                *v = i as f32 / (BLOCK - 1) as f32;
+            }
+            let inputs = values;
+            pow_block::<true>(&mut values, PowerPlan::new(k as f32));
+            for (x, got) in inputs.iter().zip(values) {
+                let exact = f64::from(*x).powi(k as i32);
+                // Squaring doubles the relative error it is given and adds one rounding,
+                // so x^k carries about k roundings (the conditioning of x^k itself);
+                // values below 2^-60 flush to 0.
+                let bound = (k as f64 + 8.0) * f64::from(f32::EPSILON) * exact;
+                assert!(
+                    (f64::from(got) - exact).abs() <= bound.max(2f64.powi(-60)),
+                    "{x}^{k} = {got}, exact {exact}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn power_plans() {
+        assert_eq!(PowerPlan::new(16.0), PowerPlan::Integer(16));
+        assert_eq!(PowerPlan::new(0.0), PowerPlan::Integer(0));
+        assert_eq!(PowerPlan::new(12.5), PowerPlan::General(12.5));
+        // 0^0 = 1 on the whole-exponent path too.
+        let mut zeros = [0.0f32; BLOCK];
+        pow_block::<false>(&mut zeros, PowerPlan::Integer(0));
+        assert!(zeros.iter().all(|&v| v == 1.0));
     }
 }

@@ -27,19 +27,24 @@ pub fn madd<const FMA: bool>(a: f32, b: f32, c: f32) -> f32 {
 pub fn log2<const FMA: bool>(x: f32) -> f32 {
     let bits = x.to_bits();
     let exponent = ((bits >> 23) & 0xff) as i32 - 127;
-    // Mantissa in [1, 2), then moved to [sqrt(1/2), sqrt(2)) so that t below is small.
+    // Mantissa in [1, 2), then moved to [sqrt(1/2), sqrt(2)) so that u below is small.
     let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
     let big = mantissa > std::f32::consts::SQRT_2;
     let mantissa = if big { mantissa * 0.5 } else { mantissa };
     let exponent = if big { exponent + 1 } else { exponent } as f32;
-    // log2(m) = 2/ln2 * atanh(t), t = (m - 1)/(m + 1), |t| <= 0.1716.
-    let t = (mantissa - 1.0) / (mantissa + 1.0);
-    let t2 = t * t;
-    let inner = madd::<FMA>(t2, 1.0 / 9.0, 1.0 / 7.0);
-    let inner = madd::<FMA>(t2, inner, 1.0 / 5.0);
-    let inner = madd::<FMA>(t2, inner, 1.0 / 3.0);
-    let inner = madd::<FMA>(t2, inner, 1.0);
-    let result = madd::<FMA>(t * inner, 2.0 * std::f32::consts::LOG2_E, exponent);
+    // log2(1 + u) = u p(u) for u = m - 1 in [-0.293, 0.414] (exact: Sterbenz), p a
+    // degree-8 least-squares fit at Chebyshev nodes: 2.7e-8 relative in exact
+    // arithmetic, 1.4e-7 evaluated in f32. No division (its throughput dominated).
+    let u = mantissa - 1.0;
+    let p = madd::<FMA>(u, 0.126_148_4, -0.207_420_99);
+    let p = madd::<FMA>(u, p, 0.215_669_87);
+    let p = madd::<FMA>(u, p, -0.238_920_35);
+    let p = madd::<FMA>(u, p, 0.287_918_33);
+    let p = madd::<FMA>(u, p, -0.360_704_84);
+    let p = madd::<FMA>(u, p, 0.480_910_6);
+    let p = madd::<FMA>(u, p, -0.721_347_33);
+    let p = madd::<FMA>(u, p, 1.442_695_0);
+    let result = madd::<FMA>(u, p, exponent);
     if x > 0.0 { result } else { -1e30 }
 }
 

@@ -39,7 +39,12 @@ fn unit_vector() -> impl Strategy<Value = Vec3> {
 /// `x = 0`, where f32 rounding of a nearly-perpendicular `n.H` is amplified without
 /// bound; that region is measured separately (the stability study), not bounded here.
 fn exponent(max: f32) -> impl Strategy<Value = f32> {
-    prop_oneof![1 => Just(0.0f32), 9 => 1.0f32..=max]
+    prop_oneof![
+        1 => Just(0.0f32),
+        6 => 1.0f32..=max,
+        // Whole exponents take the repeated-squaring path.
+        3 => (1u32..=max as u32).prop_map(|k| k as f32),
+    ]
 }
 
 fn material(max_shininess: f32) -> impl Strategy<Value = Material> {

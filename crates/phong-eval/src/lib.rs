@@ -460,6 +460,17 @@ impl EvalOutput {
 }
 
 /// Parses, evaluates and writes: the whole of `phong eval` but the I/O.
+///
+/// ```
+/// let input = r#"{"light_model": {"ambient": [0, 0, 0]},
+///                 "lights": [{"position": [2, 4, 7, 1], "diffuse": [0.9, 0.4, 0.2]}],
+///                 "vertices": [{"position": [2, 4, 3], "normal": [0, 0, 1]}]}"#;
+/// let output = phong_eval::run(input, false).unwrap();
+/// assert!(output.contains(r#""front": [[0.72,0.32,0.16,1.0]]"#));
+///
+/// let err = phong_eval::run(r#"{"lights": [{"spot_cutoff": 100}]}"#, false).unwrap_err();
+/// assert_eq!(err.to_string(), "lights[0].spot_cutoff: 100 is outside [0, 90] and is not 180");
+/// ```
 pub fn run(text: &str, unclamped: bool) -> Result<String, EvalError> {
     let input = parse(text)?;
     Ok(evaluate(&input, unclamped)?.to_json())
