@@ -43,7 +43,7 @@ pub fn log2<const FMA: bool>(x: f32) -> f32 {
     let p = madd::<FMA>(u, p, -0.360_704_84);
     let p = madd::<FMA>(u, p, 0.480_910_6);
     let p = madd::<FMA>(u, p, -0.721_347_33);
-    let p = madd::<FMA>(u, p, 1.442_695_0);
+    let p = madd::<FMA>(u, p, std::f32::consts::LOG2_E);
     let result = madd::<FMA>(u, p, exponent);
     if x > 0.0 { result } else { -1e30 }
 }
