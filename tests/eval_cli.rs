@@ -1,18 +1,17 @@
 //! End-to-end tests of `phong eval`: the binary run as a user runs it, against the
 //! contract in `docs/eval-format.md` and against Mesa's fixed-function pipeline.
 
+mod support;
+
 use std::io::Write;
-use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
+
+use support::{repo_root, shared_dir};
 
 use serde_json::{Value, json};
 
 fn phong() -> Command {
     Command::new(env!("CARGO_BIN_EXE_phong"))
-}
-
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 fn eval_stdin(input: &str, extra: &[&str]) -> Output {
@@ -255,25 +254,9 @@ fn unreadable_file_is_a_clear_error() {
     );
 }
 
-/// `../shared` beside the repository, or `None` (skip) on a newcomer's clone; under CI
-/// its absence is a failure.
-fn shared_dir() -> Option<PathBuf> {
-    let dir = repo_root().join("../shared");
-    if dir.is_dir() {
-        Some(dir)
-    } else if std::env::var_os("CI").is_some() {
-        panic!("../shared is missing, and CI is set: the cross-check with Mesa cannot run");
-    } else {
-        eprintln!(
-            "skipping: ../shared is absent (it holds tools/mesa_bench.py for the Mesa cross-check)"
-        );
-        None
-    }
-}
-
 #[test]
 fn agrees_with_mesa_fixed_function_lighting() {
-    if shared_dir().is_none() {
+    if shared_dir("the cross-check with Mesa (tools/mesa_bench.py)").is_none() {
         return;
     }
     let out = Command::new("python3")

@@ -1,0 +1,867 @@
+//! # phong-gltf
+//!
+//! Imports glTF 2.0 (`.gltf` with external or data-URI buffers and images, `.glb`) into
+//! a [`phong_scene::Scene`], with an [`ImportReport`] of everything approximated,
+//! clamped, generated or ignored.
+//!
+//! The `gltf` crate parses and validates the document; buffers, images and accessors are
+//! read here, with every offset checked and every resource bounded by [`Limits`]:
+//! no input makes the import panic, hang or allocate without bound.
+//!
+//! Decisions (each tested):
+//! - Triangle strips and fans become triangle lists; points and lines are skipped with a
+//!   warning (the GL lighting model lights surfaces).
+//! - Primitives without normals get flat normals, as the glTF specification requires
+//!   (vertices are split per triangle); a degenerate triangle gets a zero normal, which
+//!   lights nothing but ambient and emission.
+//! - The default scene is imported, else the first; a file without scenes imports every
+//!   root node.
+//! - URIs may not leave the glTF's folder: absolute paths, `..`, and any scheme other
+//!   than `data:` are refused. A missing or undecodable image is a warning: the material
+//!   drops that texture. A missing buffer is an error.
+//! - Lights that no node places are listed but disabled (they have no position).
+
+mod accessor;
+mod error;
+pub mod light;
+mod material;
+mod source;
+
+use std::collections::HashSet;
+use std::path::Path;
+
+use glam::{Mat3, Mat4, Vec3};
+use phong_scene::{
+    Bounds, Camera, Instance, Mesh, Primitive, Projection, PunctualKind, PunctualSource, Scene,
+    SceneLight,
+};
+
+pub use error::ImportError;
+pub use light::LightFit;
+
+/// Bounds on what one import may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest file (glTF, GLB or external buffer) read, in bytes.
+    pub max_file_bytes: u64,
+    /// Largest element count of one accessor.
+    pub max_accessor_elements: usize,
+    /// Largest image, in texels.
+    pub max_image_texels: u64,
+    /// Deepest node hierarchy.
+    pub max_node_depth: usize,
+    /// Most triangles in one primitive after conversion.
+    pub max_primitive_triangles: usize,
+    /// Most lights.
+    pub max_lights: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_file_bytes: 2 << 30,
+            max_accessor_elements: 1 << 27,
+            max_image_texels: 1 << 26,
+            max_node_depth: 512,
+            max_primitive_triangles: 1 << 26,
+            max_lights: 4096,
+        }
+    }
+}
+
+/// Options of an import.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImportOptions {
+    /// GL light colour per candela (point, spot) or lux (directional): see [`light`].
+    pub exposure: f32,
+    /// Resource bounds.
+    pub limits: Limits,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        Self {
+            exposure: 1.0,
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// Everything the import approximated, clamped, generated or ignored.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ImportReport {
+    /// One line per issue, naming the element.
+    pub warnings: Vec<String>,
+    /// Per scene light (same order as `Scene::lights`), its fit errors.
+    pub light_fits: Vec<LightFit>,
+}
+
+/// A scene and its report.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Import {
+    /// The scene.
+    pub scene: Scene,
+    /// The report.
+    pub report: ImportReport,
+}
+
+/// Extensions phong implements (accepted in `extensionsRequired`).
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_unlit",
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+];
+
+/// Imports a `.gltf` or `.glb` file; relative URIs resolve against its folder.
+pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
+    let bytes = source::read_file_bounded(path, options.limits.max_file_bytes)?;
+    let base = path
+        .parent()
+        .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
+    import_slice(&bytes, Some(&base), options)
+}
+
+/// Imports glTF or GLB bytes; `base` is the folder relative URIs resolve against
+/// (`None` refuses every external URI).
+pub fn import_slice(
+    bytes: &[u8],
+    base: Option<&Path>,
+    options: &ImportOptions,
+) -> Result<Import, ImportError> {
+    let mut report = ImportReport::default();
+    let (document, blob) = parse(bytes, &mut report.warnings)?;
+    let document = &document;
+    let ignored: Vec<&str> = document
+        .extensions_used()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+        .collect();
+    if !ignored.is_empty() {
+        report
+            .warnings
+            .push(format!("ignored extensions: {}", ignored.join(", ")));
+    }
+    let buffers = source::load_buffers(document, blob.as_deref(), base, &options.limits);
+    let mut scene = Scene::default();
+    scene.images = source::load_images(
+        document,
+        &buffers,
+        base,
+        &options.limits,
+        &mut report.warnings,
+    );
+    scene.materials = document
+        .materials()
+        .map(|m| material::convert(&m, &scene.images, &mut report.warnings))
+        .collect();
+    // A mesh whose data cannot be read is an error only if the scene draws it.
+    let mut mesh_errors = Vec::new();
+    scene.meshes = document
+        .meshes()
+        .map(|m| {
+            convert_mesh(&m, &buffers, &options.limits, &mut report.warnings).unwrap_or_else(|e| {
+                mesh_errors.push((m.index(), e));
+                Mesh::default()
+            })
+        })
+        .collect();
+    // Every camera and light of the file, placed ones updated by the traversal below.
+    scene.cameras = document
+        .cameras()
+        .map(|c| convert_camera(&c, Mat4::IDENTITY, false))
+        .collect();
+    let sources: Vec<(Option<String>, PunctualSource)> = document
+        .lights()
+        .map(|lights| {
+            lights
+                .map(|l| (l.name().map(str::to_owned), punctual_source(&l)))
+                .collect()
+        })
+        .unwrap_or_default();
+    if sources.len() > options.limits.max_lights {
+        return Err(ImportError::Limit {
+            what: "the light count".to_owned(),
+            value: sources.len() as u64,
+            limit: options.limits.max_lights as u64,
+        });
+    }
+    let mut light_placement: Vec<Option<Mat4>> = vec![None; sources.len()];
+    let roots: Vec<gltf::Node<'_>> = match document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+    {
+        Some(s) => s.nodes().collect(),
+        None => {
+            let children: HashSet<usize> = document
+                .nodes()
+                .flat_map(|n| n.children().map(|c| c.index()))
+                .collect();
+            document
+                .nodes()
+                .filter(|n| !children.contains(&n.index()))
+                .collect()
+        }
+    };
+    let mut visiting = HashSet::new();
+    for root in roots {
+        visit(
+            &root,
+            Mat4::IDENTITY,
+            0,
+            &mut visiting,
+            &mut scene,
+            &mut light_placement,
+            &options.limits,
+            &mut report.warnings,
+        )?;
+    }
+    for (mesh, error) in mesh_errors {
+        if scene.instances.iter().any(|i| i.mesh == mesh) {
+            return Err(error);
+        }
+        report.warnings.push(format!(
+            "mesh {mesh} is not drawn by the scene and cannot be read: {error}"
+        ));
+    }
+    for (i, ((name, source), placement)) in sources.into_iter().zip(light_placement).enumerate() {
+        if placement.is_none() {
+            report.warnings.push(format!(
+                "light {i}: no node places it; it is listed but disabled"
+            ));
+        }
+        let (gl, fit) = light::gl_light(
+            &source,
+            placement.unwrap_or(Mat4::IDENTITY),
+            options.exposure,
+        );
+        if let Some(range) = source.range {
+            report.warnings.push(format!(
+                "light {i}: range {range} has no GL form; the light is culled beyond it (falloff error over [0, range]: max {:.3}, RMS {:.3})",
+                fit.range_max, fit.range_rms
+            ));
+        }
+        scene.lights.push(SceneLight {
+            name,
+            gl,
+            range: source.range,
+            source: Some(source),
+            enabled: placement.is_some(),
+        });
+        report.light_fits.push(fit);
+    }
+    for (i, m) in scene.materials.iter().enumerate() {
+        if let Some(n) = m.shininess_unclamped {
+            report.warnings.push(format!(
+                "material {i}: shininess {n:.1} from its roughness clamped to OpenGL's 128"
+            ));
+        }
+    }
+    for (mi, mesh) in scene.meshes.iter().enumerate() {
+        for (pi, p) in mesh.primitives.iter().enumerate() {
+            if p.generated_normals {
+                report.warnings.push(format!(
+                    "mesh {mi} primitive {pi}: no normals, flat normals generated"
+                ));
+            }
+        }
+    }
+    scene.bounds = world_bounds(&scene);
+    scene.shadow_plane = scene.bounds.ground_plane();
+    Ok(Import { scene, report })
+}
+
+/// Parses the JSON (from a GLB's JSON chunk or the whole file) into a validated document
+/// and the GLB binary chunk. Animations and skins are dropped before the `gltf` crate
+/// sees them: phong draws the rest pose, and the crate rejects animation channels
+/// without a `node` (which KHR_animation_pointer allows).
+fn parse(
+    bytes: &[u8],
+    warnings: &mut Vec<String>,
+) -> Result<(gltf::Document, Option<Vec<u8>>), ImportError> {
+    let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        let (json, bin) = source::split_glb(bytes)?;
+        (json.to_vec(), bin.map(<[u8]>::to_vec))
+    } else {
+        (bytes.to_vec(), None)
+    };
+    let mut value: serde_json::Value =
+        serde_json::from_slice(&json).map_err(|e| parse_error(&e))?;
+    if let Some(root) = value.as_object_mut() {
+        if let Some(required) = root
+            .get_mut("extensionsRequired")
+            .and_then(serde_json::Value::as_array_mut)
+        {
+            for ext in required.iter() {
+                let name = ext.as_str().unwrap_or_default();
+                if !SUPPORTED_EXTENSIONS.contains(&name) {
+                    return Err(ImportError::UnsupportedExtension(name.to_owned()));
+                }
+            }
+            // Implemented here but unknown to the `gltf` crate, whose validation would
+            // refuse it as required.
+            required.retain(|e| e.as_str() != Some("KHR_mesh_quantization"));
+        }
+        // glTF allows a scene without `nodes`; the crate requires the field.
+        if let Some(scenes) = root
+            .get_mut("scenes")
+            .and_then(serde_json::Value::as_array_mut)
+        {
+            for scene in scenes
+                .iter_mut()
+                .filter_map(serde_json::Value::as_object_mut)
+            {
+                scene
+                    .entry("nodes")
+                    .or_insert_with(|| serde_json::Value::Array(Vec::new()));
+            }
+        }
+        // Primitives without POSITION draw nothing; the crate refuses them.
+        if let Some(meshes) = root
+            .get_mut("meshes")
+            .and_then(serde_json::Value::as_array_mut)
+        {
+            for (m, mesh) in meshes.iter_mut().enumerate() {
+                if let Some(primitives) = mesh
+                    .get_mut("primitives")
+                    .and_then(serde_json::Value::as_array_mut)
+                {
+                    let before = primitives.len();
+                    primitives.retain(|p| {
+                        p.get("attributes")
+                            .and_then(|a| a.get("POSITION"))
+                            .is_some()
+                    });
+                    if primitives.len() < before {
+                        warnings.push(format!(
+                            "mesh {m}: {} primitive(s) without POSITION dropped",
+                            before - primitives.len()
+                        ));
+                    }
+                }
+            }
+        }
+        for key in ["animations", "skins"] {
+            if root
+                .remove(key)
+                .is_some_and(|v| v.as_array().is_some_and(|a| !a.is_empty()))
+            {
+                warnings.push(format!("{key} ignored: phong draws the rest pose"));
+            }
+        }
+        if let Some(nodes) = root
+            .get_mut("nodes")
+            .and_then(serde_json::Value::as_array_mut)
+        {
+            for node in nodes
+                .iter_mut()
+                .filter_map(serde_json::Value::as_object_mut)
+            {
+                node.remove("skin");
+            }
+        }
+    }
+    check_mesh_references(&value)?;
+    check_node_graph(&value)?;
+    let root: gltf::json::Root = serde_json::from_value(value).map_err(|e| parse_error(&e))?;
+    // The crate's validation has panicked on malformed files (an index it did not check
+    // first); known cases are rejected above, and any other becomes an error here.
+    let validated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        gltf::Document::from_json(root.clone())
+    }))
+    .map_err(|_| {
+        ImportError::Parse(
+            "the glTF validator failed on this file (malformed references)".to_owned(),
+        )
+    })?;
+    let document = match validated {
+        Ok(document) => document,
+        // The crate rejects accessors with neither bufferView nor sparse, which glTF
+        // defines as zeros (and which the accessor reader here reads as zeros): when they
+        // are the only findings, the rest of the document passed validation.
+        Err(gltf::Error::Validation(errors)) => {
+            let remaining: Vec<String> = errors
+                .iter()
+                .filter(|(path, error)| {
+                    !(matches!(error, gltf::json::validation::Error::Missing)
+                        && is_accessor_buffer_view(&path.to_string()))
+                })
+                .map(|(path, error)| format!("{path}: {error}"))
+                .collect();
+            if remaining.is_empty() {
+                gltf::Document::from_json_without_validation(root)
+            } else {
+                return Err(ImportError::Parse(format!(
+                    "invalid glTF: {}",
+                    remaining.join("; ")
+                )));
+            }
+        }
+        Err(e) => return Err(parse_error(&e)),
+    };
+    Ok((document, blob))
+}
+
+/// Rejects a node graph with a cycle anywhere (not only under the scene's roots) or a
+/// child index that does not exist.
+fn check_node_graph(value: &serde_json::Value) -> Result<(), ImportError> {
+    let Some(nodes) = value.get("nodes").and_then(serde_json::Value::as_array) else {
+        return Ok(());
+    };
+    let children: Vec<Vec<usize>> = nodes
+        .iter()
+        .map(|n| {
+            n.get("children")
+                .and_then(serde_json::Value::as_array)
+                .map(|c| {
+                    c.iter()
+                        .map(|v| v.as_u64().map_or(usize::MAX, |i| i as usize))
+                        .collect()
+                })
+                .unwrap_or_default()
+        })
+        .collect();
+    // Iterative depth-first search: 0 unvisited, 1 on the current path, 2 done.
+    let mut state = vec![0u8; nodes.len()];
+    for start in 0..nodes.len() {
+        if state[start] != 0 {
+            continue;
+        }
+        let mut stack = vec![(start, 0usize)];
+        state[start] = 1;
+        while let Some(&mut (node, ref mut next)) = stack.last_mut() {
+            if let Some(&child) = children[node].get(*next) {
+                *next += 1;
+                match state.get(child) {
+                    None => {
+                        return Err(ImportError::Node {
+                            node,
+                            reason: format!("child {child} does not exist"),
+                        });
+                    }
+                    Some(1) => {
+                        return Err(ImportError::Node {
+                            node: child,
+                            reason: "it is its own ancestor (the node graph has a cycle)"
+                                .to_owned(),
+                        });
+                    }
+                    Some(0) => {
+                        state[child] = 1;
+                        stack.push((child, 0));
+                    }
+                    Some(_) => {}
+                }
+            } else {
+                state[node] = 2;
+                stack.pop();
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Whether a validation path is `accessors[N].bufferView`.
+fn is_accessor_buffer_view(path: &str) -> bool {
+    path.strip_prefix("accessors[")
+        .and_then(|rest| rest.strip_suffix("].bufferView"))
+        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Rejects primitives whose accessor indices do not exist: the `gltf` crate's validation
+/// indexes its accessors with them before checking.
+fn check_mesh_references(value: &serde_json::Value) -> Result<(), ImportError> {
+    let accessors = value
+        .get("accessors")
+        .and_then(serde_json::Value::as_array)
+        .map_or(0, Vec::len);
+    let Some(meshes) = value.get("meshes").and_then(serde_json::Value::as_array) else {
+        return Ok(());
+    };
+    for (m, mesh) in meshes.iter().enumerate() {
+        let Some(primitives) = mesh.get("primitives").and_then(serde_json::Value::as_array) else {
+            continue;
+        };
+        for (p, primitive) in primitives.iter().enumerate() {
+            let mut refs: Vec<(String, &serde_json::Value)> = Vec::new();
+            if let Some(attributes) = primitive
+                .get("attributes")
+                .and_then(serde_json::Value::as_object)
+            {
+                refs.extend(
+                    attributes
+                        .iter()
+                        .map(|(k, v)| (format!("attributes.{k}"), v)),
+                );
+            }
+            if let Some(indices) = primitive.get("indices") {
+                refs.push(("indices".to_owned(), indices));
+            }
+            if let Some(targets) = primitive
+                .get("targets")
+                .and_then(serde_json::Value::as_array)
+            {
+                for (t, target) in targets.iter().enumerate() {
+                    if let Some(target) = target.as_object() {
+                        refs.extend(target.iter().map(|(k, v)| (format!("targets[{t}].{k}"), v)));
+                    }
+                }
+            }
+            for (field, v) in refs {
+                let index = v.as_u64().or_else(|| {
+                    v.as_f64()
+                        .filter(|f| f.fract() == 0.0 && *f >= 0.0)
+                        .map(|f| f as u64)
+                });
+                if index.is_none_or(|i| i >= accessors as u64) {
+                    return Err(ImportError::Parse(format!(
+                        "meshes[{m}].primitives[{p}].{field}: {v} is not the index of one of the {accessors} accessors"
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn punctual_source(light: &gltf::khr_lights_punctual::Light<'_>) -> PunctualSource {
+    use gltf::khr_lights_punctual::Kind;
+    PunctualSource {
+        kind: match light.kind() {
+            Kind::Directional => PunctualKind::Directional,
+            Kind::Point => PunctualKind::Point,
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => PunctualKind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            },
+        },
+        color: light.color(),
+        intensity: light.intensity(),
+        range: light.range(),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn visit(
+    node: &gltf::Node<'_>,
+    parent: Mat4,
+    depth: usize,
+    visiting: &mut HashSet<usize>,
+    scene: &mut Scene,
+    light_placement: &mut [Option<Mat4>],
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<(), ImportError> {
+    let index = node.index();
+    if depth >= limits.max_node_depth {
+        return Err(ImportError::Node {
+            node: index,
+            reason: format!(
+                "the hierarchy is deeper than {} levels",
+                limits.max_node_depth
+            ),
+        });
+    }
+    if !visiting.insert(index) {
+        return Err(ImportError::Node {
+            node: index,
+            reason: "it is its own ancestor (the node graph has a cycle)".to_owned(),
+        });
+    }
+    let local = Mat4::from_cols_array_2d(&node.transform().matrix());
+    let world = parent * local;
+    if !world.is_finite() {
+        return Err(ImportError::Node {
+            node: index,
+            reason: "its world transform is not finite".to_owned(),
+        });
+    }
+    if let Some(mesh) = node.mesh() {
+        let linear = Mat3::from_mat4(world);
+        let det = linear.determinant();
+        if det == 0.0 {
+            warnings.push(format!(
+                "node {index}: singular transform (zero scale); its mesh is flattened"
+            ));
+        }
+        scene.instances.push(Instance {
+            node: index,
+            name: node.name().map(str::to_owned),
+            mesh: mesh.index(),
+            world_from_local: world,
+            normal_matrix: if det == 0.0 {
+                linear
+            } else {
+                linear.inverse().transpose()
+            },
+            flips_winding: det < 0.0,
+        });
+    }
+    if let Some(camera) = node.camera() {
+        if let Some(slot) = scene.cameras.get_mut(camera.index()) {
+            if slot.placed {
+                warnings.push(format!(
+                    "camera {}: placed by several nodes; node {index} adds another",
+                    camera.index()
+                ));
+                scene.cameras.push(convert_camera(&camera, world, true));
+            } else {
+                *slot = convert_camera(&camera, world, true);
+            }
+        }
+    }
+    if let Some(light) = node.light() {
+        if let Some(slot) = light_placement.get_mut(light.index()) {
+            if slot.is_some() {
+                warnings.push(format!(
+                    "light {}: placed by several nodes; the first is used",
+                    light.index()
+                ));
+            } else {
+                *slot = Some(world);
+            }
+        }
+    }
+    for child in node.children() {
+        visit(
+            &child,
+            world,
+            depth + 1,
+            visiting,
+            scene,
+            light_placement,
+            limits,
+            warnings,
+        )?;
+    }
+    visiting.remove(&index);
+    Ok(())
+}
+
+fn convert_camera(camera: &gltf::Camera<'_>, world: Mat4, placed: bool) -> Camera {
+    let projection = match camera.projection() {
+        gltf::camera::Projection::Perspective(p) => Projection::Perspective {
+            yfov: p.yfov(),
+            aspect_ratio: p.aspect_ratio(),
+            znear: p.znear(),
+            zfar: p.zfar(),
+        },
+        gltf::camera::Projection::Orthographic(o) => Projection::Orthographic {
+            xmag: o.xmag(),
+            ymag: o.ymag(),
+            znear: o.znear(),
+            zfar: o.zfar(),
+        },
+    };
+    Camera {
+        name: camera.name().map(str::to_owned),
+        projection,
+        world_from_camera: world,
+        placed,
+    }
+}
+
+fn world_bounds(scene: &Scene) -> Bounds {
+    let mut bounds = Bounds::EMPTY;
+    for instance in &scene.instances {
+        let Some(mesh) = scene.meshes.get(instance.mesh) else {
+            continue;
+        };
+        for p in &mesh.primitives {
+            for &i in &p.indices {
+                if let Some(v) = p.positions.get(i as usize) {
+                    bounds.add(instance.world_from_local.transform_point3(Vec3::from(*v)));
+                }
+            }
+        }
+    }
+    bounds
+}
+
+fn convert_mesh(
+    mesh: &gltf::Mesh<'_>,
+    buffers: &accessor::Buffers,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<Mesh, ImportError> {
+    let mut primitives = Vec::new();
+    for (pi, primitive) in mesh.primitives().enumerate() {
+        if let Some(p) = convert_primitive(mesh.index(), pi, &primitive, buffers, limits, warnings)?
+        {
+            primitives.push(p);
+        }
+    }
+    Ok(Mesh {
+        name: mesh.name().map(str::to_owned),
+        primitives,
+    })
+}
+
+fn convert_primitive(
+    mesh: usize,
+    index: usize,
+    primitive: &gltf::Primitive<'_>,
+    buffers: &accessor::Buffers,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Primitive>, ImportError> {
+    use gltf::mesh::{Mode, Semantic};
+    let fail = |reason: String| ImportError::Primitive {
+        mesh,
+        primitive: index,
+        reason,
+    };
+    let mode = primitive.mode();
+    if matches!(
+        mode,
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+    ) {
+        warnings.push(format!(
+            "mesh {mesh} primitive {index}: {mode:?} skipped (only surfaces are lit)"
+        ));
+        return Ok(None);
+    }
+    let max = limits.max_accessor_elements;
+    let Some(position_accessor) = primitive.get(&Semantic::Positions) else {
+        warnings.push(format!(
+            "mesh {mesh} primitive {index}: no POSITION attribute, skipped"
+        ));
+        return Ok(None);
+    };
+    let positions = accessor::read_floats::<3>(&position_accessor, buffers, max)?;
+    let n = positions.len();
+    let same_length = |name: &str, len: usize| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(fail(format!(
+                "{name} has {len} elements but POSITION has {n}"
+            )))
+        }
+    };
+    let normals = match primitive.get(&Semantic::Normals) {
+        Some(a) => {
+            let v = accessor::read_floats::<3>(&a, buffers, max)?;
+            same_length("NORMAL", v.len())?;
+            Some(v)
+        }
+        None => None,
+    };
+    let mut tex_coords = Vec::new();
+    for set in 0.. {
+        let Some(a) = primitive.get(&Semantic::TexCoords(set)) else {
+            break;
+        };
+        let v = accessor::read_floats::<2>(&a, buffers, max)?;
+        same_length(&format!("TEXCOORD_{set}"), v.len())?;
+        tex_coords.push(v);
+    }
+    let colors = match primitive.get(&Semantic::Colors(0)) {
+        Some(a) => {
+            let v: Vec<[f32; 4]> = match a.dimensions() {
+                gltf::accessor::Dimensions::Vec3 => accessor::read_floats::<3>(&a, buffers, max)?
+                    .into_iter()
+                    .map(|[r, g, b]| [r, g, b, 1.0])
+                    .collect(),
+                _ => accessor::read_floats::<4>(&a, buffers, max)?,
+            };
+            same_length("COLOR_0", v.len())?;
+            Some(v)
+        }
+        None => None,
+    };
+    let raw_indices: Vec<u32> = match primitive.indices() {
+        Some(a) => accessor::read_indices(&a, buffers, max)?,
+        None => (0..n as u32).collect(),
+    };
+    if let Some(bad) = raw_indices.iter().find(|&&i| i as usize >= n) {
+        return Err(fail(format!(
+            "index {bad} is out of range for {n} vertices"
+        )));
+    }
+    let mut indices = Vec::new();
+    match mode {
+        Mode::Triangles => indices.extend_from_slice(&raw_indices[..raw_indices.len() / 3 * 3]),
+        Mode::TriangleStrip => {
+            for i in 0..raw_indices.len().saturating_sub(2) {
+                let (a, b, c) = (raw_indices[i], raw_indices[i + 1], raw_indices[i + 2]);
+                if i % 2 == 0 {
+                    indices.extend_from_slice(&[a, b, c]);
+                } else {
+                    indices.extend_from_slice(&[b, a, c]);
+                }
+            }
+        }
+        Mode::TriangleFan => {
+            for i in 0..raw_indices.len().saturating_sub(2) {
+                indices.extend_from_slice(&[
+                    raw_indices[i + 1],
+                    raw_indices[i + 2],
+                    raw_indices[0],
+                ]);
+            }
+        }
+        // Points and lines returned above.
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => {}
+    }
+    if indices.len() / 3 > limits.max_primitive_triangles {
+        return Err(ImportError::Limit {
+            what: format!("the triangle count of mesh {mesh} primitive {index}"),
+            value: (indices.len() / 3) as u64,
+            limit: limits.max_primitive_triangles as u64,
+        });
+    }
+    let material = primitive.material().index();
+    let mut out = Primitive {
+        positions,
+        normals: Vec::new(),
+        tex_coords,
+        colors,
+        indices,
+        material,
+        generated_normals: false,
+    };
+    match normals {
+        Some(normals) => {
+            out.normals = normals
+                .into_iter()
+                .map(|v| Vec3::from(v).normalize_or_zero().to_array())
+                .collect()
+        }
+        None => flat_normals(&mut out),
+    }
+    Ok(Some(out))
+}
+
+/// Splits vertices per triangle and gives each the triangle's normal.
+fn flat_normals(p: &mut Primitive) {
+    let mut out = Primitive {
+        material: p.material,
+        generated_normals: true,
+        tex_coords: vec![Vec::new(); p.tex_coords.len()],
+        colors: p.colors.as_ref().map(|_| Vec::new()),
+        ..Primitive::default()
+    };
+    for tri in p.indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| Vec3::from(p.positions[i as usize]));
+        let normal = (b - a).cross(c - a).normalize_or_zero().to_array();
+        for &i in tri {
+            let i = i as usize;
+            out.indices.push(out.positions.len() as u32);
+            out.positions.push(p.positions[i]);
+            out.normals.push(normal);
+            for (set, uv) in p.tex_coords.iter().enumerate() {
+                out.tex_coords[set].push(uv[i]);
+            }
+            if let (Some(src), Some(dst)) = (&p.colors, &mut out.colors) {
+                dst.push(src[i]);
+            }
+        }
+    }
+    *p = out;
+}

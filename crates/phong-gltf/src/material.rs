@@ -1,0 +1,195 @@
+//! glTF materials to [`SceneMaterial`]s: source values kept, GL material from
+//! [`phong_scene::mapping`], textures referenced with their colour space.
+
+use glam::{Vec3, Vec4};
+use phong_core::Materials;
+use phong_scene::mapping::{from_metallic_roughness, gl_material, phong_terms, unlit_material};
+use phong_scene::{
+    AlphaMode, ColorSpace, Image, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
+    TextureTransform, Wrap,
+};
+
+/// Material extensions phong maps (any other is listed as ignored).
+const MAPPED: &[&str] = &[
+    "KHR_materials_emissive_strength",
+    "KHR_materials_pbrSpecularGlossiness",
+    "KHR_materials_unlit",
+];
+
+fn wrap(mode: gltf::texture::WrappingMode) -> Wrap {
+    match mode {
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+    }
+}
+
+fn texture_ref(
+    texture: &gltf::Texture<'_>,
+    tex_coord: u32,
+    transform: Option<TextureTransform>,
+    color_space: ColorSpace,
+    images: &[Image],
+) -> Option<TextureRef> {
+    // A texture without a source (an extension's image format phong does not read) is
+    // dropped.
+    let image = texture.source()?.index();
+    if image >= images.len() {
+        return None;
+    }
+    let sampler = texture.sampler();
+    Some(TextureRef {
+        image,
+        tex_coord,
+        color_space,
+        wrap: [wrap(sampler.wrap_s()), wrap(sampler.wrap_t())],
+        linear_filter: !matches!(
+            sampler.mag_filter(),
+            Some(gltf::texture::MagFilter::Nearest)
+        ),
+        transform,
+    })
+}
+
+fn info_ref(
+    info: Option<gltf::texture::Info<'_>>,
+    color_space: ColorSpace,
+    images: &[Image],
+) -> Option<TextureRef> {
+    let info = info?;
+    let transform = info.texture_transform();
+    let tex_coord = transform
+        .as_ref()
+        .and_then(|t| t.tex_coord())
+        .unwrap_or(info.tex_coord());
+    let transform = transform.map(|t| TextureTransform {
+        offset: t.offset(),
+        rotation: t.rotation(),
+        scale: t.scale(),
+    });
+    texture_ref(&info.texture(), tex_coord, transform, color_space, images)
+}
+
+/// Converts one material.
+pub(crate) fn convert(
+    material: &gltf::Material<'_>,
+    images: &[Image],
+    warnings: &mut Vec<String>,
+) -> SceneMaterial {
+    let index = material.index().unwrap_or(0);
+    if let Some(extensions) = material.extensions() {
+        let ignored: Vec<&str> = extensions
+            .keys()
+            .map(String::as_str)
+            .filter(|k| !MAPPED.contains(k))
+            .collect();
+        if !ignored.is_empty() {
+            warnings.push(format!(
+                "material {index}: ignored extensions {}",
+                ignored.join(", ")
+            ));
+        }
+    }
+    let strength = material.emissive_strength().unwrap_or(1.0);
+    let emissive = Vec3::from(material.emissive_factor()) * strength;
+    let pbr = material.pbr_metallic_roughness();
+    let base_color = Vec4::from(pbr.base_color_factor());
+    let mut textures = MaterialTextures {
+        emissive: info_ref(material.emissive_texture(), ColorSpace::Srgb, images),
+        normal: material.normal_texture().and_then(|t| {
+            texture_ref(
+                &t.texture(),
+                t.tex_coord(),
+                None,
+                ColorSpace::Linear,
+                images,
+            )
+        }),
+        occlusion: material.occlusion_texture().and_then(|t| {
+            texture_ref(
+                &t.texture(),
+                t.tex_coord(),
+                None,
+                ColorSpace::Linear,
+                images,
+            )
+        }),
+        ..MaterialTextures::default()
+    };
+    if textures.normal.is_some() {
+        warnings.push(format!("material {index}: normal texture listed but not used (the GL model lights with vertex normals)"));
+    }
+    let (source, phong, lit, shininess_unclamped) = if material.unlit() {
+        textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
+        let m = unlit_material(base_color);
+        (
+            MaterialSource::Unlit {
+                base_color: base_color.to_array(),
+            },
+            m,
+            false,
+            None,
+        )
+    } else if let Some(sg) = material.pbr_specular_glossiness() {
+        textures.base_color = info_ref(sg.diffuse_texture(), ColorSpace::Srgb, images);
+        if sg.specular_glossiness_texture().is_some() {
+            warnings.push(format!(
+                "material {index}: specular-glossiness texture not used (factors only)"
+            ));
+        }
+        let diffuse = Vec4::from(sg.diffuse_factor());
+        let terms = phong_terms(
+            diffuse.truncate(),
+            Vec3::from(sg.specular_factor()),
+            1.0 - sg.glossiness_factor(),
+        );
+        (
+            MaterialSource::SpecularGlossiness {
+                diffuse: diffuse.to_array(),
+                specular: sg.specular_factor(),
+                glossiness: sg.glossiness_factor(),
+                emissive: emissive.to_array(),
+            },
+            gl_material(&terms, emissive, diffuse.w),
+            true,
+            (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped),
+        )
+    } else {
+        textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
+        textures.metallic_roughness =
+            info_ref(pbr.metallic_roughness_texture(), ColorSpace::Linear, images);
+        let terms = from_metallic_roughness(
+            base_color.truncate(),
+            pbr.metallic_factor(),
+            pbr.roughness_factor(),
+        );
+        (
+            MaterialSource::MetallicRoughness {
+                base_color: base_color.to_array(),
+                metallic: pbr.metallic_factor(),
+                roughness: pbr.roughness_factor(),
+                emissive: emissive.to_array(),
+            },
+            gl_material(&terms, emissive, base_color.w),
+            true,
+            (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped),
+        )
+    };
+    let alpha = match material.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+        gltf::material::AlphaMode::Mask => AlphaMode::Mask {
+            cutoff: material.alpha_cutoff().unwrap_or(0.5),
+        },
+        gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+    };
+    SceneMaterial {
+        name: material.name().map(str::to_owned),
+        source,
+        phong: Materials::both(phong),
+        lit,
+        alpha,
+        double_sided: material.double_sided(),
+        textures,
+        shininess_unclamped,
+    }
+}

@@ -1,0 +1,325 @@
+//! Bytes from outside the JSON: the GLB binary chunk, data URIs and files beside the
+//! glTF, each bounded and each URI confined to the glTF's folder.
+
+use std::io::Read;
+use std::path::{Component, Path, PathBuf};
+
+use base64::Engine;
+use phong_scene::Image;
+
+use crate::Limits;
+use crate::accessor::Buffers;
+use crate::error::ImportError;
+
+/// Reads a whole file, refusing one larger than `limit` bytes.
+pub(crate) fn read_file_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ImportError> {
+    let io = |source| ImportError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    if len > limit {
+        return Err(ImportError::Limit {
+            what: format!("the size of {}", path.display()),
+            value: len,
+            limit,
+        });
+    }
+    let mut bytes = Vec::with_capacity(len as usize);
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(io)?;
+    if bytes.len() as u64 > limit {
+        return Err(ImportError::Limit {
+            what: format!("the size of {}", path.display()),
+            value: bytes.len() as u64,
+            limit,
+        });
+    }
+    Ok(bytes)
+}
+
+/// Splits a GLB container (glTF 2.0 binary, version 2) into its JSON chunk and optional
+/// BIN chunk, checking every length: the header's total against the bytes, each chunk
+/// against what remains, 4-byte alignment, JSON first, BIN (if any) second.
+pub(crate) fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), ImportError> {
+    let bad = |reason: String| ImportError::Parse(format!("GLB container: {reason}"));
+    let word = |at: usize| -> Option<u32> {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let (Some(version), Some(total)) = (word(4), word(8)) else {
+        return Err(bad("shorter than its 12-byte header".to_owned()));
+    };
+    if version != 2 {
+        return Err(bad(format!("version {version}, only 2 is glTF 2.0")));
+    }
+    if total as usize != bytes.len() {
+        return Err(bad(format!(
+            "header declares {total} bytes, the file has {}",
+            bytes.len()
+        )));
+    }
+    let mut at = 12;
+    let mut json = None;
+    let mut bin = None;
+    let mut chunk = 0;
+    while at < bytes.len() {
+        let (Some(length), Some(kind)) = (word(at), word(at + 4)) else {
+            return Err(bad(format!("chunk header at byte {at} is cut off")));
+        };
+        let length = length as usize;
+        let start = at + 8;
+        let end = start
+            .checked_add(length)
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(|| {
+                bad(format!(
+                    "chunk at byte {at} declares {length} bytes, past the end"
+                ))
+            })?;
+        if length % 4 != 0 {
+            return Err(bad(format!(
+                "chunk at byte {at} has length {length}, not a multiple of 4"
+            )));
+        }
+        match kind {
+            0x4E4F_534A if json.is_none() && at == 12 => json = Some(&bytes[start..end]),
+            // The BIN chunk, if any, is the second.
+            0x004E_4942 if chunk == 1 => bin = Some(&bytes[start..end]),
+            0x4E4F_534A | 0x004E_4942 => {
+                return Err(bad(format!("unexpected or duplicate chunk at byte {at}")));
+            }
+            _ => {} // unknown chunk types are skipped, as the specification says
+        }
+        at = end;
+        chunk += 1;
+    }
+    let json = json.ok_or_else(|| bad("no JSON chunk".to_owned()))?;
+    if json.is_empty() {
+        return Err(bad("empty JSON chunk".to_owned()));
+    }
+    Ok((json, bin))
+}
+
+/// What a URI refers to.
+enum Resolved {
+    /// Decoded `data:` URI contents.
+    Data(Vec<u8>),
+    /// A file inside the base folder.
+    File(PathBuf),
+}
+
+/// Resolves a glTF URI: `data:` URIs are decoded; relative paths (percent-decoded)
+/// must stay inside `base`, with no `..`, root or drive, and no symbolic link out.
+fn resolve(
+    uri: &str,
+    base: Option<&Path>,
+    what: &'static str,
+    index: usize,
+) -> Result<Resolved, ImportError> {
+    let refuse = |reason: &'static str| ImportError::UriRefused {
+        what,
+        index,
+        uri: uri.chars().take(200).collect(),
+        reason,
+    };
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (header, payload) = rest
+            .split_once(',')
+            .ok_or_else(|| refuse("a data URI without a comma"))?;
+        let bytes = if header.ends_with(";base64") {
+            base64::engine::general_purpose::STANDARD
+                .decode(payload.trim())
+                .map_err(|_| refuse("a data URI whose base64 is malformed"))?
+        } else {
+            percent_encoding::percent_decode_str(payload).collect()
+        };
+        return Ok(Resolved::Data(bytes));
+    }
+    if uri.contains("://")
+        || uri
+            .split_once(':')
+            .is_some_and(|(scheme, _)| scheme.len() > 1 && !scheme.contains('/'))
+    {
+        return Err(refuse("only relative paths and data: URIs are read"));
+    }
+    let decoded = percent_encoding::percent_decode_str(uri)
+        .decode_utf8()
+        .map_err(|_| refuse("percent-encoding does not decode to UTF-8"))?;
+    let relative = Path::new(decoded.as_ref());
+    for component in relative.components() {
+        match component {
+            Component::Normal(_) | Component::CurDir => {}
+            Component::ParentDir => return Err(refuse("it leaves the glTF's folder (..)")),
+            Component::RootDir | Component::Prefix(_) => {
+                return Err(refuse("it is an absolute path"));
+            }
+        }
+    }
+    let base = base.ok_or_else(|| refuse("the glTF was not read from a folder"))?;
+    let path = base.join(relative);
+    // A symbolic link may still point out of the folder.
+    if let (Ok(real), Ok(real_base)) = (path.canonicalize(), base.canonicalize()) {
+        if !real.starts_with(&real_base) {
+            return Err(refuse("a symbolic link leads out of the glTF's folder"));
+        }
+    }
+    Ok(Resolved::File(path))
+}
+
+/// Every buffer's bytes, each at least as long as its declared `byteLength`, or why it
+/// is unavailable: the error is raised only when an accessor or image reads that buffer,
+/// so a broken buffer nothing uses does not stop the import.
+pub(crate) fn load_buffers(
+    document: &gltf::Document,
+    blob: Option<&[u8]>,
+    base: Option<&Path>,
+    limits: &Limits,
+) -> Vec<Result<Vec<u8>, String>> {
+    document
+        .buffers()
+        .map(|buffer| {
+            let index = buffer.index();
+            let bytes = match buffer.source() {
+                gltf::buffer::Source::Bin => blob
+                    .ok_or_else(|| {
+                        format!(
+                            "buffer {index}: refers to the GLB binary chunk, but the file has none"
+                        )
+                    })?
+                    .to_vec(),
+                gltf::buffer::Source::Uri(uri) => {
+                    match resolve(uri, base, "buffer", index).map_err(|e| e.to_string())? {
+                        Resolved::Data(bytes) => bytes,
+                        Resolved::File(path) => read_file_bounded(&path, limits.max_file_bytes)
+                            .map_err(|e| format!("buffer {index}: {e}"))?,
+                    }
+                }
+            };
+            if bytes.len() < buffer.length() {
+                return Err(format!(
+                    "buffer {index}: holds {} bytes but declares byteLength {}",
+                    bytes.len(),
+                    buffer.length()
+                ));
+            }
+            Ok(bytes)
+        })
+        .collect()
+}
+
+/// Decodes every image; one that is missing, refused, too large or undecodable is
+/// replaced by a 1x1 white image with a warning (materials then drop nothing, and the
+/// texture modulates by 1).
+pub(crate) fn load_images(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    base: Option<&Path>,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Vec<Image> {
+    document
+        .images()
+        .map(|image| {
+            let index = image.index();
+            let uri = document.as_json().images[index].uri.as_deref();
+            let name = image
+                .name()
+                .map(str::to_owned)
+                .or_else(|| uri.filter(|u| !u.starts_with("data:")).map(str::to_owned));
+            match decode_image(document, &image, buffers, base, limits) {
+                Ok((width, height, rgba8)) => Image {
+                    name,
+                    width,
+                    height,
+                    rgba8,
+                },
+                Err(reason) => {
+                    warnings.push(format!(
+                        "image {index}: {reason}; a white texel is used instead"
+                    ));
+                    Image {
+                        name,
+                        width: 1,
+                        height: 1,
+                        rgba8: vec![255; 4],
+                    }
+                }
+            }
+        })
+        .collect()
+}
+
+fn decode_image(
+    document: &gltf::Document,
+    image: &gltf::Image<'_>,
+    buffers: &Buffers,
+    base: Option<&Path>,
+    limits: &Limits,
+) -> Result<(u32, u32, Vec<u8>), String> {
+    // Read the source from the JSON: `gltf::Image::source` unwraps a missing mimeType or uri.
+    let json = &document.as_json().images[image.index()];
+    let bytes: Vec<u8> = if let Some(view_index) = json.buffer_view.as_ref() {
+        let view = document
+            .views()
+            .nth(view_index.value())
+            .ok_or("its bufferView does not exist")?;
+        let buffer = buffers
+            .get(view.buffer().index())
+            .ok_or("its buffer view names a missing buffer")?
+            .as_ref()
+            .map_err(Clone::clone)?;
+        let end = view
+            .offset()
+            .checked_add(view.length())
+            .filter(|&e| e <= buffer.len());
+        match end {
+            Some(end) => buffer[view.offset()..end].to_vec(),
+            None => {
+                return Err(format!(
+                    "buffer view {} runs past the end of its buffer",
+                    view.index()
+                ));
+            }
+        }
+    } else if let Some(uri) = json.uri.as_deref() {
+        match resolve(uri, base, "image", image.index()).map_err(|e| e.to_string())? {
+            Resolved::Data(bytes) => bytes,
+            Resolved::File(path) => {
+                read_file_bounded(&path, limits.max_file_bytes).map_err(|e| e.to_string())?
+            }
+        }
+    } else {
+        return Err("it has neither a uri nor a bufferView".to_owned());
+    };
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read its format: {e}"))?;
+    let mut image_limits = image::Limits::default();
+    let side = u32::try_from(limits.max_image_texels).unwrap_or(u32::MAX);
+    image_limits.max_image_width = Some(side.min(1 << 16));
+    image_limits.max_image_height = Some(side.min(1 << 16));
+    image_limits.max_alloc = Some(limits.max_image_texels.saturating_mul(8));
+    reader.limits(image_limits);
+    let (width, height) = reader
+        .into_dimensions()
+        .map_err(|e| format!("cannot decode it: {e}"))?;
+    if u64::from(width) * u64::from(height) > limits.max_image_texels {
+        return Err(format!(
+            "{width}x{height} texels is over the limit of {}",
+            limits.max_image_texels
+        ));
+    }
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+        .with_guessed_format()
+        .map_err(|e| format!("cannot read its format: {e}"))?;
+    let mut image_limits = image::Limits::default();
+    image_limits.max_alloc = Some(limits.max_image_texels.saturating_mul(8));
+    reader.limits(image_limits);
+    let decoded = reader
+        .decode()
+        .map_err(|e| format!("cannot decode it: {e}"))?;
+    let rgba = decoded.into_rgba8();
+    Ok((rgba.width(), rgba.height(), rgba.into_raw()))
+}

@@ -1,0 +1,402 @@
+//! # phong-scene
+//!
+//! The plain-data description of a scene, between the importer (`phong-gltf`) and the
+//! renderer: CPU meshes, materials with their source values and their Phong/GL mapping,
+//! lights as `phong-core` lights in world space, cameras, decoded textures, the shadow
+//! plane and the bounds. No GPU, no file format.
+//!
+//! [`Scene::to_json`] and [`Scene::from_json`] are its documented JSON form (serde, the
+//! field names below), which `phong convert` writes and the viewer saves.
+
+pub mod mapping;
+
+use glam::{DVec4, Mat3, Mat4, Vec3};
+use phong_core::{Light, Materials};
+use serde::{Deserialize, Serialize};
+
+/// A whole scene.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Scene {
+    /// Unique meshes (a mesh drawn by several nodes appears once here).
+    pub meshes: Vec<Mesh>,
+    /// Meshes placed in the world by nodes.
+    pub instances: Vec<Instance>,
+    /// Materials, indexed by [`Primitive::material`].
+    pub materials: Vec<SceneMaterial>,
+    /// Decoded images, indexed by [`TextureRef::image`].
+    pub images: Vec<Image>,
+    /// Cameras placed by nodes (and unplaced ones, at the origin).
+    pub cameras: Vec<Camera>,
+    /// Lights in world space.
+    pub lights: Vec<SceneLight>,
+    /// Plane `(A, B, C, D)` shadows are cast on.
+    pub shadow_plane: DVec4,
+    /// Axis-aligned bounds of every drawn triangle in world space.
+    pub bounds: Bounds,
+}
+
+impl Scene {
+    /// Triangles drawn: each instance counts its mesh's triangles.
+    #[must_use]
+    pub fn drawn_triangles(&self) -> usize {
+        self.instances
+            .iter()
+            .map(|i| self.meshes.get(i.mesh).map_or(0, Mesh::triangle_count))
+            .sum()
+    }
+
+    /// The JSON form.
+    pub fn to_json(&self) -> Result<String, serde_json::Error> {
+        serde_json::to_string(self)
+    }
+
+    /// Reads the JSON form.
+    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+}
+
+/// Axis-aligned bounding box; empty when `min > max`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Bounds {
+    /// Smallest corner.
+    pub min: Vec3,
+    /// Largest corner.
+    pub max: Vec3,
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        Self::EMPTY
+    }
+}
+
+impl Bounds {
+    /// The empty box.
+    pub const EMPTY: Self = Self {
+        min: Vec3::splat(f32::INFINITY),
+        max: Vec3::splat(f32::NEG_INFINITY),
+    };
+
+    /// Whether nothing was added.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+
+    /// Grows the box to contain `p`.
+    pub fn add(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+
+    /// Centre of the box (origin when empty).
+    #[must_use]
+    pub fn center(&self) -> Vec3 {
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            (self.min + self.max) * 0.5
+        }
+    }
+
+    /// The default shadow plane: the ground under the box, facing up (+y, glTF's up axis),
+    /// `y = min.y`, or `y = 0` for an empty box.
+    #[must_use]
+    pub fn ground_plane(&self) -> DVec4 {
+        let y = if self.is_empty() {
+            0.0
+        } else {
+            f64::from(self.min.y)
+        };
+        DVec4::new(0.0, 1.0, 0.0, -y)
+    }
+}
+
+/// A mesh: one or more primitives.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Mesh {
+    /// Name from the file.
+    pub name: Option<String>,
+    /// Its triangle lists.
+    pub primitives: Vec<Primitive>,
+}
+
+impl Mesh {
+    /// Triangles in all primitives.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.primitives.iter().map(|p| p.indices.len() / 3).sum()
+    }
+}
+
+/// A triangle list with per-vertex attributes (all arrays as long as `positions`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Primitive {
+    /// Object-space positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Object-space unit normals (generated flat when the file has none).
+    pub normals: Vec<[f32; 3]>,
+    /// Texture coordinate sets, `TEXCOORD_n` at index n.
+    pub tex_coords: Vec<Vec<[f32; 2]>>,
+    /// Linear RGBA vertex colours (`COLOR_0`), if any.
+    pub colors: Option<Vec<[f32; 4]>>,
+    /// Three indices per triangle, counter-clockwise front faces.
+    pub indices: Vec<u32>,
+    /// Index into [`Scene::materials`], or `None` for glTF's default material.
+    pub material: Option<usize>,
+    /// Whether the normals were generated (flat) because the file had none.
+    pub generated_normals: bool,
+}
+
+/// A mesh placed by a node.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Instance {
+    /// glTF node index.
+    pub node: usize,
+    /// Node name.
+    pub name: Option<String>,
+    /// Index into [`Scene::meshes`].
+    pub mesh: usize,
+    /// Object to world.
+    pub world_from_local: Mat4,
+    /// Inverse transpose of the upper 3x3, for normals.
+    pub normal_matrix: Mat3,
+    /// Negative determinant: the winding (and so the front face) flips.
+    pub flips_winding: bool,
+}
+
+/// How a camera projects.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Projection {
+    /// Perspective with vertical field of view in radians.
+    Perspective {
+        /// Vertical field of view, radians.
+        yfov: f32,
+        /// Aspect ratio, if the file fixes it.
+        aspect_ratio: Option<f32>,
+        /// Near plane distance.
+        znear: f32,
+        /// Far plane distance; `None` is infinite.
+        zfar: Option<f32>,
+    },
+    /// Orthographic with half extents.
+    Orthographic {
+        /// Half width.
+        xmag: f32,
+        /// Half height.
+        ymag: f32,
+        /// Near plane distance.
+        znear: f32,
+        /// Far plane distance.
+        zfar: f32,
+    },
+}
+
+/// A camera.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Camera {
+    /// Name from the file.
+    pub name: Option<String>,
+    /// Projection.
+    pub projection: Projection,
+    /// Camera to world (the camera looks down its local -z).
+    pub world_from_camera: Mat4,
+    /// Whether a node places it (otherwise it sits at the origin).
+    pub placed: bool,
+}
+
+/// A KHR_lights_punctual light as the file gives it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum PunctualKind {
+    /// Parallel light, intensity in lux.
+    Directional,
+    /// Point light, intensity in candela.
+    Point,
+    /// Spot light, intensity in candela, cone angles in radians.
+    Spot {
+        /// Inner cone angle.
+        inner_cone_angle: f32,
+        /// Outer cone angle.
+        outer_cone_angle: f32,
+    },
+}
+
+/// The source values of an imported light.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PunctualSource {
+    /// Kind and cone.
+    pub kind: PunctualKind,
+    /// Linear RGB colour.
+    pub color: [f32; 3],
+    /// Intensity (candela or lux).
+    pub intensity: f32,
+    /// Range beyond which the light has no effect; `None` is infinite.
+    pub range: Option<f32>,
+}
+
+/// A light of the scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneLight {
+    /// Name from the file.
+    pub name: Option<String>,
+    /// The GL light in world space.
+    pub gl: Light,
+    /// Cull distance: the light lights nothing farther than this (from its range).
+    pub range: Option<f32>,
+    /// The imported values, for lights from a file.
+    pub source: Option<PunctualSource>,
+    /// Whether the light is on.
+    pub enabled: bool,
+}
+
+/// glTF alpha modes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum AlphaMode {
+    /// Alpha ignored.
+    #[default]
+    Opaque,
+    /// Fragments with alpha below the cutoff are discarded.
+    Mask {
+        /// The cutoff.
+        cutoff: f32,
+    },
+    /// Alpha blending, drawn after opaque geometry.
+    Blend,
+}
+
+/// The source of a material's values.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum MaterialSource {
+    /// glTF core metallic-roughness.
+    MetallicRoughness {
+        /// Linear RGBA base colour factor.
+        base_color: [f32; 4],
+        /// Metallic factor.
+        metallic: f32,
+        /// Roughness factor.
+        roughness: f32,
+        /// Emissive factor times KHR_materials_emissive_strength.
+        emissive: [f32; 3],
+    },
+    /// KHR_materials_pbrSpecularGlossiness.
+    SpecularGlossiness {
+        /// Linear RGBA diffuse factor.
+        diffuse: [f32; 4],
+        /// Linear specular factor.
+        specular: [f32; 3],
+        /// Glossiness factor.
+        glossiness: f32,
+        /// Emissive factor times strength.
+        emissive: [f32; 3],
+    },
+    /// KHR_materials_unlit: the base colour, no lighting.
+    Unlit {
+        /// Linear RGBA base colour factor.
+        base_color: [f32; 4],
+    },
+}
+
+/// Which texture slot a [`TextureRef`] fills, and so how its texels are decoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ColorSpace {
+    /// sRGB-encoded colour (base colour, emissive, diffuse of spec-gloss).
+    Srgb,
+    /// Linear data (metallic-roughness, normal, occlusion).
+    Linear,
+}
+
+/// KHR_texture_transform.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TextureTransform {
+    /// UV offset.
+    pub offset: [f32; 2],
+    /// Rotation in radians, counter-clockwise in UV space.
+    pub rotation: f32,
+    /// UV scale.
+    pub scale: [f32; 2],
+}
+
+/// glTF sampler wrap modes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Wrap {
+    /// Repeat (the default).
+    #[default]
+    Repeat,
+    /// Mirrored repeat.
+    MirroredRepeat,
+    /// Clamp to edge.
+    ClampToEdge,
+}
+
+/// A reference from a material to an image.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TextureRef {
+    /// Index into [`Scene::images`].
+    pub image: usize,
+    /// `TEXCOORD_n` set used (after KHR_texture_transform's override).
+    pub tex_coord: u32,
+    /// How the image's texels are to be decoded.
+    pub color_space: ColorSpace,
+    /// Horizontal and vertical wrap.
+    pub wrap: [Wrap; 2],
+    /// Linear (true) or nearest magnification.
+    pub linear_filter: bool,
+    /// Texture transform, if any.
+    pub transform: Option<TextureTransform>,
+}
+
+/// Textures of a material.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MaterialTextures {
+    /// Base colour (or spec-gloss diffuse): modulates ambient and diffuse.
+    pub base_color: Option<TextureRef>,
+    /// Emissive: modulates the emission.
+    pub emissive: Option<TextureRef>,
+    /// Metallic (blue) and roughness (green), mapped per texel.
+    pub metallic_roughness: Option<TextureRef>,
+    /// Tangent-space normals (listed; not used by the GL model).
+    pub normal: Option<TextureRef>,
+    /// Ambient occlusion (red): scales the ambient terms.
+    pub occlusion: Option<TextureRef>,
+}
+
+/// A material: its source values and the Phong/GL material they map to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneMaterial {
+    /// Name from the file.
+    pub name: Option<String>,
+    /// Source values.
+    pub source: MaterialSource,
+    /// The mapped GL material (the same on both sides).
+    pub phong: Materials,
+    /// Whether lighting applies (false for unlit materials).
+    pub lit: bool,
+    /// Alpha mode.
+    pub alpha: AlphaMode,
+    /// Two-sided: no culling, two-sided lighting.
+    pub double_sided: bool,
+    /// Textures.
+    pub textures: MaterialTextures,
+    /// Shininess before clamping to OpenGL's [0, 128], when it was clamped.
+    pub shininess_unclamped: Option<f32>,
+}
+
+/// A decoded image: RGBA8 texels, row-major from the top-left.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Image {
+    /// Name or URI from the file.
+    pub name: Option<String>,
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// `width * height * 4` bytes.
+    pub rgba8: Vec<u8>,
+}
