@@ -2,7 +2,7 @@
 //! by the phong libraries.
 
 use std::io::{Read, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
@@ -29,6 +29,57 @@ enum Command {
         #[arg(long)]
         unclamped: bool,
     },
+    /// Summarise a glTF file: counts, every material and light with its source values,
+    /// GL parameters and approximation error, and every import warning.
+    ///
+    /// Exits 0 when the file loads, 1 with one error naming the problem when it does not.
+    Inspect {
+        /// The .gltf or .glb file.
+        file: PathBuf,
+        /// Print the report as JSON (a stable interface) instead of text.
+        #[arg(long)]
+        json: bool,
+        /// GL light colour per candela or lux of the file's lights.
+        #[arg(long, default_value_t = 1.0)]
+        exposure: f32,
+    },
+}
+
+/// Exit status of a file that does not load.
+const EXIT_LOAD_FAILED: u8 = 1;
+
+fn inspect(file: &Path, json: bool, exposure: f32) -> anyhow::Result<String> {
+    anyhow::ensure!(
+        exposure.is_finite() && exposure >= 0.0,
+        "--exposure {exposure} must be a finite number >= 0"
+    );
+    let options = phong_gltf::ImportOptions {
+        exposure,
+        ..phong_gltf::ImportOptions::default()
+    };
+    let import = phong_gltf::import_file(file, &options)
+        .with_context(|| format!("cannot load {}", file.display()))?;
+    let report = phong_gltf::inspect::InspectReport::new(&import);
+    Ok(if json {
+        let mut text =
+            serde_json::to_string_pretty(&report).context("cannot write the report as JSON")?;
+        text.push('\n');
+        text
+    } else {
+        report.to_text()
+    })
+}
+
+fn print(text: &str) -> ExitCode {
+    let mut stdout = std::io::stdout().lock();
+    if stdout
+        .write_all(text.as_bytes())
+        .and_then(|()| stdout.flush())
+        .is_err()
+    {
+        return ExitCode::FAILURE;
+    }
+    ExitCode::SUCCESS
 }
 
 /// Exit status for input that the command rejects (the `phong eval` contract).
@@ -65,20 +116,21 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Eval { file, unclamped } => match eval(file.as_ref(), unclamped) {
-            Ok(json) => {
-                let mut stdout = std::io::stdout().lock();
-                if stdout
-                    .write_all(json.as_bytes())
-                    .and_then(|()| stdout.flush())
-                    .is_err()
-                {
-                    return ExitCode::FAILURE;
-                }
-                ExitCode::SUCCESS
-            }
+            Ok(json) => print(&json),
             Err(e) => {
                 eprintln!("phong eval: {e:#}");
                 ExitCode::from(EXIT_BAD_INPUT)
+            }
+        },
+        Command::Inspect {
+            file,
+            json,
+            exposure,
+        } => match inspect(&file, json, exposure) {
+            Ok(text) => print(&text),
+            Err(e) => {
+                eprintln!("phong inspect: {e:#}");
+                ExitCode::from(EXIT_LOAD_FAILED)
             }
         },
     }

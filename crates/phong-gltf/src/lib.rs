@@ -23,6 +23,7 @@
 
 mod accessor;
 mod error;
+pub mod inspect;
 pub mod light;
 mod material;
 mod source;

@@ -3,7 +3,9 @@
 
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
-use phong_scene::mapping::{from_metallic_roughness, gl_material, phong_terms, unlit_material};
+use phong_scene::mapping::{
+    brdf_error, from_metallic_roughness, gl_material, phong_terms, unlit_material,
+};
 use phong_scene::{
     AlphaMode, ColorSpace, Image, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
     TextureTransform, Wrap,
@@ -119,6 +121,7 @@ pub(crate) fn convert(
     if textures.normal.is_some() {
         warnings.push(format!("material {index}: normal texture listed but not used (the GL model lights with vertex normals)"));
     }
+    let mut mapping_error = None;
     let (source, phong, lit, shininess_unclamped) = if material.unlit() {
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
         let m = unlit_material(base_color);
@@ -163,6 +166,14 @@ pub(crate) fn convert(
             pbr.metallic_factor(),
             pbr.roughness_factor(),
         );
+        mapping_error = Some(brdf_error(
+            base_color.truncate(),
+            pbr.metallic_factor(),
+            pbr.roughness_factor(),
+            terms.diffuse,
+            terms.specular,
+            terms.shininess,
+        ));
         (
             MaterialSource::MetallicRoughness {
                 base_color: base_color.to_array(),
@@ -191,5 +202,6 @@ pub(crate) fn convert(
         double_sided: material.double_sided(),
         textures,
         shininess_unclamped,
+        mapping_error,
     }
 }

@@ -147,3 +147,187 @@ mod tests {
         m.validate().expect("legal");
     }
 }
+
+/// Error statistics of a mapping against the glTF reference BRDF, linear RGB.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BrdfError {
+    /// Root mean square difference over the direction grid and the three channels.
+    pub rms: f64,
+    /// Largest difference.
+    pub max: f64,
+}
+
+/// The glTF 2.0 reference BRDF (specification, Appendix B: GGX with height-correlated
+/// Smith visibility and Lambert, dielectric Fresnel mix with IOR 1.5, conductor Fresnel
+/// for metals, mixed by metallic) times `pi * n.l`: the colour GL's convention gives a
+/// surface under a unit light (a white Lambertian surface facing the light is 1).
+#[must_use]
+pub fn reference_brdf_colour(
+    base_color: glam::DVec3,
+    metallic: f64,
+    roughness: f64,
+    n_dot_l: f64,
+    n_dot_v: f64,
+    n_dot_h: f64,
+    v_dot_h: f64,
+) -> glam::DVec3 {
+    use std::f64::consts::PI;
+    if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
+        return glam::DVec3::ZERO;
+    }
+    let alpha = (roughness * roughness).max(1e-4);
+    let a2 = alpha * alpha;
+    let visibility = 1.0
+        / ((n_dot_l + (a2 + (1.0 - a2) * n_dot_l * n_dot_l).sqrt())
+            * (n_dot_v + (a2 + (1.0 - a2) * n_dot_v * n_dot_v).sqrt()));
+    let d = if n_dot_h > 0.0 {
+        a2 / (PI * (n_dot_h * n_dot_h * (a2 - 1.0) + 1.0).powi(2))
+    } else {
+        0.0
+    };
+    let specular = visibility * d;
+    let schlick = (1.0 - v_dot_h.abs()).powi(5);
+    let f0 = f64::from(DIELECTRIC_F0);
+    let fr = f0 + (1.0 - f0) * schlick;
+    let dielectric = base_color / PI * (1.0 - fr) + glam::DVec3::splat(specular * fr);
+    let metal = specular * (base_color + (glam::DVec3::ONE - base_color) * schlick);
+    (dielectric * (1.0 - metallic) + metal * metallic) * PI * n_dot_l
+}
+
+/// The GL colour of a material's diffuse and specular terms under a unit white light
+/// (no ambient, emission or clamping).
+#[must_use]
+pub fn gl_colour(
+    diffuse: glam::DVec3,
+    specular: glam::DVec3,
+    shininess: f64,
+    n_dot_l: f64,
+    n_dot_h: f64,
+) -> glam::DVec3 {
+    if n_dot_l <= 0.0 {
+        return glam::DVec3::ZERO;
+    }
+    let spec = if shininess == 0.0 {
+        1.0
+    } else {
+        n_dot_h.max(0.0).powf(shininess)
+    };
+    diffuse * n_dot_l + specular * spec
+}
+
+/// Compares GL terms with the reference BRDF of a metallic-roughness surface over a grid
+/// of light and view directions on the hemisphere (polar angles 0-80 degrees in 9 steps,
+/// azimuths in 12 steps, each).
+#[must_use]
+pub fn brdf_error(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+    diffuse: Vec3,
+    specular: Vec3,
+    shininess: f32,
+) -> BrdfError {
+    use glam::DVec3;
+    let directions: Vec<DVec3> = (0..9)
+        .flat_map(|i| {
+            let theta = (i as f64 * 10.0).to_radians();
+            let steps = if i == 0 { 1 } else { 12 };
+            (0..steps).map(move |j| {
+                let phi = j as f64 * std::f64::consts::TAU / 12.0;
+                DVec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                )
+            })
+        })
+        .collect();
+    let base = base_color.as_dvec3();
+    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
+    for &l in &directions {
+        for &v in &directions {
+            let h = (l + v).normalize();
+            let reference = reference_brdf_colour(
+                base,
+                f64::from(metallic),
+                f64::from(roughness),
+                l.z,
+                v.z,
+                h.z,
+                v.dot(h),
+            );
+            let gl = gl_colour(
+                diffuse.as_dvec3(),
+                specular.as_dvec3(),
+                f64::from(shininess),
+                l.z,
+                h.z,
+            );
+            for d in (gl - reference).abs().to_array() {
+                sum += d * d;
+                max = max.max(d);
+                count += 1;
+            }
+        }
+    }
+    BrdfError {
+        rms: (sum / count as f64).sqrt(),
+        max,
+    }
+}
+
+/// assimp's mapping, for comparison: diffuse = base colour, no specular colour,
+/// `Ns = 1000 (1 - roughness)^2` (clamped to GL's 128).
+#[must_use]
+pub fn assimp_terms(base_color: Vec3, roughness: f32) -> PhongTerms {
+    let n = 1000.0 * (1.0 - roughness.clamp(0.0, 1.0)).powi(2);
+    PhongTerms {
+        diffuse: base_color,
+        specular: Vec3::ZERO,
+        shininess: n.min(MAX_SHININESS),
+        shininess_unclamped: n,
+    }
+}
+
+#[cfg(test)]
+mod brdf_tests {
+    use super::*;
+
+    #[test]
+    fn white_lambertian_facing_the_light_is_one() {
+        // Fully rough dielectric seen and lit head-on: diffuse (1 - F) plus a small specular.
+        let c = reference_brdf_colour(glam::DVec3::ONE, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0);
+        assert!((c.x - 1.0).abs() < 0.1, "{c}");
+    }
+
+    #[test]
+    fn the_closed_form_beats_assimp_on_a_shiny_dielectric_and_a_metal() {
+        for (base, metallic, roughness) in [
+            (Vec3::new(0.8, 0.2, 0.1), 0.0, 0.5),
+            (Vec3::new(0.9, 0.7, 0.3), 1.0, 0.6),
+        ] {
+            let ours = from_metallic_roughness(base, metallic, roughness);
+            let e_ours = brdf_error(
+                base,
+                metallic,
+                roughness,
+                ours.diffuse,
+                ours.specular,
+                ours.shininess,
+            );
+            let theirs = assimp_terms(base, roughness);
+            let e_theirs = brdf_error(
+                base,
+                metallic,
+                roughness,
+                theirs.diffuse,
+                theirs.specular,
+                theirs.shininess,
+            );
+            assert!(
+                e_ours.rms < e_theirs.rms,
+                "{base} m{metallic} r{roughness}: ours {e_ours:?}, assimp {e_theirs:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! The `phong inspect` report: a scene summary, every material and light with its source
+//! values, its GL parameters and its approximation error, and every warning.
+//!
+//! [`InspectReport`]'s JSON form is a stable interface: `triangles` (drawn, after
+//! instancing), `materials`, `lights` (each with `type` = `directional`, `point` or
+//! `spot`, its `source` values and `gl`: the GL light in `phong eval`'s field names),
+//! `cameras` and `warnings` are always present.
+
+use std::fmt::Write;
+
+use phong_core::{Light, Material};
+use phong_scene::mapping::BrdfError;
+use phong_scene::{AlphaMode, MaterialSource, Projection, PunctualKind, PunctualSource};
+use serde::Serialize;
+
+use crate::{Import, LightFit};
+
+/// One material of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MaterialEntry {
+    /// Index in the file.
+    pub index: usize,
+    /// Name.
+    pub name: Option<String>,
+    /// Source values.
+    pub source: MaterialSource,
+    /// The GL material (front and back alike).
+    pub gl: Material,
+    /// Whether lighting applies.
+    pub lit: bool,
+    /// Alpha mode.
+    pub alpha: AlphaMode,
+    /// Two-sided.
+    pub double_sided: bool,
+    /// Texture slots in use.
+    pub textures: Vec<&'static str>,
+    /// Shininess before the clamp to 128, when clamped.
+    pub shininess_unclamped: Option<f32>,
+    /// Error against the glTF reference BRDF.
+    pub mapping_error: Option<BrdfError>,
+}
+
+/// One light of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LightEntry {
+    /// Index in the file's KHR_lights_punctual list.
+    pub index: usize,
+    /// Name.
+    pub name: Option<String>,
+    /// `directional`, `point` or `spot`.
+    #[serde(rename = "type")]
+    pub kind: &'static str,
+    /// KHR values.
+    pub source: PunctualSource,
+    /// The GL light, in world space.
+    pub gl: Light,
+    /// Whether a node places it.
+    pub enabled: bool,
+    /// Fit errors.
+    pub fit: LightFit,
+}
+
+/// One camera of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CameraEntry {
+    /// Index.
+    pub index: usize,
+    /// Name.
+    pub name: Option<String>,
+    /// Projection.
+    pub projection: Projection,
+    /// Whether a node places it.
+    pub placed: bool,
+}
+
+/// The whole report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct InspectReport {
+    /// Nodes placing a mesh.
+    pub instances: usize,
+    /// Meshes in the file.
+    pub meshes: usize,
+    /// Triangles drawn, after instancing.
+    pub triangles: usize,
+    /// Triangles in the meshes, each mesh once.
+    pub unique_triangles: usize,
+    /// Images decoded.
+    pub textures: usize,
+    /// Materials.
+    pub materials: Vec<MaterialEntry>,
+    /// Lights.
+    pub lights: Vec<LightEntry>,
+    /// Cameras.
+    pub cameras: Vec<CameraEntry>,
+    /// Scene bounds, min and max corners.
+    pub bounds: Option<[[f32; 3]; 2]>,
+    /// The default shadow plane `(A, B, C, D)`.
+    pub shadow_plane: [f64; 4],
+    /// Every warning of the import.
+    pub warnings: Vec<String>,
+}
+
+impl InspectReport {
+    /// Builds the report of an import.
+    #[must_use]
+    pub fn new(import: &Import) -> Self {
+        let scene = &import.scene;
+        let materials = scene
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(index, m)| {
+                let t = &m.textures;
+                let textures = [
+                    ("base_color", t.base_color.is_some()),
+                    ("emissive", t.emissive.is_some()),
+                    ("metallic_roughness", t.metallic_roughness.is_some()),
+                    ("normal", t.normal.is_some()),
+                    ("occlusion", t.occlusion.is_some()),
+                ]
+                .into_iter()
+                .filter_map(|(name, used)| used.then_some(name))
+                .collect();
+                MaterialEntry {
+                    index,
+                    name: m.name.clone(),
+                    source: m.source,
+                    gl: m.phong.front,
+                    lit: m.lit,
+                    alpha: m.alpha,
+                    double_sided: m.double_sided,
+                    textures,
+                    shininess_unclamped: m.shininess_unclamped,
+                    mapping_error: m.mapping_error,
+                }
+            })
+            .collect();
+        let lights = scene
+            .lights
+            .iter()
+            .enumerate()
+            .filter_map(|(index, l)| {
+                let source = l.source?;
+                Some(LightEntry {
+                    index,
+                    name: l.name.clone(),
+                    kind: match source.kind {
+                        PunctualKind::Directional => "directional",
+                        PunctualKind::Point => "point",
+                        PunctualKind::Spot { .. } => "spot",
+                    },
+                    source,
+                    gl: l.gl,
+                    enabled: l.enabled,
+                    fit: import
+                        .report
+                        .light_fits
+                        .get(index)
+                        .copied()
+                        .unwrap_or_default(),
+                })
+            })
+            .collect();
+        let cameras = scene
+            .cameras
+            .iter()
+            .enumerate()
+            .map(|(index, c)| CameraEntry {
+                index,
+                name: c.name.clone(),
+                projection: c.projection,
+                placed: c.placed,
+            })
+            .collect();
+        Self {
+            instances: scene.instances.len(),
+            meshes: scene.meshes.len(),
+            triangles: scene.drawn_triangles(),
+            unique_triangles: scene
+                .meshes
+                .iter()
+                .map(phong_scene::Mesh::triangle_count)
+                .sum(),
+            textures: scene.images.len(),
+            materials,
+            lights,
+            cameras,
+            bounds: (!scene.bounds.is_empty())
+                .then(|| [scene.bounds.min.to_array(), scene.bounds.max.to_array()]),
+            shadow_plane: scene.shadow_plane.to_array(),
+            warnings: import.report.warnings.clone(),
+        }
+    }
+
+    /// The report as readable text.
+    #[must_use]
+    pub fn to_text(&self) -> String {
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "{} triangles drawn ({} unique) by {} mesh instances of {} meshes; {} materials, {} lights, {} cameras, {} textures",
+            self.triangles,
+            self.unique_triangles,
+            self.instances,
+            self.meshes,
+            self.materials.len(),
+            self.lights.len(),
+            self.cameras.len(),
+            self.textures
+        );
+        if let Some([min, max]) = self.bounds {
+            let _ = writeln!(
+                out,
+                "bounds {min:?} .. {max:?}; shadow plane {:?}",
+                self.shadow_plane
+            );
+        }
+        for m in &self.materials {
+            let name = m.name.as_deref().unwrap_or("(unnamed)");
+            let _ = writeln!(out, "\nmaterial {} {name}: {:?}", m.index, m.source);
+            let g = &m.gl;
+            let _ = writeln!(
+                out,
+                "  GL: diffuse {:?} specular {:?} shininess {} emission {:?}{}{}",
+                g.diffuse.to_array(),
+                g.specular.truncate().to_array(),
+                g.shininess,
+                g.emission.truncate().to_array(),
+                if m.lit { "" } else { " (unlit)" },
+                if m.double_sided { ", two-sided" } else { "" }
+            );
+            if let Some(e) = m.mapping_error {
+                let _ = writeln!(
+                    out,
+                    "  error against the glTF BRDF: RMS {:.4}, max {:.4}",
+                    e.rms, e.max
+                );
+            }
+            if !m.textures.is_empty() {
+                let _ = writeln!(out, "  textures: {}", m.textures.join(", "));
+            }
+        }
+        for l in &self.lights {
+            let name = l.name.as_deref().unwrap_or("(unnamed)");
+            let g = &l.gl;
+            let _ = writeln!(
+                out,
+                "\nlight {} {name}: {} colour {:?} intensity {} range {:?}{}",
+                l.index,
+                l.kind,
+                l.source.color,
+                l.source.intensity,
+                l.source.range,
+                if l.enabled {
+                    ""
+                } else {
+                    " (not placed: disabled)"
+                }
+            );
+            let _ = writeln!(
+                out,
+                "  GL: position {:?} diffuse {:?} attenuation ({}, {}, {}) spot direction {:?} cutoff {} exponent {:.3}",
+                g.position.to_array(),
+                g.diffuse.truncate().to_array(),
+                g.constant_attenuation,
+                g.linear_attenuation,
+                g.quadratic_attenuation,
+                g.spot_direction.to_array(),
+                g.spot_cutoff,
+                g.spot_exponent
+            );
+            if l.kind == "spot" {
+                let _ = writeln!(
+                    out,
+                    "  cone fit: RMS {:.4}, max {:.4}, step at the cutoff {:.4}",
+                    l.fit.cone_rms, l.fit.cone_max, l.fit.cone_edge_step
+                );
+            }
+        }
+        for c in &self.cameras {
+            let _ = writeln!(
+                out,
+                "\ncamera {} {}: {:?}{}",
+                c.index,
+                c.name.as_deref().unwrap_or("(unnamed)"),
+                c.projection,
+                if c.placed { "" } else { " (not placed)" }
+            );
+        }
+        if !self.warnings.is_empty() {
+            let _ = writeln!(out, "\nwarnings:");
+            for w in &self.warnings {
+                let _ = writeln!(out, "  {w}");
+            }
+        }
+        out
+    }
+}
