@@ -43,9 +43,64 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         exposure: f32,
     },
+    /// Convert a scene: IN is .gltf, .glb or a phong scene .json; OUT's extension picks
+    /// the format: .obj (with .mtl and textures beside), .json, .gltf or .glb.
+    ///
+    /// Never overwrites IN; refuses an existing OUT unless --force; writes atomically.
+    Convert {
+        /// Input scene.
+        input: PathBuf,
+        /// Output file.
+        output: PathBuf,
+        /// Replace existing output files.
+        #[arg(long)]
+        force: bool,
+        /// GL light colour per candela or lux of the input's glTF lights.
+        #[arg(long, default_value_t = 1.0)]
+        exposure: f32,
+    },
 }
 
-/// Exit status of a file that does not load.
+/// Loads a scene from glTF/GLB or phong scene JSON.
+fn load_scene(input: &Path, exposure: f32) -> anyhow::Result<phong_scene::Scene> {
+    anyhow::ensure!(
+        exposure.is_finite() && exposure >= 0.0,
+        "--exposure {exposure} must be a finite number >= 0"
+    );
+    let is_json = input
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_json {
+        let text = std::fs::read_to_string(input)
+            .with_context(|| format!("cannot read {}", input.display()))?;
+        return phong_scene::Scene::from_json(&text)
+            .with_context(|| format!("{} is not a phong scene", input.display()));
+    }
+    let options = phong_gltf::ImportOptions {
+        exposure,
+        ..phong_gltf::ImportOptions::default()
+    };
+    let import = phong_gltf::import_file(input, &options)
+        .with_context(|| format!("cannot load {}", input.display()))?;
+    for warning in &import.report.warnings {
+        eprintln!("warning: {warning}");
+    }
+    Ok(import.scene)
+}
+
+fn convert(input: &Path, output: &Path, force: bool, exposure: f32) -> anyhow::Result<String> {
+    // Checked before loading, so a bad output name costs nothing.
+    phong_convert::Format::of(output)?;
+    let scene = load_scene(input, exposure)?;
+    let written = phong_convert::convert(&scene, input, output, force)?;
+    Ok(written
+        .iter()
+        .map(|p| format!("wrote {}\n", p.display()))
+        .collect())
+}
+
+/// Exit status of a file that does not load or convert.
 const EXIT_LOAD_FAILED: u8 = 1;
 
 fn inspect(file: &Path, json: bool, exposure: f32) -> anyhow::Result<String> {
@@ -130,6 +185,18 @@ fn main() -> ExitCode {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong inspect: {e:#}");
+                ExitCode::from(EXIT_LOAD_FAILED)
+            }
+        },
+        Command::Convert {
+            input,
+            output,
+            force,
+            exposure,
+        } => match convert(&input, &output, force, exposure) {
+            Ok(text) => print(&text),
+            Err(e) => {
+                eprintln!("phong convert: {e:#}");
                 ExitCode::from(EXIT_LOAD_FAILED)
             }
         },

@@ -173,11 +173,17 @@ pub fn import_slice(
         .cameras()
         .map(|c| convert_camera(&c, Mat4::IDENTITY, false))
         .collect();
-    let sources: Vec<(Option<String>, PunctualSource)> = document
+    let sources: Vec<(Option<String>, PunctualSource, Option<phong_core::Light>)> = document
         .lights()
         .map(|lights| {
             lights
-                .map(|l| (l.name().map(str::to_owned), punctual_source(&l)))
+                .map(|l| {
+                    (
+                        l.name().map(str::to_owned),
+                        punctual_source(&l),
+                        phong_extra(l.extras(), "gl"),
+                    )
+                })
                 .collect()
         })
         .unwrap_or_default();
@@ -226,17 +232,28 @@ pub fn import_slice(
             "mesh {mesh} is not drawn by the scene and cannot be read: {error}"
         ));
     }
-    for (i, ((name, source), placement)) in sources.into_iter().zip(light_placement).enumerate() {
+    for (i, ((name, source, saved), placement)) in
+        sources.into_iter().zip(light_placement).enumerate()
+    {
         if placement.is_none() {
             report.warnings.push(format!(
                 "light {i}: no node places it; it is listed but disabled"
             ));
         }
-        let (gl, fit) = light::gl_light(
+        let (mut gl, fit) = light::gl_light(
             &source,
             placement.unwrap_or(Mat4::IDENTITY),
             options.exposure,
         );
+        // GL values saved by phong (possibly edited) win over the mapping, when legal.
+        if let Some(saved) = saved {
+            match saved.validate() {
+                Ok(()) => gl = saved,
+                Err(e) => report
+                    .warnings
+                    .push(format!("light {i}: saved GL values ignored: {e}")),
+            }
+        }
         if let Some(range) = source.range {
             report.warnings.push(format!(
                 "light {i}: range {range} has no GL form; the light is culled beyond it (falloff error over [0, range]: max {:.3}, RMS {:.3})",
@@ -525,6 +542,15 @@ fn check_mesh_references(value: &serde_json::Value) -> Result<(), ImportError> {
         }
     }
     Ok(())
+}
+
+/// `extras.phong.<key>` of an element, as written by phong's glTF export.
+pub(crate) fn phong_extra<T: serde::de::DeserializeOwned>(
+    extras: &gltf::json::Extras,
+    key: &str,
+) -> Option<T> {
+    let value: serde_json::Value = serde_json::from_str(extras.as_ref()?.get()).ok()?;
+    serde_json::from_value(value.get("phong")?.get(key)?.clone()).ok()
 }
 
 fn punctual_source(light: &gltf::khr_lights_punctual::Light<'_>) -> PunctualSource {

@@ -72,6 +72,16 @@ fn info_ref(
     texture_ref(&info.texture(), tex_coord, transform, color_space, images)
 }
 
+/// Mean of the green (roughness) and blue (metallic) channels, in [0, 1].
+fn mean_green_blue(image: &Image) -> (f32, f32) {
+    let texels = image.rgba8.chunks_exact(4);
+    let n = texels.len().max(1) as f64;
+    let (g, b) = texels.fold((0u64, 0u64), |(g, b), t| {
+        (g + u64::from(t[1]), b + u64::from(t[2]))
+    });
+    ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
+}
+
 /// Converts one material.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
@@ -161,15 +171,25 @@ pub(crate) fn convert(
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
         textures.metallic_roughness =
             info_ref(pbr.metallic_roughness_texture(), ColorSpace::Linear, images);
-        let terms = from_metallic_roughness(
-            base_color.truncate(),
-            pbr.metallic_factor(),
-            pbr.roughness_factor(),
-        );
+        // One GL material per glTF material: with a metallic-roughness texture, its mean
+        // texel stands for the surface (the renderer applies the texture per texel).
+        let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+        if let Some(image) = textures
+            .metallic_roughness
+            .and_then(|t| images.get(t.image))
+        {
+            let (g, b) = mean_green_blue(image);
+            metallic *= b;
+            roughness *= g;
+            warnings.push(format!(
+                "material {index}: GL values use the mean of its metallic-roughness texture (metallic {metallic:.3}, roughness {roughness:.3})"
+            ));
+        }
+        let terms = from_metallic_roughness(base_color.truncate(), metallic, roughness);
         mapping_error = Some(brdf_error(
             base_color.truncate(),
-            pbr.metallic_factor(),
-            pbr.roughness_factor(),
+            metallic,
+            roughness,
             terms.diffuse,
             terms.specular,
             terms.shininess,
@@ -186,6 +206,14 @@ pub(crate) fn convert(
             (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped),
         )
     };
+    // GL values saved by phong (possibly edited) win over the mapping, when legal.
+    let mut phong = phong;
+    if let Some(saved) = crate::phong_extra::<phong_core::Material>(material.extras(), "gl") {
+        match saved.validate() {
+            Ok(()) => phong = saved,
+            Err(e) => warnings.push(format!("material {index}: saved GL values ignored: {e}")),
+        }
+    }
     let alpha = match material.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
         gltf::material::AlphaMode::Mask => AlphaMode::Mask {

@@ -1,0 +1,191 @@
+//! # phong-convert
+//!
+//! Writes a [`Scene`] by the output's extension:
+//! - `.obj` with a `.mtl` beside it (Ka, Kd, Ks, Ns, Ke, d, illum, map_Kd, map_Ke; the
+//!   textures written beside as PNG), geometry in world space;
+//! - `.json`: the phong scene description ([`Scene::to_json`]), GL parameters included;
+//! - `.gltf` (one file, buffer and images as data URIs) or `.glb`: the scene as glTF 2.0
+//!   with its lights as KHR_lights_punctual and every GL material and light under
+//!   `extras.phong.gl`, which phong's importer restores, so edited GL values survive a
+//!   round trip.
+//!
+//! Files are never overwritten unless asked, the input never: each is written to a
+//! temporary file in its folder and renamed into place (`tempfile`'s persist), all
+//! targets are checked before the first is written.
+
+mod gltf_out;
+mod obj;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use phong_scene::Scene;
+
+/// Why a conversion failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ConvertError {
+    /// The output's extension names no format phong writes.
+    #[error("{0}: unknown output format (use .obj, .json, .gltf or .glb)")]
+    UnknownFormat(PathBuf),
+    /// The output is the input.
+    #[error("{0} is the input file: phong never overwrites its input")]
+    SameAsInput(PathBuf),
+    /// An output exists and `force` is off.
+    #[error("{0} exists: pass --force to replace it")]
+    Exists(PathBuf),
+    /// Writing failed.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A texture could not be encoded as PNG.
+    #[error("cannot encode image {index} as PNG: {reason}")]
+    Image {
+        /// Image index.
+        index: usize,
+        /// The cause.
+        reason: String,
+    },
+}
+
+/// Output formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// Wavefront OBJ and MTL.
+    Obj,
+    /// phong scene JSON.
+    Json,
+    /// glTF JSON with embedded data.
+    Gltf,
+    /// Binary glTF.
+    Glb,
+}
+
+impl Format {
+    /// The format an output path asks for.
+    pub fn of(path: &Path) -> Result<Self, ConvertError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
+            Some("obj") => Ok(Format::Obj),
+            Some("json") => Ok(Format::Json),
+            Some("gltf") => Ok(Format::Gltf),
+            Some("glb") => Ok(Format::Glb),
+            _ => Err(ConvertError::UnknownFormat(path.to_path_buf())),
+        }
+    }
+}
+
+/// One file to write.
+pub(crate) struct OutputFile {
+    pub path: PathBuf,
+    pub bytes: Vec<u8>,
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+/// Writes `files` atomically, after checking that none is `input` and, unless `force`,
+/// none exists.
+fn write_all(files: &[OutputFile], input: &Path, force: bool) -> Result<(), ConvertError> {
+    for f in files {
+        if same_file(&f.path, input) {
+            return Err(ConvertError::SameAsInput(f.path.clone()));
+        }
+        if !force && f.path.exists() {
+            return Err(ConvertError::Exists(f.path.clone()));
+        }
+    }
+    for f in files {
+        let io = |source| ConvertError::Io {
+            path: f.path.clone(),
+            source,
+        };
+        let dir = f
+            .path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        // Ordinary file permissions (0666 less the umask), not a temporary file's 0600.
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".phong-").suffix(".tmp");
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let mut tmp = builder.tempfile_in(dir).map_err(io)?;
+        tmp.write_all(&f.bytes).map_err(io)?;
+        tmp.as_file().sync_all().map_err(io)?;
+        if force {
+            tmp.persist(&f.path).map_err(|e| io(e.error))?;
+        } else {
+            tmp.persist_noclobber(&f.path).map_err(|e| io(e.error))?;
+        }
+    }
+    Ok(())
+}
+
+/// PNG bytes of an image.
+pub(crate) fn png(scene: &Scene, index: usize) -> Result<Vec<u8>, ConvertError> {
+    let image = &scene.images[index];
+    let buffer = image::RgbaImage::from_raw(image.width, image.height, image.rgba8.clone())
+        .ok_or_else(|| ConvertError::Image {
+            index,
+            reason: "texel data does not match its size".to_owned(),
+        })?;
+    let mut bytes = Vec::new();
+    buffer
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| ConvertError::Image {
+            index,
+            reason: e.to_string(),
+        })?;
+    Ok(bytes)
+}
+
+/// Writes `scene` (read from `input`) to `output`; returns the files written.
+pub fn convert(
+    scene: &Scene,
+    input: &Path,
+    output: &Path,
+    force: bool,
+) -> Result<Vec<PathBuf>, ConvertError> {
+    let files = match Format::of(output)? {
+        Format::Json => vec![OutputFile {
+            path: output.to_path_buf(),
+            bytes: scene
+                .to_json()
+                .map_err(|e| ConvertError::Io {
+                    path: output.to_path_buf(),
+                    source: e.into(),
+                })?
+                .into_bytes(),
+        }],
+        Format::Obj => obj::files(scene, output)?,
+        Format::Gltf => vec![OutputFile {
+            path: output.to_path_buf(),
+            bytes: gltf_out::gltf(scene)?,
+        }],
+        Format::Glb => vec![OutputFile {
+            path: output.to_path_buf(),
+            bytes: gltf_out::glb(scene)?,
+        }],
+    };
+    write_all(&files, input, force)?;
+    Ok(files.into_iter().map(|f| f.path).collect())
+}

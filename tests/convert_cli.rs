@@ -1,0 +1,243 @@
+//! End-to-end tests of `phong convert`: glTF -> phong -> glTF keeps lights and GL
+//! parameters (edited ones too), OBJ/MTL read back with a real OBJ parser (tobj) gives
+//! the same geometry and values, and no input or existing output is ever overwritten.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use phong_gltf::{ImportOptions, import_file};
+use support::shared_dir;
+
+fn phong(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_phong"))
+        .args(args)
+        .output()
+        .expect("run phong")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("phong-convert-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
+}
+
+fn convert(input: &Path, output: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "convert",
+        input.to_str().expect("utf-8"),
+        output.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(extra);
+    phong(&args)
+}
+
+fn ok(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn gltf_round_trip_keeps_lights_materials_and_geometry() {
+    let Some(shared) = shared_dir("the convert round-trip test") else {
+        return;
+    };
+    let dir = temp_dir("roundtrip");
+    for model in [
+        "BlenderIO-24_animation_pointer/24_animation_pointer.gltf",
+        "KHR_lights_punctual-SpecExample/lights.gltf",
+        "BoxTextured/glTF/BoxTextured.gltf",
+    ] {
+        let input = shared.join("gltf/real").join(model);
+        let original = import_file(&input, &ImportOptions::default())
+            .expect("imports")
+            .scene;
+        for ext in ["glb", "gltf"] {
+            let output = dir.join(format!("out.{ext}"));
+            ok(&convert(&input, &output, &["--force"]));
+            let back = import_file(&output, &ImportOptions::default())
+                .unwrap_or_else(|e| panic!("{model} -> {ext}: {e}"))
+                .scene;
+            assert_eq!(
+                back.drawn_triangles(),
+                original.drawn_triangles(),
+                "{model} {ext}"
+            );
+            assert_eq!(
+                back.materials.len(),
+                original.materials.len(),
+                "{model} {ext}"
+            );
+            for (a, b) in original.materials.iter().zip(&back.materials) {
+                assert_eq!(a.phong, b.phong, "{model} {ext}: GL material");
+                assert_eq!(a.source, b.source, "{model} {ext}: source");
+            }
+            assert_eq!(back.lights.len(), original.lights.len(), "{model} {ext}");
+            for (a, b) in original.lights.iter().zip(&back.lights) {
+                assert_eq!(a.source, b.source, "{model} {ext}: KHR values");
+                if a.enabled {
+                    let close = (a.gl.position - b.gl.position).abs().max_element() < 1e-4
+                        && (a.gl.spot_direction - b.gl.spot_direction)
+                            .abs()
+                            .max_element()
+                            < 1e-4;
+                    assert!(close, "{model} {ext}: {:?} vs {:?}", a.gl, b.gl);
+                    assert_eq!(a.gl.diffuse, b.gl.diffuse);
+                    assert_eq!(a.gl.spot_exponent, b.gl.spot_exponent);
+                }
+            }
+            assert_eq!(back.cameras.len(), original.cameras.len(), "{model} {ext}");
+            assert_eq!(back.images.len(), original.images.len(), "{model} {ext}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn edited_gl_values_survive_json_and_gltf() {
+    let Some(shared) = shared_dir("the convert edit test") else {
+        return;
+    };
+    let dir = temp_dir("edit");
+    let input = shared.join("gltf/real/BlenderIO-24_animation_pointer/24_animation_pointer.gltf");
+    let json = dir.join("scene.json");
+    ok(&convert(&input, &json, &[]));
+    // Edit as a user would: a spot exponent and a material's shininess in the JSON.
+    let mut scene: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("read")).expect("JSON");
+    let spot = scene["lights"]
+        .as_array_mut()
+        .expect("lights")
+        .iter_mut()
+        .find(|l| l["gl"]["spot_cutoff"].as_f64().is_some_and(|c| c < 180.0))
+        .expect("a spot light");
+    spot["gl"]["spot_exponent"] = serde_json::json!(77.0);
+    scene["materials"][0]["phong"]["front"]["shininess"] = serde_json::json!(99.0);
+    let edited = dir.join("edited.json");
+    std::fs::write(&edited, scene.to_string()).expect("write");
+    let gltf = dir.join("edited.gltf");
+    ok(&convert(&edited, &gltf, &[]));
+    let back = import_file(&gltf, &ImportOptions::default())
+        .expect("imports")
+        .scene;
+    assert!(
+        back.lights.iter().any(|l| l.gl.spot_exponent == 77.0),
+        "edited exponent lost"
+    );
+    assert_eq!(
+        back.materials[0].phong.front.shininess, 99.0,
+        "edited shininess lost"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn obj_reads_back_with_tobj() {
+    let Some(shared) = shared_dir("the OBJ export test") else {
+        return;
+    };
+    let dir = temp_dir("obj");
+    for model in [
+        "2CylinderEngine/2CylinderEngine.glb",
+        "BoxTextured/glTF/BoxTextured.gltf",
+        "PalmTree/PalmTree.gltf",
+    ] {
+        let input = shared.join("gltf/real").join(model);
+        let scene = import_file(&input, &ImportOptions::default())
+            .expect("imports")
+            .scene;
+        let output = dir.join("out.obj");
+        ok(&convert(&input, &output, &["--force"]));
+        let (models, materials) =
+            tobj::load_obj(&output, &tobj::LoadOptions::default()).expect("tobj reads it");
+        let materials = materials.expect("tobj reads the MTL");
+        let triangles: usize = models.iter().map(|m| m.mesh.indices.len() / 3).sum();
+        assert_eq!(triangles, scene.drawn_triangles(), "{model}");
+        // Geometry: the first instance's first vertex, in world space.
+        let instance = &scene.instances[0];
+        let v = instance.world_from_local.transform_point3(glam::Vec3::from(
+            scene.meshes[instance.mesh].primitives[0].positions[0],
+        ));
+        let p = &models[0].mesh.positions;
+        assert!(
+            (glam::Vec3::new(p[0], p[1], p[2]) - v).abs().max_element()
+                < 1e-4 * (1.0 + v.abs().max_element()),
+            "{model}"
+        );
+        // Materials: Kd, Ks, Ns as the GL material.
+        for (i, m) in scene.materials.iter().enumerate() {
+            let mtl = materials
+                .iter()
+                .find(|x| x.name == format!("material{i}"))
+                .expect("material written");
+            let kd = mtl.diffuse.expect("Kd");
+            assert_eq!(
+                kd,
+                m.phong.front.diffuse.truncate().to_array(),
+                "{model} material {i}"
+            );
+            assert_eq!(
+                mtl.specular.expect("Ks"),
+                m.phong.front.specular.truncate().to_array()
+            );
+            assert_eq!(mtl.shininess.expect("Ns"), m.phong.front.shininess);
+            if let Some(t) = m.textures.base_color {
+                let name = mtl.diffuse_texture.clone().expect("map_Kd");
+                assert!(dir.join(&name).is_file(), "{name} written beside");
+                let _ = t;
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn never_overwrites_the_input_or_an_existing_output() {
+    let Some(shared) = shared_dir("the convert safety test") else {
+        return;
+    };
+    let dir = temp_dir("safety");
+    let source = shared.join("gltf/real/BoxTextured/glTF-Binary/BoxTextured.glb");
+    let input = dir.join("box.glb");
+    std::fs::copy(&source, &input).expect("copy");
+    let before = std::fs::read(&input).expect("read");
+    // Output = input, even with --force.
+    let out = convert(&input, &input, &["--force"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("never overwrites its input"));
+    assert_eq!(
+        std::fs::read(&input).expect("read"),
+        before,
+        "input untouched"
+    );
+    // An existing output needs --force.
+    let output = dir.join("existing.json");
+    std::fs::write(&output, "keep me").expect("write");
+    let out = convert(&input, &output, &[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pass --force"));
+    assert_eq!(std::fs::read_to_string(&output).expect("read"), "keep me");
+    ok(&convert(&input, &output, &["--force"]));
+    assert!(
+        std::fs::read_to_string(&output)
+            .expect("read")
+            .starts_with('{')
+    );
+    // Unknown output format: refused before anything is read or written.
+    let out = convert(&input, &dir.join("out.fbx"), &[]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown output format"));
+    // No temporary files left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".phong-"))
+        .collect();
+    assert!(leftovers.is_empty());
+    let _ = std::fs::remove_dir_all(&dir);
+}
