@@ -9,7 +9,7 @@
 use std::fmt::Write;
 
 use phong_core::{Light, Material};
-use phong_scene::mapping::BrdfError;
+use phong_scene::mapping::MappingErrors;
 use phong_scene::{AlphaMode, MaterialSource, Projection, PunctualKind, PunctualSource};
 use serde::Serialize;
 
@@ -36,8 +36,8 @@ pub struct MaterialEntry {
     pub textures: Vec<&'static str>,
     /// Shininess before the clamp to 128, when clamped.
     pub shininess_unclamped: Option<f32>,
-    /// Error against the glTF reference BRDF.
-    pub mapping_error: Option<BrdfError>,
+    /// The mapping in use and the error of each candidate against the glTF reference BRDF.
+    pub mapping_error: Option<MappingErrors>,
 }
 
 /// One light of the report.
@@ -232,8 +232,14 @@ impl InspectReport {
             if let Some(e) = m.mapping_error {
                 let _ = writeln!(
                     out,
-                    "  error against the glTF BRDF: RMS {:.4}, max {:.4}",
-                    e.rms, e.max
+                    "  error against the glTF BRDF (RMS / max): closed form {:.4} / {:.4}, fitted {:.4} / {:.4}, assimp {:.4} / {:.4}; using {:?}",
+                    e.closed_form.rms,
+                    e.closed_form.max,
+                    e.fitted.rms,
+                    e.fitted.max,
+                    e.assimp.rms,
+                    e.assimp.max,
+                    e.used
                 );
             }
             if !m.textures.is_empty() {

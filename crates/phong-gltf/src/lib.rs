@@ -153,9 +153,10 @@ pub fn import_slice(
         &options.limits,
         &mut report.warnings,
     );
+    let mut mapping_cache = material::MappingCache::new();
     scene.materials = document
         .materials()
-        .map(|m| material::convert(&m, &scene.images, &mut report.warnings))
+        .map(|m| material::convert(&m, &scene.images, &mut mapping_cache, &mut report.warnings))
         .collect();
     // A mesh whose data cannot be read is an error only if the scene draws it.
     let mut mesh_errors = Vec::new();

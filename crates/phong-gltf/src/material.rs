@@ -4,7 +4,7 @@
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
 use phong_scene::mapping::{
-    brdf_error, from_metallic_roughness, gl_material, phong_terms, unlit_material,
+    MappingErrors, PhongTerms, choose_metallic_roughness, gl_material, phong_terms, unlit_material,
 };
 use phong_scene::{
     AlphaMode, ColorSpace, Image, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
@@ -82,10 +82,15 @@ fn mean_green_blue(image: &Image) -> (f32, f32) {
     ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
 }
 
+/// Mapped terms by (base colour, metallic, roughness) bits: files often repeat a material
+/// under several names, and the BRDF fit is the costly part of a material.
+pub(crate) type MappingCache = std::collections::HashMap<[u32; 5], (PhongTerms, MappingErrors)>;
+
 /// Converts one material.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
     images: &[Image],
+    cache: &mut MappingCache,
     warnings: &mut Vec<String>,
 ) -> SceneMaterial {
     let index = material.index().unwrap_or(0);
@@ -185,15 +190,12 @@ pub(crate) fn convert(
                 "material {index}: GL values use the mean of its metallic-roughness texture (metallic {metallic:.3}, roughness {roughness:.3})"
             ));
         }
-        let terms = from_metallic_roughness(base_color.truncate(), metallic, roughness);
-        mapping_error = Some(brdf_error(
-            base_color.truncate(),
-            metallic,
-            roughness,
-            terms.diffuse,
-            terms.specular,
-            terms.shininess,
-        ));
+        let base = base_color.truncate();
+        let key = [base.x.to_bits(), base.y.to_bits(), base.z.to_bits(), metallic.to_bits(), roughness.to_bits()];
+        let (terms, errors) = *cache
+            .entry(key)
+            .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness));
+        mapping_error = Some(errors);
         (
             MaterialSource::MetallicRoughness {
                 base_color: base_color.to_array(),

@@ -386,9 +386,9 @@ pub struct SceneMaterial {
     pub textures: MaterialTextures,
     /// Shininess before clamping to OpenGL's [0, 128], when it was clamped.
     pub shininess_unclamped: Option<f32>,
-    /// Error of the GL material against the glTF reference BRDF (metallic-roughness
-    /// materials; see [`mapping::brdf_error`]).
-    pub mapping_error: Option<mapping::BrdfError>,
+    /// How the GL material was chosen and how close each candidate mapping is to the
+    /// glTF reference BRDF (metallic-roughness materials).
+    pub mapping_error: Option<mapping::MappingErrors>,
 }
 
 /// A decoded image: RGBA8 texels, row-major from the top-left.

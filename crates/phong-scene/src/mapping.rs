@@ -215,65 +215,187 @@ pub fn gl_colour(
     diffuse * n_dot_l + specular * spec
 }
 
-/// Compares GL terms with the reference BRDF of a metallic-roughness surface over a grid
-/// of light and view directions on the hemisphere (polar angles 0-80 degrees in 9 steps,
-/// azimuths in 12 steps, each).
-#[must_use]
-pub fn brdf_error(
-    base_color: Vec3,
-    metallic: f32,
-    roughness: f32,
-    diffuse: Vec3,
-    specular: Vec3,
-    shininess: f32,
-) -> BrdfError {
-    use glam::DVec3;
-    let directions: Vec<DVec3> = (0..9)
+/// Unit directions on the upper hemisphere (normal +z) the mapping is measured over:
+/// polar angles 0, 20, 40, 60 and 80 degrees, 8 azimuths each (33 directions; every
+/// light-view pair, 1089 in all).
+fn hemisphere_grid() -> Vec<glam::DVec3> {
+    (0..5)
         .flat_map(|i| {
-            let theta = (i as f64 * 10.0).to_radians();
-            let steps = if i == 0 { 1 } else { 12 };
+            let theta = (i as f64 * 20.0).to_radians();
+            let steps = if i == 0 { 1 } else { 8 };
             (0..steps).map(move |j| {
-                let phi = j as f64 * std::f64::consts::TAU / 12.0;
-                DVec3::new(
-                    theta.sin() * phi.cos(),
-                    theta.sin() * phi.sin(),
-                    theta.cos(),
-                )
+                let phi = j as f64 * std::f64::consts::TAU / 8.0;
+                glam::DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
             })
         })
-        .collect();
+        .collect()
+}
+
+/// Per light-view pair of the grid: the reference colour and the geometry GL needs.
+struct Sample {
+    reference: glam::DVec3,
+    n_dot_l: f64,
+    n_dot_h: f64,
+}
+
+fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
+    let grid = hemisphere_grid();
     let base = base_color.as_dvec3();
-    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
-    for &l in &directions {
-        for &v in &directions {
+    let mut out = Vec::with_capacity(grid.len() * grid.len());
+    for &l in &grid {
+        for &v in &grid {
             let h = (l + v).normalize();
-            let reference = reference_brdf_colour(
-                base,
-                f64::from(metallic),
-                f64::from(roughness),
-                l.z,
-                v.z,
-                h.z,
-                v.dot(h),
-            );
-            let gl = gl_colour(
-                diffuse.as_dvec3(),
-                specular.as_dvec3(),
-                f64::from(shininess),
-                l.z,
-                h.z,
-            );
-            for d in (gl - reference).abs().to_array() {
-                sum += d * d;
-                max = max.max(d);
-                count += 1;
-            }
+            out.push(Sample {
+                reference: reference_brdf_colour(base, f64::from(metallic), f64::from(roughness), l.z, v.z, h.z, v.dot(h)),
+                n_dot_l: l.z,
+                n_dot_h: h.z,
+            });
+        }
+    }
+    out
+}
+
+fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
+    let (mut sum, mut max) = (0.0, 0.0f64);
+    for s in samples {
+        let gl = gl_colour(diffuse.as_dvec3(), specular.as_dvec3(), f64::from(shininess), s.n_dot_l, s.n_dot_h);
+        for d in (gl - s.reference).abs().to_array() {
+            sum += d * d;
+            max = max.max(d);
         }
     }
     BrdfError {
-        rms: (sum / count as f64).sqrt(),
+        rms: (sum / (3 * samples.len()) as f64).sqrt(),
         max,
     }
+}
+
+/// Compares GL terms with the reference BRDF of a metallic-roughness surface over every
+/// light-view pair of a hemisphere grid (see `hemisphere_grid`: polar 0-80 degrees).
+#[must_use]
+pub fn brdf_error(base_color: Vec3, metallic: f32, roughness: f32, diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
+    error_over(&samples(base_color, metallic, roughness), diffuse, specular, shininess)
+}
+
+/// The fitted mapping: diffuse as the closed form, shininess and specular scale chosen to
+/// minimise the RMS difference to the reference BRDF over the grid (for each shininess
+/// the best scale is linear least squares; the shininess by golden-section search over
+/// [0, 128]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FittedTerms {
+    /// The fitted terms.
+    pub terms: PhongTerms,
+    /// Their error.
+    pub error: BrdfError,
+}
+
+/// Fits the specular lobe of a metallic-roughness surface; see [`FittedTerms`].
+#[must_use]
+pub fn fit_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
+    fit_over(&samples(base_color, metallic, roughness), base_color, metallic, roughness)
+}
+
+fn fit_over(samples: &[Sample], base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
+    let closed = from_metallic_roughness(base_color, metallic, roughness);
+    let f0 = Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic.clamp(0.0, 1.0)).as_dvec3();
+    let diffuse = closed.diffuse.as_dvec3();
+    // Best scale k of `specular = k F0` at shininess n minimises sum |r - k b|^2 with the
+    // residual r = R - D n.l and the basis b = F0 (n.H)^n: k = r.b / b.b, and the minimum
+    // is r.r - (r.b)^2 / b.b; one pass over the samples per shininess.
+    let residuals: Vec<glam::DVec3> = samples.iter().map(|s| s.reference - diffuse * s.n_dot_l).collect();
+    let rr: f64 = residuals.iter().map(|r| r.dot(*r)).sum();
+    let fit_at = |n: f64| -> (f64, f64) {
+        let (mut rb, mut bb) = (0.0, 0.0);
+        for (s, r) in samples.iter().zip(&residuals) {
+            let lobe = if n == 0.0 { 1.0 } else { s.n_dot_h.max(0.0).powf(n) };
+            let basis = f0 * lobe;
+            rb += r.dot(basis);
+            bb += basis.dot(basis);
+        }
+        if bb > 0.0 && rb > 0.0 { (rb / bb, rr - rb * rb / bb) } else { (0.0, rr) }
+    };
+    // Golden-section search over [0, 128], one new evaluation per step.
+    let phi = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut lo, mut hi) = (0.0f64, f64::from(MAX_SHININESS));
+    let mut a = hi - phi * (hi - lo);
+    let mut b = lo + phi * (hi - lo);
+    let (mut fa, mut fb) = (fit_at(a).1, fit_at(b).1);
+    for _ in 0..24 {
+        if fa < fb {
+            hi = b;
+            b = a;
+            fb = fa;
+            a = hi - phi * (hi - lo);
+            fa = fit_at(a).1;
+        } else {
+            lo = a;
+            a = b;
+            fa = fb;
+            b = lo + phi * (hi - lo);
+            fb = fit_at(b).1;
+        }
+    }
+    let n = (lo + hi) / 2.0;
+    let specular = (f0 * fit_at(n).0).as_vec3();
+    let terms = PhongTerms {
+        diffuse: closed.diffuse,
+        specular,
+        shininess: n as f32,
+        shininess_unclamped: n as f32,
+    };
+    FittedTerms {
+        terms,
+        error: error_over(samples, terms.diffuse, terms.specular, terms.shininess),
+    }
+}
+
+/// Which mapping a material uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MappingChoice {
+    /// [`from_metallic_roughness`].
+    ClosedForm,
+    /// [`fit_metallic_roughness`], where it beats the closed form.
+    Fitted,
+}
+
+/// The errors of the candidate mappings of one material against the reference BRDF.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MappingErrors {
+    /// The mapping in use.
+    pub used: MappingChoice,
+    /// Closed form.
+    pub closed_form: BrdfError,
+    /// Least-squares fit.
+    pub fitted: BrdfError,
+    /// assimp's `Kd = base colour, Ns = 1000 (1 - r)^2`, for comparison.
+    pub assimp: BrdfError,
+}
+
+/// The terms a metallic-roughness material uses (the fit where it beats the closed
+/// form by RMS) and the errors of all three mappings.
+#[must_use]
+pub fn choose_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> (PhongTerms, MappingErrors) {
+    let samples = samples(base_color, metallic, roughness);
+    let closed = from_metallic_roughness(base_color, metallic, roughness);
+    let closed_error = error_over(&samples, closed.diffuse, closed.specular, closed.shininess);
+    let fit = fit_over(&samples, base_color, metallic, roughness);
+    let assimp = assimp_terms(base_color, roughness);
+    let assimp_error = error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess);
+    let (terms, used) = if fit.error.rms < closed_error.rms {
+        (fit.terms, MappingChoice::Fitted)
+    } else {
+        (closed, MappingChoice::ClosedForm)
+    };
+    (
+        terms,
+        MappingErrors {
+            used,
+            closed_form: closed_error,
+            fitted: fit.error,
+            assimp: assimp_error,
+        },
+    )
 }
 
 /// assimp's mapping, for comparison: diffuse = base colour, no specular colour,
@@ -298,6 +420,22 @@ mod brdf_tests {
         // Fully rough dielectric seen and lit head-on: diffuse (1 - F) plus a small specular.
         let c = reference_brdf_colour(glam::DVec3::ONE, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0);
         assert!((c.x - 1.0).abs() < 0.1, "{c}");
+    }
+
+    #[test]
+    fn the_fit_is_never_worse_than_the_closed_form() {
+        for (base, metallic, roughness) in [
+            (Vec3::new(0.8, 0.2, 0.1), 0.0, 0.5),
+            (Vec3::new(0.9, 0.7, 0.3), 1.0, 0.6),
+            (Vec3::splat(0.5), 0.5, 0.3),
+            (Vec3::ONE, 0.0, 1.0),
+        ] {
+            let closed = from_metallic_roughness(base, metallic, roughness);
+            let e_closed = brdf_error(base, metallic, roughness, closed.diffuse, closed.specular, closed.shininess);
+            let fit = fit_metallic_roughness(base, metallic, roughness);
+            assert!(fit.error.rms <= e_closed.rms + 1e-9, "{base} m{metallic} r{roughness}: fit {:?} closed {e_closed:?}", fit.error);
+            assert!((0.0..=MAX_SHININESS).contains(&fit.terms.shininess));
+        }
     }
 
     #[test]
