@@ -19,11 +19,17 @@ fn imports(c: &mut Criterion) {
     }
     let mut group = c.benchmark_group("import");
     group.sample_size(20);
-    for model in ["2CylinderEngine/2CylinderEngine.glb", "FlightHelmet/FlightHelmet.gltf"] {
+    for model in [
+        "2CylinderEngine/2CylinderEngine.glb",
+        "FlightHelmet/FlightHelmet.gltf",
+    ] {
         let path = real.join(model);
         let name = model.split('/').next().unwrap_or(model);
         group.bench_function(format!("phong-gltf/{name}"), |b| {
-            b.iter(|| phong_gltf::import_file(&path, &phong_gltf::ImportOptions::default()).expect("imports"));
+            b.iter(|| {
+                phong_gltf::import_file(&path, &phong_gltf::ImportOptions::default())
+                    .expect("imports")
+            });
         });
         group.bench_function(format!("gltf::import/{name}"), |b| {
             b.iter(|| gltf::import(&path).expect("imports"));

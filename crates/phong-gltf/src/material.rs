@@ -191,7 +191,13 @@ pub(crate) fn convert(
             ));
         }
         let base = base_color.truncate();
-        let key = [base.x.to_bits(), base.y.to_bits(), base.z.to_bits(), metallic.to_bits(), roughness.to_bits()];
+        let key = [
+            base.x.to_bits(),
+            base.y.to_bits(),
+            base.z.to_bits(),
+            metallic.to_bits(),
+            roughness.to_bits(),
+        ];
         let (terms, errors) = *cache
             .entry(key)
             .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness));

@@ -216,16 +216,22 @@ pub fn gl_colour(
 }
 
 /// Unit directions on the upper hemisphere (normal +z) the mapping is measured over:
-/// polar angles 0, 20, 40, 60 and 80 degrees, 8 azimuths each (33 directions; every
-/// light-view pair, 1089 in all).
+/// polar angles 0, 15, 30, 45 and 60 degrees, 8 azimuths each (33 directions; every
+/// light-view pair, 1089 in all). Grazing directions are left out: there the reference's
+/// Fresnel and visibility terms rise steeply, no Phong lobe follows them, and a fit that
+/// includes them trades the whole highlight for a few grazing samples.
 fn hemisphere_grid() -> Vec<glam::DVec3> {
     (0..5)
         .flat_map(|i| {
-            let theta = (i as f64 * 20.0).to_radians();
+            let theta = (i as f64 * 15.0).to_radians();
             let steps = if i == 0 { 1 } else { 8 };
             (0..steps).map(move |j| {
                 let phi = j as f64 * std::f64::consts::TAU / 8.0;
-                glam::DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+                glam::DVec3::new(
+                    theta.sin() * phi.cos(),
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                )
             })
         })
         .collect()
@@ -246,7 +252,15 @@ fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
         for &v in &grid {
             let h = (l + v).normalize();
             out.push(Sample {
-                reference: reference_brdf_colour(base, f64::from(metallic), f64::from(roughness), l.z, v.z, h.z, v.dot(h)),
+                reference: reference_brdf_colour(
+                    base,
+                    f64::from(metallic),
+                    f64::from(roughness),
+                    l.z,
+                    v.z,
+                    h.z,
+                    v.dot(h),
+                ),
                 n_dot_l: l.z,
                 n_dot_h: h.z,
             });
@@ -258,7 +272,13 @@ fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
 fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
     let (mut sum, mut max) = (0.0, 0.0f64);
     for s in samples {
-        let gl = gl_colour(diffuse.as_dvec3(), specular.as_dvec3(), f64::from(shininess), s.n_dot_l, s.n_dot_h);
+        let gl = gl_colour(
+            diffuse.as_dvec3(),
+            specular.as_dvec3(),
+            f64::from(shininess),
+            s.n_dot_l,
+            s.n_dot_h,
+        );
         for d in (gl - s.reference).abs().to_array() {
             sum += d * d;
             max = max.max(d);
@@ -271,10 +291,22 @@ fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32)
 }
 
 /// Compares GL terms with the reference BRDF of a metallic-roughness surface over every
-/// light-view pair of a hemisphere grid (see `hemisphere_grid`: polar 0-80 degrees).
+/// light-view pair of a hemisphere grid (see `hemisphere_grid`: polar 0-60 degrees).
 #[must_use]
-pub fn brdf_error(base_color: Vec3, metallic: f32, roughness: f32, diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
-    error_over(&samples(base_color, metallic, roughness), diffuse, specular, shininess)
+pub fn brdf_error(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+    diffuse: Vec3,
+    specular: Vec3,
+    shininess: f32,
+) -> BrdfError {
+    error_over(
+        &samples(base_color, metallic, roughness),
+        diffuse,
+        specular,
+        shininess,
+    )
 }
 
 /// The fitted mapping: diffuse as the closed form, shininess and specular scale chosen to
@@ -292,27 +324,45 @@ pub struct FittedTerms {
 /// Fits the specular lobe of a metallic-roughness surface; see [`FittedTerms`].
 #[must_use]
 pub fn fit_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
-    fit_over(&samples(base_color, metallic, roughness), base_color, metallic, roughness)
+    fit_over(
+        &samples(base_color, metallic, roughness),
+        base_color,
+        metallic,
+        roughness,
+    )
 }
 
 fn fit_over(samples: &[Sample], base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
     let closed = from_metallic_roughness(base_color, metallic, roughness);
-    let f0 = Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic.clamp(0.0, 1.0)).as_dvec3();
+    let f0 = Vec3::splat(DIELECTRIC_F0)
+        .lerp(base_color, metallic.clamp(0.0, 1.0))
+        .as_dvec3();
     let diffuse = closed.diffuse.as_dvec3();
     // Best scale k of `specular = k F0` at shininess n minimises sum |r - k b|^2 with the
     // residual r = R - D n.l and the basis b = F0 (n.H)^n: k = r.b / b.b, and the minimum
     // is r.r - (r.b)^2 / b.b; one pass over the samples per shininess.
-    let residuals: Vec<glam::DVec3> = samples.iter().map(|s| s.reference - diffuse * s.n_dot_l).collect();
+    let residuals: Vec<glam::DVec3> = samples
+        .iter()
+        .map(|s| s.reference - diffuse * s.n_dot_l)
+        .collect();
     let rr: f64 = residuals.iter().map(|r| r.dot(*r)).sum();
     let fit_at = |n: f64| -> (f64, f64) {
         let (mut rb, mut bb) = (0.0, 0.0);
         for (s, r) in samples.iter().zip(&residuals) {
-            let lobe = if n == 0.0 { 1.0 } else { s.n_dot_h.max(0.0).powf(n) };
+            let lobe = if n == 0.0 {
+                1.0
+            } else {
+                s.n_dot_h.max(0.0).powf(n)
+            };
             let basis = f0 * lobe;
             rb += r.dot(basis);
             bb += basis.dot(basis);
         }
-        if bb > 0.0 && rb > 0.0 { (rb / bb, rr - rb * rb / bb) } else { (0.0, rr) }
+        if bb > 0.0 && rb > 0.0 {
+            (rb / bb, rr - rb * rb / bb)
+        } else {
+            (0.0, rr)
+        }
     };
     // Golden-section search over [0, 128], one new evaluation per step.
     let phi = (5f64.sqrt() - 1.0) / 2.0;
@@ -375,7 +425,11 @@ pub struct MappingErrors {
 /// The terms a metallic-roughness material uses (the fit where it beats the closed
 /// form by RMS) and the errors of all three mappings.
 #[must_use]
-pub fn choose_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> (PhongTerms, MappingErrors) {
+pub fn choose_metallic_roughness(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+) -> (PhongTerms, MappingErrors) {
     let samples = samples(base_color, metallic, roughness);
     let closed = from_metallic_roughness(base_color, metallic, roughness);
     let closed_error = error_over(&samples, closed.diffuse, closed.specular, closed.shininess);
@@ -431,9 +485,20 @@ mod brdf_tests {
             (Vec3::ONE, 0.0, 1.0),
         ] {
             let closed = from_metallic_roughness(base, metallic, roughness);
-            let e_closed = brdf_error(base, metallic, roughness, closed.diffuse, closed.specular, closed.shininess);
+            let e_closed = brdf_error(
+                base,
+                metallic,
+                roughness,
+                closed.diffuse,
+                closed.specular,
+                closed.shininess,
+            );
             let fit = fit_metallic_roughness(base, metallic, roughness);
-            assert!(fit.error.rms <= e_closed.rms + 1e-9, "{base} m{metallic} r{roughness}: fit {:?} closed {e_closed:?}", fit.error);
+            assert!(
+                fit.error.rms <= e_closed.rms + 1e-9,
+                "{base} m{metallic} r{roughness}: fit {:?} closed {e_closed:?}",
+                fit.error
+            );
             assert!((0.0..=MAX_SHININESS).contains(&fit.terms.shininess));
         }
     }
