@@ -145,14 +145,16 @@ pub fn import_slice(
             .push(format!("ignored extensions: {}", ignored.join(", ")));
     }
     let buffers = source::load_buffers(document, blob.as_deref(), base, &options.limits);
-    let mut scene = Scene::default();
-    scene.images = source::load_images(
-        document,
-        &buffers,
-        base,
-        &options.limits,
-        &mut report.warnings,
-    );
+    let mut scene = Scene {
+        images: source::load_images(
+            document,
+            &buffers,
+            base,
+            &options.limits,
+            &mut report.warnings,
+        ),
+        ..Scene::default()
+    };
     let mut mapping_cache = material::MappingCache::new();
     scene.materials = document
         .materials()
