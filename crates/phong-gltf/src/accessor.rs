@@ -127,6 +127,19 @@ fn check_fits(
     }
 }
 
+/// The accessor's element count, refused above `max_elements`.
+fn element_count(accessor: &gltf::Accessor<'_>, max_elements: usize) -> Result<usize, ImportError> {
+    let count = accessor.count();
+    if count > max_elements {
+        return Err(ImportError::Limit {
+            what: format!("the element count of accessor {}", accessor.index()),
+            value: count as u64,
+            limit: max_elements as u64,
+        });
+    }
+    Ok(count)
+}
+
 /// Reads an accessor as `N` floats per element (`N` must be its component count).
 pub(crate) fn read_floats<const N: usize>(
     accessor: &gltf::Accessor<'_>,
@@ -142,14 +155,7 @@ pub(crate) fn read_floats<const N: usize>(
             format!("has {components} components, {N} expected"),
         ));
     }
-    let count = accessor.count();
-    if count > max_elements {
-        return Err(ImportError::Limit {
-            what: format!("the element count of accessor {index}"),
-            value: count as u64,
-            limit: max_elements as u64,
-        });
-    }
+    let count = element_count(accessor, max_elements)?;
     let size = component_size(t);
     let element_size = size * N;
     let normalized = accessor.normalized();
@@ -265,14 +271,7 @@ pub(crate) fn read_indices(
     }
     // Integers up to 2^24 are exact in f32; larger u32 indices are read exactly below.
     if accessor.data_type() == DataType::U32 && accessor.sparse().is_none() {
-        let count = accessor.count();
-        if count > max_elements {
-            return Err(ImportError::Limit {
-                what: format!("the element count of accessor {index}"),
-                value: count as u64,
-                limit: max_elements as u64,
-            });
-        }
+        let count = element_count(accessor, max_elements)?;
         let Some(view) = accessor.view() else {
             return Ok(vec![0; count]);
         };

@@ -72,6 +72,11 @@ fn info_ref(
     texture_ref(&info.texture(), tex_coord, transform, color_space, images)
 }
 
+/// The shininess before OpenGL's clamp, when the terms were clamped.
+fn clamped_shininess(terms: &PhongTerms) -> Option<f32> {
+    (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped)
+}
+
 /// Mean of the green (roughness) and blue (metallic) channels, in [0, 1].
 fn mean_green_blue(image: &Image) -> (f32, f32) {
     let texels = image.rgba8.chunks_exact(4);
@@ -170,7 +175,7 @@ pub(crate) fn convert(
             },
             gl_material(&terms, emissive, diffuse.w),
             true,
-            (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped),
+            clamped_shininess(&terms),
         )
     } else {
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
@@ -211,7 +216,7 @@ pub(crate) fn convert(
             },
             gl_material(&terms, emissive, base_color.w),
             true,
-            (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped),
+            clamped_shininess(&terms),
         )
     };
     // GL values saved by phong (possibly edited) win over the mapping, when legal.
