@@ -167,6 +167,27 @@ fn unclamped_reports_values_before_clamping() {
     assert_eq!(raw["front"], json!([[2.0, -1.0, 0.5, 1.0]]));
 }
 
+#[test]
+fn gltf_falloff_is_used_only_when_asked() {
+    // Light at the origin, vertex 2 away, colour 16: GL (1, 0, 0) attenuation gives 16
+    // (clamped to 1); KHR's window with range 4 gives 16 * (15/16) / 4 = 3.75.
+    let base = r#"{"light_model": {"ambient": [0, 0, 0]}, "material": {"front": {"ambient": [0, 0, 0], "diffuse": [1, 1, 1]}},
+                   "lights": [{"position": [0, 0, 0, 1], "diffuse": [16, 16, 16] LIGHT}], "vertices": [{"position": [0, 0, -2]}]}"#;
+    let gl = ok_json(&eval_stdin(&base.replace("LIGHT", ""), &["--unclamped"]));
+    assert_eq!(gl["front"], json!([[16.0, 16.0, 16.0, 1.0]]));
+    let gltf = ok_json(&eval_stdin(
+        &base.replace("LIGHT", r#", "falloff": {"model": "gltf", "range": 4}"#),
+        &["--unclamped"],
+    ));
+    assert_eq!(gltf["front"], json!([[3.75, 3.75, 3.75, 1.0]]));
+    let out = eval_stdin(
+        &base.replace("LIGHT", r#", "falloff": {"model": "gltf", "range": -1}"#),
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("lights[0].falloff.range"));
+}
+
 /// Each bad input: exit status 2, nothing on standard output, one message naming the field.
 #[test]
 fn bad_input_exits_2_naming_the_field() {

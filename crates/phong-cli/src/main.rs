@@ -42,6 +42,10 @@ enum Command {
         /// GL light colour per candela or lux of the file's lights.
         #[arg(long, default_value_t = 1.0)]
         exposure: f32,
+        /// Give the lights KHR_lights_punctual's exact range window and smooth cone
+        /// instead of the fitted GL terms.
+        #[arg(long)]
+        gltf_falloff: bool,
     },
     /// Convert a scene: IN is .gltf, .glb or a phong scene .json; OUT's extension picks
     /// the format: .obj (with .mtl and textures beside), .json, .gltf or .glb.
@@ -58,11 +62,19 @@ enum Command {
         /// GL light colour per candela or lux of the input's glTF lights.
         #[arg(long, default_value_t = 1.0)]
         exposure: f32,
+        /// Give the input's glTF lights KHR_lights_punctual's exact range window and
+        /// smooth cone instead of the fitted GL terms.
+        #[arg(long)]
+        gltf_falloff: bool,
     },
 }
 
 /// Loads a scene from glTF/GLB or phong scene JSON.
-fn load_scene(input: &Path, exposure: f32) -> anyhow::Result<phong_scene::Scene> {
+fn load_scene(
+    input: &Path,
+    exposure: f32,
+    gltf_falloff: bool,
+) -> anyhow::Result<phong_scene::Scene> {
     anyhow::ensure!(
         exposure.is_finite() && exposure >= 0.0,
         "--exposure {exposure} must be a finite number >= 0"
@@ -79,6 +91,7 @@ fn load_scene(input: &Path, exposure: f32) -> anyhow::Result<phong_scene::Scene>
     }
     let options = phong_gltf::ImportOptions {
         exposure,
+        gltf_falloff,
         ..phong_gltf::ImportOptions::default()
     };
     let import = phong_gltf::import_file(input, &options)
@@ -89,10 +102,16 @@ fn load_scene(input: &Path, exposure: f32) -> anyhow::Result<phong_scene::Scene>
     Ok(import.scene)
 }
 
-fn convert(input: &Path, output: &Path, force: bool, exposure: f32) -> anyhow::Result<String> {
+fn convert(
+    input: &Path,
+    output: &Path,
+    force: bool,
+    exposure: f32,
+    gltf_falloff: bool,
+) -> anyhow::Result<String> {
     // Checked before loading, so a bad output name costs nothing.
     phong_convert::Format::of(output)?;
-    let scene = load_scene(input, exposure)?;
+    let scene = load_scene(input, exposure, gltf_falloff)?;
     let written = phong_convert::convert(&scene, input, output, force)?;
     Ok(written
         .iter()
@@ -103,13 +122,14 @@ fn convert(input: &Path, output: &Path, force: bool, exposure: f32) -> anyhow::R
 /// Exit status of a file that does not load or convert.
 const EXIT_LOAD_FAILED: u8 = 1;
 
-fn inspect(file: &Path, json: bool, exposure: f32) -> anyhow::Result<String> {
+fn inspect(file: &Path, json: bool, exposure: f32, gltf_falloff: bool) -> anyhow::Result<String> {
     anyhow::ensure!(
         exposure.is_finite() && exposure >= 0.0,
         "--exposure {exposure} must be a finite number >= 0"
     );
     let options = phong_gltf::ImportOptions {
         exposure,
+        gltf_falloff,
         ..phong_gltf::ImportOptions::default()
     };
     let import = phong_gltf::import_file(file, &options)
@@ -181,7 +201,8 @@ fn main() -> ExitCode {
             file,
             json,
             exposure,
-        } => match inspect(&file, json, exposure) {
+            gltf_falloff,
+        } => match inspect(&file, json, exposure, gltf_falloff) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong inspect: {e:#}");
@@ -193,7 +214,8 @@ fn main() -> ExitCode {
             output,
             force,
             exposure,
-        } => match convert(&input, &output, force, exposure) {
+            gltf_falloff,
+        } => match convert(&input, &output, force, exposure, gltf_falloff) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong convert: {e:#}");

@@ -321,11 +321,13 @@ impl BatchEvaluator {
                         magnitude += product.iter().map(|c| f64::from(c.abs())).sum::<f64>();
                     }
                 }
-                if !(prepared
+                // A light far away (or NaN), or with glTF falloff (which has no vectorised
+                // loop): the reference evaluates the batch.
+                let far = !prepared
                     .position
                     .iter()
-                    .all(|c| c.abs() < F32_SAFE_COORDINATE))
-                {
+                    .all(|c| c.abs() < F32_SAFE_COORDINATE);
+                if far || light.falloff != crate::params::Falloff::Gl {
                     magnitude = f64::INFINITY;
                 }
                 prepared
@@ -356,9 +358,9 @@ impl BatchEvaluator {
         self.lights.iter().map(|l| l.variant).collect()
     }
 
-    /// Whether inputs are so large that the whole batch is evaluated by the f64 reference:
-    /// products of light and material colours summing to 1e30 or more, or a light at a
-    /// coordinate of 1e18 or more. (Blocks of vertices with such coordinates fall back
+    /// Whether the whole batch is evaluated by the f64 reference: a light with glTF
+    /// falloff, products of light and material colours summing to 1e30 or more, or a light
+    /// at a coordinate of 1e18 or more. (Blocks of vertices with such coordinates fall back
     /// one by one.)
     #[must_use]
     pub fn uses_reference_fallback(&self) -> bool {

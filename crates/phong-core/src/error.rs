@@ -11,6 +11,10 @@ pub enum LegalRange {
     SpotCutoff,
     /// `>= 0`: attenuation coefficients.
     NonNegative,
+    /// `> 0`: a glTF range.
+    Positive,
+    /// `[0, spot_cutoff]`: a glTF inner cone angle.
+    ZeroToCutoff,
 }
 
 impl fmt::Display for LegalRange {
@@ -19,6 +23,8 @@ impl fmt::Display for LegalRange {
             LegalRange::ZeroTo128 => "[0, 128]",
             LegalRange::SpotCutoff => "[0, 90] and is not 180",
             LegalRange::NonNegative => "[0, infinity)",
+            LegalRange::Positive => "(0, infinity)",
+            LegalRange::ZeroToCutoff => "[0, spot_cutoff]",
         })
     }
 }
@@ -112,6 +118,8 @@ pub(crate) fn check_range(
         LegalRange::ZeroTo128 => (0.0..=128.0).contains(&value),
         LegalRange::SpotCutoff => (0.0..=90.0).contains(&value) || value == 180.0,
         LegalRange::NonNegative => value >= 0.0,
+        LegalRange::Positive => value > 0.0,
+        LegalRange::ZeroToCutoff => value >= 0.0,
     };
     if legal {
         Ok(())

@@ -6,7 +6,9 @@
 
 use glam::{Vec3, Vec4};
 
-use crate::error::{LegalRange, ValidationError, check_finite_components, check_range};
+use crate::error::{
+    LegalRange, ValidationError, check_finite, check_finite_components, check_range,
+};
 
 /// The material of one face side.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +104,42 @@ pub struct Light {
     pub spot_exponent: f32,
     /// Spot cutoff half-angle in degrees: `[0, 90]`, or exactly 180 for no spot.
     pub spot_cutoff: f32,
+    /// Distance and cone falloff: OpenGL's (the default, left out of the serde form) or
+    /// glTF's exact terms.
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Falloff::is_gl")
+    )]
+    pub falloff: Falloff,
+}
+
+/// Which distance and cone terms a light uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(tag = "model", rename_all = "snake_case"))]
+pub enum Falloff {
+    /// OpenGL: `1 / (a0 + a1 d + a2 d^2)` and `max(c, 0)^exponent` inside the cutoff.
+    #[default]
+    Gl,
+    /// KHR_lights_punctual exactly, for glTF fidelity over GL fidelity: the attenuation
+    /// coefficients and spot exponent are ignored; the distance term is
+    /// `clamp(1 - (d / range)^4, 0, 1) / d^2` (`1 / d^2` without a range) and the cone
+    /// term `t^2`, `t = clamp((c - cos(cutoff)) / (cos(inner) - cos(cutoff)), 0, 1)`
+    /// (a hard edge when inner = cutoff).
+    Gltf {
+        /// Range beyond which the light has no effect; `None` is infinite.
+        range: Option<f32>,
+        /// Inner cone angle in degrees, in `[0, spot_cutoff]` (spot lights only).
+        inner_cone: f32,
+    },
+}
+
+impl Falloff {
+    /// Whether this is OpenGL's falloff.
+    #[must_use]
+    pub fn is_gl(&self) -> bool {
+        *self == Falloff::Gl
+    }
 }
 
 impl Light {
@@ -117,6 +155,7 @@ impl Light {
         spot_direction: Vec3::new(0.0, 0.0, -1.0),
         spot_exponent: 0.0,
         spot_cutoff: 180.0,
+        falloff: Falloff::Gl,
     };
 
     /// The defaults of `GL_LIGHT1` and every later light: black diffuse and specular.
@@ -181,6 +220,26 @@ impl Light {
         check_finite_components("spot_direction", &self.spot_direction.to_array())?;
         check_range("spot_exponent", self.spot_exponent, LegalRange::ZeroTo128)?;
         check_range("spot_cutoff", self.spot_cutoff, LegalRange::SpotCutoff)?;
+        if let Falloff::Gltf { range, inner_cone } = self.falloff {
+            if let Some(r) = range {
+                check_finite("falloff.range", r)?;
+                if r <= 0.0 {
+                    return Err(ValidationError::OutOfRange {
+                        path: "falloff.range".to_owned(),
+                        value: r,
+                        range: LegalRange::Positive,
+                    });
+                }
+            }
+            check_finite("falloff.inner_cone", inner_cone)?;
+            if self.is_spot() && !(0.0..=self.spot_cutoff).contains(&inner_cone) {
+                return Err(ValidationError::OutOfRange {
+                    path: "falloff.inner_cone".to_owned(),
+                    value: inner_cone,
+                    range: LegalRange::ZeroToCutoff,
+                });
+            }
+        }
         if self.is_spot() && self.spot_direction == Vec3::ZERO {
             return Err(ValidationError::ZeroSpotDirection {
                 path: "spot_direction".to_owned(),

@@ -6,7 +6,7 @@
 
 use glam::{DVec3, DVec4, Vec4};
 
-use crate::params::{Light, Lighting, Material};
+use crate::params::{Falloff, Light, Lighting, Material};
 
 /// The lit colour of one face side.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,22 +141,33 @@ fn direction_to_light(light: &Light, v: DVec3) -> (DVec3, Option<f64>) {
 }
 
 /// `1 / (a0 + a1 d + a2 d^2)` for positional lights (may be `+inf` when the
-/// denominator is 0), 1 for directional lights.
+/// denominator is 0), 1 for directional lights; with glTF falloff KHR's windowed inverse
+/// square (`+inf` at `d = 0`).
 fn attenuation(light: &Light, distance: Option<f64>) -> f64 {
-    match distance {
-        None => 1.0,
-        Some(d) => {
+    match (distance, light.falloff) {
+        (None, _) => 1.0,
+        (Some(d), Falloff::Gl) => {
             let a0 = f64::from(light.constant_attenuation);
             let a1 = f64::from(light.linear_attenuation);
             let a2 = f64::from(light.quadratic_attenuation);
             1.0 / (a0 + a1 * d + a2 * d * d)
         }
+        (Some(d), Falloff::Gltf { range, .. }) => {
+            let window = range.map_or(1.0, |r| (1.0 - (d / f64::from(r)).powi(4)).clamp(0.0, 1.0));
+            if window == 0.0 { 0.0 } else { window / (d * d) }
+        }
     }
 }
 
+/// `a - b` for `a = cos(x)`, `b = cos(y)` computed as `2 sin((x+y)/2) sin((y-x)/2)`,
+/// without cancellation for close angles (radians).
+fn cos_difference(x: f64, y: f64) -> f64 {
+    2.0 * ((x + y) / 2.0).sin() * ((y - x) / 2.0).sin()
+}
+
 /// The spot factor: 1 without a cone; 0 outside it; `max(c, 0)^exponent` inside,
-/// the boundary `c = cos(cutoff)` included. At the apex (`d = 0`, direction
-/// undefined) the vertex counts as inside with factor 1.
+/// the boundary `c = cos(cutoff)` included (glTF falloff: KHR's smooth `t^2`). At the
+/// apex (`d = 0`, direction undefined) the vertex counts as inside with factor 1.
 fn spot_factor(light: &Light, l: DVec3, distance: Option<f64>) -> f64 {
     if !light.is_spot() || distance == Some(0.0) {
         return 1.0;
@@ -164,9 +175,20 @@ fn spot_factor(light: &Light, l: DVec3, distance: Option<f64>) -> f64 {
     let axis = light.spot_direction.as_dvec3().normalize();
     let c = (-l).dot(axis);
     if c < cos_cutoff(f64::from(light.spot_cutoff)) {
-        0.0
-    } else {
-        pow_limit(c.max(0.0), f64::from(light.spot_exponent))
+        return 0.0;
+    }
+    match light.falloff {
+        Falloff::Gl => pow_limit(c.max(0.0), f64::from(light.spot_exponent)),
+        Falloff::Gltf { inner_cone, .. } => {
+            let outer = f64::from(light.spot_cutoff).to_radians();
+            let inner = f64::from(inner_cone).to_radians().min(outer);
+            if inner >= outer {
+                return 1.0;
+            }
+            let theta = c.clamp(-1.0, 1.0).acos();
+            let t = (cos_difference(theta, outer) / cos_difference(inner, outer)).clamp(0.0, 1.0);
+            t * t
+        }
     }
 }
 

@@ -47,6 +47,7 @@ pub fn benchmark_lighting(n_lights: usize, mix: LightMix, two_side: bool) -> Lig
                 spot_direction: (BOX_CENTRE - pos).normalize(),
                 spot_exponent: if spot { 10.0 } else { 0.0 },
                 spot_cutoff: if spot { 45.0 } else { 180.0 },
+                falloff: crate::params::Falloff::Gl,
             }
         })
         .collect();

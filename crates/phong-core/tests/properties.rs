@@ -100,6 +100,7 @@ fn light(max_exponent: f32) -> impl Strategy<Value = Light> {
                     spot_direction: axis,
                     spot_exponent: exponent,
                     spot_cutoff: if kind == 2 { cutoff.min(90.0) } else { 180.0 },
+                    falloff: phong_core::Falloff::Gl,
                 }
             },
         )

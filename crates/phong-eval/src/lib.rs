@@ -10,13 +10,17 @@
 //! - [`evaluate`] runs the f64 reference of `phong-core` at every vertex and the shadow
 //!   block, and [`EvalOutput::to_json`] writes the answer.
 //!
-//! Extension to the contract: with both `two_side` and `separate_specular` on, the
-//! output also has `back_secondary`, the back side's specular colour.
+//! Extensions to the contract: with both `two_side` and `separate_specular` on, the
+//! output also has `back_secondary`, the back side's specular colour; a light may carry
+//! `"falloff": {"model": "gltf", "range": R, "inner_cone": DEGREES}` to be evaluated
+//! with KHR_lights_punctual's exact distance window and smooth cone instead of GL's terms
+//! (without it, or with `{"model": "gl"}`, strict GL semantics). This is the form
+//! `phong inspect` writes for such lights.
 
 use glam::{DVec3, DVec4, Vec3, Vec4};
 use phong_core::{
-    Light, LightModel, Lighting, Material, Materials, PlanarShadow, ShadowError, ValidationError,
-    evaluate_vertex, shadow_matrix,
+    Falloff, Light, LightModel, Lighting, Material, Materials, PlanarShadow, ShadowError,
+    ValidationError, evaluate_vertex, shadow_matrix,
 };
 use serde::{Deserialize, Deserializer, Serialize};
 
@@ -159,6 +163,24 @@ struct LightInput {
     spot_direction: Option<[F32; 3]>,
     spot_exponent: Option<F32>,
     spot_cutoff: Option<F32>,
+    falloff: Option<Object<FalloffInput>>,
+}
+
+/// `{"model": "gl"}` (the default) or `{"model": "gltf", "range": R, "inner_cone": DEG}`:
+/// KHR_lights_punctual's exact distance and cone terms instead of GL's.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FalloffInput {
+    model: FalloffModel,
+    range: Option<F32>,
+    inner_cone: Option<F32>,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum FalloffModel {
+    Gl,
+    Gltf,
 }
 
 #[derive(Deserialize)]
@@ -253,6 +275,17 @@ fn light(index: usize, Object(input): Object<LightInput>) -> Light {
         spot_direction: input.spot_direction.map_or(d.spot_direction, vec3),
         spot_exponent: input.spot_exponent.map_or(d.spot_exponent, |v| v.0),
         spot_cutoff: input.spot_cutoff.map_or(d.spot_cutoff, |v| v.0),
+        falloff: match input.falloff {
+            Some(Object(FalloffInput {
+                model: FalloffModel::Gltf,
+                range,
+                inner_cone,
+            })) => Falloff::Gltf {
+                range: range.map(|v| v.0),
+                inner_cone: inner_cone.map_or(0.0, |v| v.0),
+            },
+            _ => Falloff::Gl,
+        },
     }
 }
 

@@ -75,6 +75,9 @@ impl Default for Limits {
 pub struct ImportOptions {
     /// GL light colour per candela (point, spot) or lux (directional): see [`light`].
     pub exposure: f32,
+    /// Give every imported light `Falloff::Gltf` (KHR's exact range window and smooth
+    /// cone) instead of the fitted GL terms.
+    pub gltf_falloff: bool,
     /// Resource bounds.
     pub limits: Limits,
 }
@@ -83,6 +86,7 @@ impl Default for ImportOptions {
     fn default() -> Self {
         Self {
             exposure: 1.0,
+            gltf_falloff: false,
             limits: Limits::default(),
         }
     }
@@ -248,6 +252,20 @@ pub fn import_slice(
             placement.unwrap_or(Mat4::IDENTITY),
             options.exposure,
         );
+        if options.gltf_falloff && !gl.is_directional() {
+            let inner_cone = match source.kind {
+                PunctualKind::Spot {
+                    inner_cone_angle, ..
+                } => inner_cone_angle
+                    .to_degrees()
+                    .clamp(0.0, gl.spot_cutoff.min(90.0)),
+                _ => 0.0,
+            };
+            gl.falloff = phong_core::Falloff::Gltf {
+                range: source.range.filter(|r| *r > 0.0),
+                inner_cone,
+            };
+        }
         // GL values saved by phong (possibly edited) win over the mapping, when legal.
         if let Some(saved) = saved {
             match saved.validate() {

@@ -207,3 +207,43 @@ fn punctual_lights_map_to_gl_lights() {
         light.gl.validate().expect("legal GL light");
     }
 }
+
+#[test]
+fn the_exact_gltf_falloff_switch_keeps_khr_range_and_cone() {
+    let options = ImportOptions {
+        gltf_falloff: true,
+        ..ImportOptions::default()
+    };
+    let import = import_file(&fixture("lights"), &options).expect("imports");
+    let lights = &import.scene.lights;
+    assert_eq!(
+        lights[0].gl.falloff,
+        phong_core::Falloff::Gl,
+        "directional lights have no falloff"
+    );
+    assert_eq!(
+        lights[1].gl.falloff,
+        phong_core::Falloff::Gltf {
+            range: Some(5.0),
+            inner_cone: 0.0
+        }
+    );
+    match lights[2].gl.falloff {
+        phong_core::Falloff::Gltf {
+            range: None,
+            inner_cone,
+        } => assert!((inner_cone - 0.5f32.to_degrees()).abs() < 1e-4),
+        other => panic!("{other:?}"),
+    }
+    for light in lights {
+        light.gl.validate().expect("legal");
+    }
+    // Off by default.
+    assert!(
+        load("lights")
+            .scene
+            .lights
+            .iter()
+            .all(|l| l.gl.falloff == phong_core::Falloff::Gl)
+    );
+}
