@@ -213,6 +213,34 @@ fn every_real_model_imports_with_its_manifest_counts() {
         assert_eq!(import.scene.drawn_triangles(), expected, "{file}");
         checked += 1;
     }
+    // Points and lines are skipped with a warning; strips and fans become triangles.
+    let points = import_file(
+        &real.join("Mesh_PrimitiveMode/Mesh_PrimitiveMode_00.gltf"),
+        &ImportOptions::default(),
+    )
+    .expect("imports");
+    assert!(
+        points
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.contains("Points skipped")),
+        "{:?}",
+        points.report.warnings
+    );
+    // Negative scale (-1.56) flips the winding of PalmTree's node 0.
+    let palm = import_file(
+        &real.join("PalmTree/PalmTree.gltf"),
+        &ImportOptions::default(),
+    )
+    .expect("imports");
+    assert!(
+        palm.scene
+            .instances
+            .iter()
+            .any(|i| i.flips_winding && i.node == 0)
+    );
+    assert!(palm.scene.instances.iter().any(|i| !i.flips_winding));
     // Every .gltf/.glb under real/ is covered by the lists above.
     let mut files = Vec::new();
     collect(&real, &mut files);
