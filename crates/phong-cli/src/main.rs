@@ -39,13 +39,8 @@ enum Command {
         /// Print the report as JSON (a stable interface) instead of text.
         #[arg(long)]
         json: bool,
-        /// GL light colour per candela or lux of the file's lights.
-        #[arg(long, default_value_t = 1.0)]
-        exposure: f32,
-        /// Give the lights KHR_lights_punctual's exact range window and smooth cone
-        /// instead of the fitted GL terms.
-        #[arg(long)]
-        gltf_falloff: bool,
+        #[command(flatten)]
+        import: ImportArgs,
     },
     /// Convert a scene: IN is .gltf, .glb or a phong scene .json; OUT's extension picks
     /// the format: .obj (with .mtl and textures beside), .json, .gltf or .glb.
@@ -59,26 +54,43 @@ enum Command {
         /// Replace existing output files.
         #[arg(long)]
         force: bool,
-        /// GL light colour per candela or lux of the input's glTF lights.
-        #[arg(long, default_value_t = 1.0)]
-        exposure: f32,
-        /// Give the input's glTF lights KHR_lights_punctual's exact range window and
-        /// smooth cone instead of the fitted GL terms.
-        #[arg(long)]
-        gltf_falloff: bool,
+        #[command(flatten)]
+        import: ImportArgs,
     },
 }
 
-/// Loads a scene from glTF/GLB or phong scene JSON.
-fn load_scene(
-    input: &Path,
+/// How glTF lights are imported (inspect, convert).
+#[derive(clap::Args)]
+struct ImportArgs {
+    /// GL light colour per candela (point, spot) or lux (directional) of glTF lights.
+    #[arg(long, default_value_t = 1.0)]
     exposure: f32,
+    /// Give glTF lights KHR_lights_punctual's exact range window and smooth cone instead
+    /// of the fitted GL terms.
+    #[arg(long)]
     gltf_falloff: bool,
-) -> anyhow::Result<phong_scene::Scene> {
-    anyhow::ensure!(
-        exposure.is_finite() && exposure >= 0.0,
-        "--exposure {exposure} must be a finite number >= 0"
-    );
+}
+
+impl ImportArgs {
+    /// Imports a glTF file with these options.
+    fn import(&self, path: &Path) -> anyhow::Result<phong_gltf::Import> {
+        anyhow::ensure!(
+            self.exposure.is_finite() && self.exposure >= 0.0,
+            "--exposure {} must be a finite number >= 0",
+            self.exposure
+        );
+        let options = phong_gltf::ImportOptions {
+            exposure: self.exposure,
+            gltf_falloff: self.gltf_falloff,
+            ..phong_gltf::ImportOptions::default()
+        };
+        phong_gltf::import_file(path, &options)
+            .with_context(|| format!("cannot load {}", path.display()))
+    }
+}
+
+/// Loads a scene from glTF/GLB or phong scene JSON.
+fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<phong_scene::Scene> {
     let is_json = input
         .extension()
         .and_then(|e| e.to_str())
@@ -89,13 +101,7 @@ fn load_scene(
         return phong_scene::Scene::from_json(&text)
             .with_context(|| format!("{} is not a phong scene", input.display()));
     }
-    let options = phong_gltf::ImportOptions {
-        exposure,
-        gltf_falloff,
-        ..phong_gltf::ImportOptions::default()
-    };
-    let import = phong_gltf::import_file(input, &options)
-        .with_context(|| format!("cannot load {}", input.display()))?;
+    let import = import.import(input)?;
     for warning in &import.report.warnings {
         eprintln!("warning: {warning}");
     }
@@ -106,12 +112,11 @@ fn convert(
     input: &Path,
     output: &Path,
     force: bool,
-    exposure: f32,
-    gltf_falloff: bool,
+    import: &ImportArgs,
 ) -> anyhow::Result<String> {
     // Checked before loading, so a bad output name costs nothing.
     phong_convert::Format::of(output)?;
-    let scene = load_scene(input, exposure, gltf_falloff)?;
+    let scene = load_scene(input, import)?;
     let written = phong_convert::convert(&scene, input, output, force)?;
     Ok(written
         .iter()
@@ -122,18 +127,8 @@ fn convert(
 /// Exit status of a file that does not load or convert.
 const EXIT_LOAD_FAILED: u8 = 1;
 
-fn inspect(file: &Path, json: bool, exposure: f32, gltf_falloff: bool) -> anyhow::Result<String> {
-    anyhow::ensure!(
-        exposure.is_finite() && exposure >= 0.0,
-        "--exposure {exposure} must be a finite number >= 0"
-    );
-    let options = phong_gltf::ImportOptions {
-        exposure,
-        gltf_falloff,
-        ..phong_gltf::ImportOptions::default()
-    };
-    let import = phong_gltf::import_file(file, &options)
-        .with_context(|| format!("cannot load {}", file.display()))?;
+fn inspect(file: &Path, json: bool, import: &ImportArgs) -> anyhow::Result<String> {
+    let import = import.import(file)?;
     let report = phong_gltf::inspect::InspectReport::new(&import);
     Ok(if json {
         let mut text =
@@ -197,12 +192,7 @@ fn main() -> ExitCode {
                 ExitCode::from(EXIT_BAD_INPUT)
             }
         },
-        Command::Inspect {
-            file,
-            json,
-            exposure,
-            gltf_falloff,
-        } => match inspect(&file, json, exposure, gltf_falloff) {
+        Command::Inspect { file, json, import } => match inspect(&file, json, &import) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong inspect: {e:#}");
@@ -213,9 +203,8 @@ fn main() -> ExitCode {
             input,
             output,
             force,
-            exposure,
-            gltf_falloff,
-        } => match convert(&input, &output, force, exposure, gltf_falloff) {
+            import,
+        } => match convert(&input, &output, force, &import) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong convert: {e:#}");

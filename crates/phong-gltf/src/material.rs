@@ -53,6 +53,11 @@ fn texture_ref(
     })
 }
 
+/// A linear-data texture without a transform (normal and occlusion slots).
+fn linear_ref(texture: &gltf::Texture<'_>, tex_coord: u32, images: &[Image]) -> Option<TextureRef> {
+    texture_ref(texture, tex_coord, None, ColorSpace::Linear, images)
+}
+
 fn info_ref(
     info: Option<gltf::texture::Info<'_>>,
     color_space: ColorSpace,
@@ -118,24 +123,12 @@ pub(crate) fn convert(
     let base_color = Vec4::from(pbr.base_color_factor());
     let mut textures = MaterialTextures {
         emissive: info_ref(material.emissive_texture(), ColorSpace::Srgb, images),
-        normal: material.normal_texture().and_then(|t| {
-            texture_ref(
-                &t.texture(),
-                t.tex_coord(),
-                None,
-                ColorSpace::Linear,
-                images,
-            )
-        }),
-        occlusion: material.occlusion_texture().and_then(|t| {
-            texture_ref(
-                &t.texture(),
-                t.tex_coord(),
-                None,
-                ColorSpace::Linear,
-                images,
-            )
-        }),
+        normal: material
+            .normal_texture()
+            .and_then(|t| linear_ref(&t.texture(), t.tex_coord(), images)),
+        occlusion: material
+            .occlusion_texture()
+            .and_then(|t| linear_ref(&t.texture(), t.tex_coord(), images)),
         ..MaterialTextures::default()
     };
     if textures.normal.is_some() {
