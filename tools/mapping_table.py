@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Prints the material-mapping table of docs/MAPPING.md: for every metallic-roughness
-material of ../shared/gltf/real, the closed form, the fit and assimp's mapping, with
+"""Prints the material-mapping table of docs/MAPPING.md: for every metallic-roughness and
+specular-glossiness (metallic shown as nan) material of ../shared/gltf/real, the closed form, the fit and assimp's mapping, with
 their RMS and max error against the glTF reference BRDF, from `phong inspect --json`.
 
 Usage: python3 tools/mapping_table.py target/release/phong
@@ -26,7 +26,11 @@ for path in sorted(glob.glob(os.path.join(root, "**", "*.gl*"), recursive=True))
         if not e:
             continue
         s = m["source"]
-        key = (round(s["base_color"][0], 3), round(s["base_color"][1], 3), round(s["base_color"][2], 3), s["metallic"], s["roughness"])
+        if s["model"] == "metallic_roughness":
+            colour, metallic, roughness = s["base_color"], s["metallic"], s["roughness"]
+        else:  # specular_glossiness: diffuse colour, no metallic, roughness 1 - glossiness
+            colour, metallic, roughness = s["diffuse"], float("nan"), 1.0 - s["glossiness"]
+        key = (round(colour[0], 3), round(colour[1], 3), round(colour[2], 3), metallic, roughness)
         rows.append((os.path.relpath(path, root), m["name"] or "(unnamed)", key, m["gl"], e))
 seen = set()
 print("| file | material | base colour | metallic | roughness | GL shininess / Ks (used) | closed form RMS / max | fitted RMS / max | assimp RMS / max | used |")

@@ -4,7 +4,8 @@
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
 use phong_scene::mapping::{
-    MappingErrors, PhongTerms, choose_metallic_roughness, gl_material, phong_terms, unlit_material,
+    MappingErrors, PhongTerms, choose_metallic_roughness, from_specular_glossiness, gl_material,
+    specular_glossiness_errors, unlit_material,
 };
 use phong_scene::{
     AlphaMode, ColorSpace, Image, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
@@ -154,10 +155,15 @@ pub(crate) fn convert(
             ));
         }
         let diffuse = Vec4::from(sg.diffuse_factor());
-        let terms = phong_terms(
+        mapping_error = Some(specular_glossiness_errors(
             diffuse.truncate(),
             Vec3::from(sg.specular_factor()),
-            1.0 - sg.glossiness_factor(),
+            sg.glossiness_factor(),
+        ));
+        let terms = from_specular_glossiness(
+            diffuse.truncate(),
+            Vec3::from(sg.specular_factor()),
+            sg.glossiness_factor(),
         );
         (
             MaterialSource::SpecularGlossiness {

@@ -74,10 +74,15 @@ fn a_very_smooth_surface_stays_within_gl_shininess() {
 fn specular_glossiness_maps_its_factors_directly() {
     let import = load("spec_gloss");
     let gl = import.scene.materials[0].phong.front;
-    assert!(close(gl.diffuse, Vec4::new(0.5, 0.6, 0.7, 1.0)));
+    // The extension's c_diff = diffuse (1 - max(specular)) = (0.5, 0.6, 0.7) * 0.8.
+    assert!(close(gl.diffuse, Vec4::new(0.4, 0.48, 0.56, 1.0)), "{gl:?}");
     // Roughness 1 - 0.5: shininess 30, specular 0.2 * (30 + 2) / 8.
     assert_eq!(gl.shininess, 30.0);
     assert!(close(gl.specular, Vec4::new(0.8, 0.8, 0.8, 1.0)), "{gl:?}");
+    // Its error against the extension's own BRDF is measured too; the direct mapping is kept.
+    let errors = import.scene.materials[0].mapping_error.expect("measured");
+    assert_eq!(errors.used, MappingChoice::ClosedForm);
+    assert!(errors.closed_form.rms > 0.0 && errors.fitted.rms <= errors.closed_form.rms);
 }
 
 #[test]

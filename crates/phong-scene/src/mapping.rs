@@ -59,12 +59,16 @@ pub fn phong_terms(diffuse: Vec3, f0: Vec3, roughness: f32) -> PhongTerms {
     }
 }
 
+/// `F0 = mix(0.04, baseColor, metallic)`.
+fn metallic_f0(base_color: Vec3, metallic: f32) -> Vec3 {
+    Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic.clamp(0.0, 1.0))
+}
+
 /// Metallic-roughness to Phong: see the module table.
 #[must_use]
 pub fn from_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> PhongTerms {
-    let metallic = metallic.clamp(0.0, 1.0);
-    let f0 = Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic);
-    phong_terms(base_color * (1.0 - metallic), f0, roughness)
+    let f0 = metallic_f0(base_color, metallic);
+    phong_terms(base_color * (1.0 - metallic.clamp(0.0, 1.0)), f0, roughness)
 }
 
 /// The GL material of Phong terms with an emission and an alpha.
@@ -245,28 +249,99 @@ struct Sample {
 }
 
 fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
-    let grid = hemisphere_grid();
     let base = base_color.as_dvec3();
+    samples_of(|n_dot_l, n_dot_v, n_dot_h, v_dot_h| {
+        reference_brdf_colour(
+            base,
+            f64::from(metallic),
+            f64::from(roughness),
+            n_dot_l,
+            n_dot_v,
+            n_dot_h,
+            v_dot_h,
+        )
+    })
+}
+
+/// The grid's samples of a reference colour `f(n.l, n.v, n.h, v.h)`.
+fn samples_of(reference: impl Fn(f64, f64, f64, f64) -> glam::DVec3) -> Vec<Sample> {
+    let grid = hemisphere_grid();
     let mut out = Vec::with_capacity(grid.len() * grid.len());
     for &l in &grid {
         for &v in &grid {
             let h = (l + v).normalize();
             out.push(Sample {
-                reference: reference_brdf_colour(
-                    base,
-                    f64::from(metallic),
-                    f64::from(roughness),
-                    l.z,
-                    v.z,
-                    h.z,
-                    v.dot(h),
-                ),
+                reference: reference(l.z, v.z, h.z, v.dot(h)),
                 n_dot_l: l.z,
                 n_dot_h: h.z,
             });
         }
     }
     out
+}
+
+/// KHR_materials_pbrSpecularGlossiness's BRDF times `pi n.l`: Lambert with
+/// `c_diff = diffuse (1 - max(specular))` weighted by `1 - F`, plus GGX with
+/// `F0 = specular`, `alpha = (1 - glossiness)^2`.
+#[must_use]
+pub fn reference_specular_glossiness_colour(
+    diffuse: glam::DVec3,
+    specular: glam::DVec3,
+    glossiness: f64,
+    n_dot_l: f64,
+    n_dot_v: f64,
+    n_dot_h: f64,
+    v_dot_h: f64,
+) -> glam::DVec3 {
+    use std::f64::consts::PI;
+    if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
+        return glam::DVec3::ZERO;
+    }
+    let roughness = 1.0 - glossiness;
+    let alpha = (roughness * roughness).max(1e-4);
+    let a2 = alpha * alpha;
+    let visibility = 1.0
+        / ((n_dot_l + (a2 + (1.0 - a2) * n_dot_l * n_dot_l).sqrt())
+            * (n_dot_v + (a2 + (1.0 - a2) * n_dot_v * n_dot_v).sqrt()));
+    let d = if n_dot_h > 0.0 {
+        a2 / (PI * (n_dot_h * n_dot_h * (a2 - 1.0) + 1.0).powi(2))
+    } else {
+        0.0
+    };
+    let fresnel = specular + (glam::DVec3::ONE - specular) * (1.0 - v_dot_h.abs()).powi(5);
+    let c_diff = diffuse * (1.0 - specular.max_element());
+    ((glam::DVec3::ONE - fresnel) * c_diff / PI + fresnel * (visibility * d)) * PI * n_dot_l
+}
+
+/// Specular-glossiness to Phong: the extension's own diffuse colour
+/// `c_diff = diffuse (1 - max(specular))`, `F0 = specular`, and shininess and the
+/// `(n + 2) / 8` scale from `roughness = 1 - glossiness`.
+#[must_use]
+pub fn from_specular_glossiness(diffuse: Vec3, specular: Vec3, glossiness: f32) -> PhongTerms {
+    phong_terms(
+        diffuse * (1.0 - specular.max_element().clamp(0.0, 1.0)),
+        specular,
+        1.0 - glossiness,
+    )
+}
+
+/// The errors of a specular-glossiness material's direct mapping (used, as the extension
+/// gives the colours directly), of the fit and of assimp's mapping.
+#[must_use]
+pub fn specular_glossiness_errors(diffuse: Vec3, specular: Vec3, glossiness: f32) -> MappingErrors {
+    let (d, s) = (diffuse.as_dvec3(), specular.as_dvec3());
+    let samples = samples_of(|nl, nv, nh, vh| {
+        reference_specular_glossiness_colour(d, s, f64::from(glossiness), nl, nv, nh, vh)
+    });
+    let direct = from_specular_glossiness(diffuse, specular, glossiness);
+    let fit = fit_over(&samples, direct.diffuse, specular);
+    let assimp = assimp_terms(diffuse, 1.0 - glossiness);
+    MappingErrors {
+        used: MappingChoice::ClosedForm,
+        closed_form: error_over(&samples, direct.diffuse, direct.specular, direct.shininess),
+        fitted: fit.error,
+        assimp: error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess),
+    }
 }
 
 fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
@@ -324,20 +399,18 @@ pub struct FittedTerms {
 /// Fits the specular lobe of a metallic-roughness surface; see [`FittedTerms`].
 #[must_use]
 pub fn fit_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
+    let closed = from_metallic_roughness(base_color, metallic, roughness);
     fit_over(
         &samples(base_color, metallic, roughness),
-        base_color,
-        metallic,
-        roughness,
+        closed.diffuse,
+        metallic_f0(base_color, metallic),
     )
 }
 
-fn fit_over(samples: &[Sample], base_color: Vec3, metallic: f32, roughness: f32) -> FittedTerms {
-    let closed = from_metallic_roughness(base_color, metallic, roughness);
-    let f0 = Vec3::splat(DIELECTRIC_F0)
-        .lerp(base_color, metallic.clamp(0.0, 1.0))
-        .as_dvec3();
-    let diffuse = closed.diffuse.as_dvec3();
+/// Fits shininess and the scale of `f0` for a fixed diffuse colour over `samples`.
+fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
+    let f0 = f0.as_dvec3();
+    let diffuse = diffuse_colour.as_dvec3();
     // Best scale k of `specular = k F0` at shininess n minimises sum |r - k b|^2 with the
     // residual r = R - D n.l and the basis b = F0 (n.H)^n: k = r.b / b.b, and the minimum
     // is r.r - (r.b)^2 / b.b; one pass over the samples per shininess.
@@ -388,7 +461,7 @@ fn fit_over(samples: &[Sample], base_color: Vec3, metallic: f32, roughness: f32)
     let n = (lo + hi) / 2.0;
     let specular = (f0 * fit_at(n).0).as_vec3();
     let terms = PhongTerms {
-        diffuse: closed.diffuse,
+        diffuse: diffuse_colour,
         specular,
         shininess: n as f32,
         shininess_unclamped: n as f32,
@@ -433,7 +506,7 @@ pub fn choose_metallic_roughness(
     let samples = samples(base_color, metallic, roughness);
     let closed = from_metallic_roughness(base_color, metallic, roughness);
     let closed_error = error_over(&samples, closed.diffuse, closed.specular, closed.shininess);
-    let fit = fit_over(&samples, base_color, metallic, roughness);
+    let fit = fit_over(&samples, closed.diffuse, metallic_f0(base_color, metallic));
     let assimp = assimp_terms(base_color, roughness);
     let assimp_error = error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess);
     let (terms, used) = if fit.error.rms < closed_error.rms {
