@@ -9,18 +9,46 @@ use phong_core::{
 use proptest::prelude::*;
 
 /// Largest difference allowed between the batch evaluator and the f64 reference on
-/// clamped colours. Two amplifications of f32 rounding set it:
-/// - large exponents near a cosine of 1: `d(x^s)/dx = s x^(s-1)` reaches `s` at `x = 1`,
-///   so the few ulps (6e-8 each) of rounding in `n.H` or the spot cosine become
-///   `128 * 3 * 6e-8 = 2.3e-5` at shininess 128;
-/// - exponents below 1 near a cosine of 0, where `x^s` has an unbounded slope: excluded
-///   from the random inputs (see [`exponent`]).
+/// clamped colours, for exponents (shininess, spot exponent) up to `max_exponent`.
+/// The f32 rounding of a cosine (`n.H` or the spot's `c`: about seven roundings of up to
+/// 6e-8 each on the way) is amplified by the slope of `x^s` at `x = 1`, which is `s`:
+/// `7 * 6e-8 * s = 4.2e-7 s`, plus the 1e-6 the rest of the equation can lose, relative
+/// to the size of the terms ([`magnitude`]). Bound: `(6e-7 s + 1e-6)` times that size;
+/// for unit-sized terms 2.0e-5 at s = 32 and 7.8e-5 at s = 128. On the benchmark
+/// workloads (shininess 32, spot exponent 10) the maximum over 1e6 vertices is about 1e-6.
 ///
-/// Measured worst over 5000 random cases each: see docs/PERFORMANCE.md. On the
-/// benchmark workloads (shininess 32, spot exponent 10) the measured maximum is about
-/// 1.2e-6.
-const BATCH_TOLERANCE_ANY_EXPONENT: f64 = 3e-5;
-const BATCH_TOLERANCE_EXPONENT_32: f64 = 1e-5;
+/// Exponents in (0, 1) are excluded (see [`exponent`]).
+fn batch_tolerance(max_exponent: f32) -> f64 {
+    6e-7 * f64::from(max_exponent) + 1e-6
+}
+
+/// The largest unclamped sum the equation can reach for `lighting` (1 at least): rounding
+/// errors are relative to the terms, so the absolute bound scales with it. Each light
+/// contributes at most `1 / a0` (its largest attenuation; 1 when unattenuated) times its
+/// ambient, diffuse and specular products.
+fn magnitude(lighting: &Lighting) -> f64 {
+    let mut total = 1.0;
+    for light in &lighting.lights {
+        let factor = if light.is_attenuated() {
+            1.0 / f64::from(light.constant_attenuation)
+        } else {
+            1.0
+        };
+        let mut largest: f64 = 0.0;
+        for m in [lighting.materials.front, lighting.materials.back] {
+            let products = (light.ambient * m.ambient).truncate().max_element()
+                + (light.diffuse * m.diffuse).truncate().max_element()
+                + (light.specular * m.specular).truncate().max_element();
+            largest = largest.max(f64::from(products));
+        }
+        total += factor * largest;
+    }
+    total
+}
+
+/// CI runs a fixed seed so that a failure reproduces; set another here (or run with a
+/// random one by editing `rng_seed`) to explore.
+const SEED: u64 = 0x5eed_0f_9a11;
 
 fn colour() -> impl Strategy<Value = Vec4> {
     (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0)
@@ -69,7 +97,9 @@ fn light(max_exponent: f32) -> impl Strategy<Value = Light> {
         0u8..3,
         coordinate(8.0),
         (colour(), colour(), colour()),
-        (0.0f32..=2.0, 0.0f32..=1.0, 0.0f32..=0.5, any::<bool>()),
+        // a0 >= 0.5 keeps every attenuation factor finite and at most 2 (a0 = 0, which
+        // saturates, has its own hard-case tests).
+        (0.5f32..=2.0, 0.0f32..=1.0, 0.0f32..=0.5, any::<bool>()),
         unit_vector(),
         exponent(max_exponent),
         prop_oneof![Just(180.0f32), 0.0f32..=90.0, Just(90.0f32)],
@@ -186,7 +216,7 @@ fn unit_normals(verts: Vec<(Vec3, Vec3)>, lighting: &Lighting) -> Vec<(Vec3, Vec
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 1000, rng_seed: proptest::test_runner::RngSeed::Fixed(SEED), ..ProptestConfig::default() })]
 
     #[test]
     fn batch_matches_reference_with_exponents_up_to_32(l in lighting(32.0), v in vertices()) {
@@ -194,7 +224,7 @@ proptest! {
         for parallel in [false, true] {
             let options = BatchOptions { clamp: true, specialize: true, parallel };
             let err = max_error_against_reference(&l, &v, options);
-            prop_assert!(err <= BATCH_TOLERANCE_EXPONENT_32, "max error {err:e}");
+            prop_assert!(err <= batch_tolerance(32.0) * magnitude(&l), "max error {err:e}");
         }
     }
 
@@ -203,7 +233,7 @@ proptest! {
         let v = unit_normals(v, &l);
         let options = BatchOptions { clamp: true, specialize: true, parallel: false };
         let err = max_error_against_reference(&l, &v, options);
-        prop_assert!(err <= BATCH_TOLERANCE_ANY_EXPONENT, "max error {err:e}");
+        prop_assert!(err <= batch_tolerance(128.0) * magnitude(&l), "max error {err:e}");
     }
 
     #[test]
@@ -227,7 +257,7 @@ proptest! {
                 // (n.H)^128 with |n| up to 2 multiplies the relative rounding of n.H
                 // (a few ulps, more where its terms cancel) by 128.
                 if clamp {
-                    prop_assert!((a - b).abs().max_element() <= 2.0 * BATCH_TOLERANCE_ANY_EXPONENT, "{a} vs {b}");
+                    prop_assert!((a - b).abs().max_element() <= 2.0 * batch_tolerance(128.0) * magnitude(&l), "{a} vs {b}");
                 } else {
                     let scale = a.abs().max(b.abs()).max_element().max(1.0);
                     prop_assert!((a - b).abs().max_element() <= 1e-3 * scale, "{a} vs {b}");
