@@ -48,7 +48,7 @@ fn magnitude(lighting: &Lighting) -> f64 {
 
 /// CI runs a fixed seed so that a failure reproduces; set another here (or run with a
 /// random one by editing `rng_seed`) to explore.
-const SEED: u64 = 0x5eed_0f_9a11;
+const SEED: u64 = 0x005e_ed0f_9a11;
 
 fn colour() -> impl Strategy<Value = Vec4> {
     (0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0, 0.0f32..=1.0)
