@@ -186,10 +186,9 @@ fn obj_reads_back_with_tobj() {
                 m.phong.front.specular.truncate().to_array()
             );
             assert_eq!(mtl.shininess.expect("Ns"), m.phong.front.shininess);
-            if let Some(t) = m.textures.base_color {
+            if m.textures.base_color.is_some() {
                 let name = mtl.diffuse_texture.clone().expect("map_Kd");
                 assert!(dir.join(&name).is_file(), "{name} written beside");
-                let _ = t;
             }
         }
     }

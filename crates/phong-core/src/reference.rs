@@ -153,16 +153,38 @@ fn attenuation(light: &Light, distance: Option<f64>) -> f64 {
             1.0 / (a0 + a1 * d + a2 * d * d)
         }
         (Some(d), Falloff::Gltf { range, .. }) => {
-            let window = range.map_or(1.0, |r| (1.0 - (d / f64::from(r)).powi(4)).clamp(0.0, 1.0));
+            let window = range.map_or(1.0, |r| khr_range_window(d, f64::from(r)));
             if window == 0.0 { 0.0 } else { window / (d * d) }
         }
     }
 }
 
-/// `a - b` for `a = cos(x)`, `b = cos(y)` computed as `2 sin((x+y)/2) sin((y-x)/2)`,
-/// without cancellation for close angles (radians).
-fn cos_difference(x: f64, y: f64) -> f64 {
+/// `cos(x) - cos(y)` computed as `2 sin((x+y)/2) sin((y-x)/2)`, without cancellation
+/// for close angles (radians).
+#[must_use]
+pub fn cos_difference(x: f64, y: f64) -> f64 {
     2.0 * ((x + y) / 2.0).sin() * ((y - x) / 2.0).sin()
+}
+
+/// KHR_lights_punctual's recommended range window `clamp(1 - (d / range)^4, 0, 1)`.
+#[must_use]
+pub fn khr_range_window(d: f64, range: f64) -> f64 {
+    (1.0 - (d / range).powi(4)).clamp(0.0, 1.0)
+}
+
+/// KHR_lights_punctual's smooth cone factor `t^2` at angle `theta` from the axis
+/// (radians): `t = clamp((cos theta - cos outer) / (cos inner - cos outer), 0, 1)`,
+/// 0 from the outer angle on, a hard edge when `inner >= outer`.
+#[must_use]
+pub fn khr_cone(theta: f64, inner: f64, outer: f64) -> f64 {
+    if theta >= outer {
+        return 0.0;
+    }
+    if inner >= outer {
+        return 1.0;
+    }
+    let t = (cos_difference(theta, outer) / cos_difference(inner, outer)).clamp(0.0, 1.0);
+    t * t
 }
 
 /// The spot factor: 1 without a cone; 0 outside it; `max(c, 0)^exponent` inside,
@@ -181,13 +203,8 @@ fn spot_factor(light: &Light, l: DVec3, distance: Option<f64>) -> f64 {
         Falloff::Gl => pow_limit(c.max(0.0), f64::from(light.spot_exponent)),
         Falloff::Gltf { inner_cone, .. } => {
             let outer = f64::from(light.spot_cutoff).to_radians();
-            let inner = f64::from(inner_cone).to_radians().min(outer);
-            if inner >= outer {
-                return 1.0;
-            }
-            let theta = c.clamp(-1.0, 1.0).acos();
-            let t = (cos_difference(theta, outer) / cos_difference(inner, outer)).clamp(0.0, 1.0);
-            t * t
+            let inner = f64::from(inner_cone).to_radians();
+            khr_cone(c.clamp(-1.0, 1.0).acos(), inner, outer)
         }
     }
 }

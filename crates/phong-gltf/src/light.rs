@@ -12,6 +12,7 @@
 
 use glam::{Mat4, Vec3, Vec4};
 use phong_core::Light;
+use phong_core::reference::{khr_cone, khr_range_window};
 use phong_scene::{PunctualKind, PunctualSource};
 
 /// Constant attenuation added to KHR's inverse square so a vertex at the light stays finite.
@@ -31,23 +32,6 @@ pub struct LightFit {
     pub range_max: f64,
     /// RMS of that difference over [0, range].
     pub range_rms: f64,
-}
-
-/// `cos a - cos b` without cancellation for close angles.
-fn cos_difference(a: f64, b: f64) -> f64 {
-    2.0 * ((a + b) / 2.0).sin() * ((b - a) / 2.0).sin()
-}
-
-/// KHR's smooth cone factor at angle `theta` from the axis.
-fn khr_cone(theta: f64, inner: f64, outer: f64) -> f64 {
-    if theta >= outer {
-        return 0.0;
-    }
-    if inner >= outer {
-        return 1.0;
-    }
-    let t = (cos_difference(theta, outer) / cos_difference(inner, outer)).clamp(0.0, 1.0);
-    t * t
 }
 
 const CONE_SAMPLES: usize = 256;
@@ -85,11 +69,6 @@ pub fn fit_spot_exponent(inner: f64, outer: f64) -> f64 {
     (lo + hi) / 2.0
 }
 
-/// KHR's recommended range window over the inverse square.
-fn khr_window(d: f64, range: f64) -> f64 {
-    (1.0 - (d / range).powi(4)).clamp(0.0, 1.0)
-}
-
 fn range_errors(range: f64) -> (f64, f64) {
     let a0 = f64::from(NEAR_ATTENUATION);
     let samples = 256;
@@ -97,7 +76,7 @@ fn range_errors(range: f64) -> (f64, f64) {
     for k in 0..samples {
         let d = range * (k as f64 + 0.5) / samples as f64;
         let gl = d * d / (a0 + d * d);
-        let diff = gl - khr_window(d, range);
+        let diff = gl - khr_range_window(d, range);
         sum += diff * diff;
         max = max.max(diff.abs());
     }

@@ -161,6 +161,23 @@ pub struct BrdfError {
     pub max: f64,
 }
 
+/// glTF's specular microfacet lobe `V D` (Appendix B): GGX distribution with
+/// height-correlated Smith visibility, `alpha = roughness^2` (at least 1e-4), for
+/// `n.l, n.v > 0`.
+fn ggx_lobe(roughness: f64, n_dot_l: f64, n_dot_v: f64, n_dot_h: f64) -> f64 {
+    let alpha = (roughness * roughness).max(1e-4);
+    let a2 = alpha * alpha;
+    let visibility = 1.0
+        / ((n_dot_l + (a2 + (1.0 - a2) * n_dot_l * n_dot_l).sqrt())
+            * (n_dot_v + (a2 + (1.0 - a2) * n_dot_v * n_dot_v).sqrt()));
+    let d = if n_dot_h > 0.0 {
+        a2 / (std::f64::consts::PI * (n_dot_h * n_dot_h * (a2 - 1.0) + 1.0).powi(2))
+    } else {
+        0.0
+    };
+    visibility * d
+}
+
 /// The glTF 2.0 reference BRDF (specification, Appendix B: GGX with height-correlated
 /// Smith visibility and Lambert, dielectric Fresnel mix with IOR 1.5, conductor Fresnel
 /// for metals, mixed by metallic) times `pi * n.l`: the colour GL's convention gives a
@@ -179,17 +196,7 @@ pub fn reference_brdf_colour(
     if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
         return glam::DVec3::ZERO;
     }
-    let alpha = (roughness * roughness).max(1e-4);
-    let a2 = alpha * alpha;
-    let visibility = 1.0
-        / ((n_dot_l + (a2 + (1.0 - a2) * n_dot_l * n_dot_l).sqrt())
-            * (n_dot_v + (a2 + (1.0 - a2) * n_dot_v * n_dot_v).sqrt()));
-    let d = if n_dot_h > 0.0 {
-        a2 / (PI * (n_dot_h * n_dot_h * (a2 - 1.0) + 1.0).powi(2))
-    } else {
-        0.0
-    };
-    let specular = visibility * d;
+    let specular = ggx_lobe(roughness, n_dot_l, n_dot_v, n_dot_h);
     let schlick = (1.0 - v_dot_h.abs()).powi(5);
     let f0 = f64::from(DIELECTRIC_F0);
     let fr = f0 + (1.0 - f0) * schlick;
@@ -297,20 +304,10 @@ pub fn reference_specular_glossiness_colour(
     if n_dot_l <= 0.0 || n_dot_v <= 0.0 {
         return glam::DVec3::ZERO;
     }
-    let roughness = 1.0 - glossiness;
-    let alpha = (roughness * roughness).max(1e-4);
-    let a2 = alpha * alpha;
-    let visibility = 1.0
-        / ((n_dot_l + (a2 + (1.0 - a2) * n_dot_l * n_dot_l).sqrt())
-            * (n_dot_v + (a2 + (1.0 - a2) * n_dot_v * n_dot_v).sqrt()));
-    let d = if n_dot_h > 0.0 {
-        a2 / (PI * (n_dot_h * n_dot_h * (a2 - 1.0) + 1.0).powi(2))
-    } else {
-        0.0
-    };
+    let lobe = ggx_lobe(1.0 - glossiness, n_dot_l, n_dot_v, n_dot_h);
     let fresnel = specular + (glam::DVec3::ONE - specular) * (1.0 - v_dot_h.abs()).powi(5);
     let c_diff = diffuse * (1.0 - specular.max_element());
-    ((glam::DVec3::ONE - fresnel) * c_diff / PI + fresnel * (visibility * d)) * PI * n_dot_l
+    ((glam::DVec3::ONE - fresnel) * c_diff / PI + fresnel * lobe) * PI * n_dot_l
 }
 
 /// Specular-glossiness to Phong: the extension's own diffuse colour
