@@ -2,27 +2,16 @@
 //! parameters (edited ones too), OBJ/MTL read back with a real OBJ parser (tobj) gives
 //! the same geometry and values, and no input or existing output is ever overwritten.
 
+#[path = "support/cli.rs"]
+mod cli;
 mod support;
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 
+use cli::{assert_success as ok, run_phong as phong};
 use phong_gltf::{ImportOptions, import_file};
-use support::shared_dir;
-
-fn phong(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_phong"))
-        .args(args)
-        .output()
-        .expect("run phong")
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("phong-convert-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
+use support::{shared_dir, temp_dir};
 
 fn convert(input: &Path, output: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
@@ -32,14 +21,6 @@ fn convert(input: &Path, output: &Path, extra: &[&str]) -> Output {
     ];
     args.extend_from_slice(extra);
     phong(&args)
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
 }
 
 #[test]

@@ -9,6 +9,7 @@ pub fn repo_root() -> PathBuf {
 
 /// `../shared` beside the repository, or `None` (the caller skips, with a message) on a
 /// newcomer's clone; under CI its absence is a failure.
+#[allow(dead_code)]
 pub fn shared_dir(what: &str) -> Option<PathBuf> {
     let dir = repo_root().join("../shared");
     if dir.is_dir() {
@@ -19,4 +20,13 @@ pub fn shared_dir(what: &str) -> Option<PathBuf> {
         eprintln!("skipping: ../shared is absent ({what} needs it)");
         None
     }
+}
+
+/// A fresh, empty temporary folder for one test.
+#[allow(dead_code)]
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("phong-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
 }

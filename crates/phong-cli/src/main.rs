@@ -8,9 +8,11 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 
+mod snapshot;
+
 /// phong: glTF scenes lit by the OpenGL fixed-function lighting model.
 #[derive(Parser)]
-#[command(version, about)]
+#[command(version, about, args_override_self = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -54,6 +56,16 @@ enum Command {
         /// Replace existing output files.
         #[arg(long)]
         force: bool,
+        #[command(flatten)]
+        import: ImportArgs,
+    },
+    /// Render the scene to PNG with no display, lit by the OpenGL model, with planar
+    /// projected shadows, on whatever GPU adapter wgpu finds (lavapipe on the CPU).
+    ///
+    /// Never overwrites the scene; refuses existing outputs unless --force.
+    Snapshot {
+        #[command(flatten)]
+        args: snapshot::SnapshotArgs,
         #[command(flatten)]
         import: ImportArgs,
     },
@@ -185,6 +197,15 @@ fn eval(file: Option<&PathBuf>, unclamped: bool) -> anyhow::Result<String> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Snapshot { args, import } => {
+            match load_scene(&args.file, &import).and_then(|scene| snapshot::run(&args, scene)) {
+                Ok(text) => print(&text),
+                Err(e) => {
+                    eprintln!("phong snapshot: {e:#}");
+                    ExitCode::from(EXIT_LOAD_FAILED)
+                }
+            }
+        }
         Command::Eval { file, unclamped } => match eval(file.as_ref(), unclamped) {
             Ok(json) => print(&json),
             Err(e) => {

@@ -84,8 +84,10 @@ impl Format {
 }
 
 /// One file to write.
-pub(crate) struct OutputFile {
+pub struct OutputFile {
+    /// Where.
     pub path: PathBuf,
+    /// What.
     pub bytes: Vec<u8>,
 }
 
@@ -96,9 +98,9 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-/// Writes `files` atomically, after checking that none is `input` and, unless `force`,
-/// none exists.
-fn write_all(files: &[OutputFile], input: &Path, force: bool) -> Result<(), ConvertError> {
+/// Writes `files` atomically (a temporary file beside each, renamed over it), after
+/// checking that none is `input` and, unless `force`, none exists.
+pub fn write_all(files: &[OutputFile], input: &Path, force: bool) -> Result<(), ConvertError> {
     for f in files {
         if same_file(&f.path, input) {
             return Err(ConvertError::SameAsInput(f.path.clone()));

@@ -153,6 +153,10 @@ struct MaterialInput {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct LightInput {
+    /// Light edits only: which scene light the entry changes.
+    index: Option<usize>,
+    /// Light edits only: switches the light on or off.
+    enabled: Option<bool>,
     position: Option<[F32; 4]>,
     ambient: Option<Colour>,
     diffuse: Option<Colour>,
@@ -256,8 +260,12 @@ fn material(side: Option<Object<SideInput>>) -> Material {
     }
 }
 
-fn light(index: usize, Object(input): Object<LightInput>) -> Light {
-    let d = Light::gl_default(index);
+fn light(index: usize, input: Object<LightInput>) -> Light {
+    apply_light(Light::gl_default(index), input.0)
+}
+
+/// `base` with the fields `input` gives replaced.
+fn apply_light(d: Light, input: LightInput) -> Light {
     Light {
         position: input.position.map_or(d.position, vec4),
         ambient: input.ambient.map_or(d.ambient, |c| c.0),
@@ -284,49 +292,77 @@ fn light(index: usize, Object(input): Object<LightInput>) -> Light {
                 range: range.map(|v| v.0),
                 inner_cone: inner_cone.map_or(0.0, |v| v.0),
             },
-            _ => Falloff::Gl,
+            Some(Object(FalloffInput {
+                model: FalloffModel::Gl,
+                ..
+            })) => Falloff::Gl,
+            None => d.falloff,
         },
     }
 }
 
-/// Parses and validates an input document.
-pub fn parse(text: &str) -> Result<EvalInput, EvalError> {
+/// `base` with the fields `input` gives replaced.
+fn apply_light_model(base: LightModel, input: LightModelInput) -> LightModel {
+    LightModel {
+        ambient: input.ambient.map_or(base.ambient, |c| c.0),
+        local_viewer: input.local_viewer.unwrap_or(base.local_viewer),
+        two_side: input.two_side.unwrap_or(base.two_side),
+        separate_specular: input.separate_specular.unwrap_or(base.separate_specular),
+    }
+}
+
+/// Reads a document with `T`'s schema, errors naming the field path.
+fn parse_document<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, EvalError> {
     if text.len() > MAX_INPUT_BYTES {
         return Err(EvalError::TooLarge {
             limit: MAX_INPUT_BYTES,
         });
     }
     let mut de = serde_json::Deserializer::from_str(text);
-    let Object(json): Object<EvalInputJson> =
-        serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            EvalError::Json {
-                path: if path == "." || path == "?" {
-                    "(document)".to_owned()
-                } else {
-                    path
-                },
-                message: e.into_inner().to_string(),
-            }
-        })?;
+    let Object(json): Object<T> = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        EvalError::Json {
+            path: if path == "." || path == "?" {
+                "(document)".to_owned()
+            } else {
+                path
+            },
+            message: e.into_inner().to_string(),
+        }
+    })?;
     // Trailing content after the document is an error too.
     de.end().map_err(|e| EvalError::Json {
         path: "(document)".to_owned(),
         message: e.to_string(),
     })?;
-    let model_in = json.light_model.map(|o| o.0).unwrap_or_default();
-    let dm = LightModel::GL_DEFAULT;
-    let model = LightModel {
-        ambient: model_in.ambient.map_or(dm.ambient, |c| c.0),
-        local_viewer: model_in.local_viewer.unwrap_or(dm.local_viewer),
-        two_side: model_in.two_side.unwrap_or(dm.two_side),
-        separate_specular: model_in.separate_specular.unwrap_or(dm.separate_specular),
-    };
+    Ok(json)
+}
+
+/// Parses and validates an input document.
+pub fn parse(text: &str) -> Result<EvalInput, EvalError> {
+    let json: EvalInputJson = parse_document(text)?;
+    let model = apply_light_model(
+        LightModel::GL_DEFAULT,
+        json.light_model.map(|o| o.0).unwrap_or_default(),
+    );
     let material_in = json.material.map(|o| o.0).unwrap_or_default();
     let materials = Materials {
         front: material(material_in.front),
         back: material(material_in.back),
     };
+    for (i, Object(l)) in json.lights.iter().enumerate() {
+        let field = match (l.index, l.enabled) {
+            (Some(_), _) => "index",
+            (_, Some(_)) => "enabled",
+            _ => continue,
+        };
+        return Err(EvalError::Json {
+            path: format!("lights[{i}].{field}"),
+            message:
+                "unknown field: `index` and `enabled` belong to light edits, not to phong eval"
+                    .to_owned(),
+        });
+    }
     let lights: Vec<Light> = json
         .lights
         .into_iter()
@@ -361,6 +397,97 @@ pub fn parse(text: &str) -> Result<EvalInput, EvalError> {
         vertices,
         shadow,
     })
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightEditsJson {
+    light_model: Option<Object<LightModelInput>>,
+    #[serde(default)]
+    lights: Vec<Object<LightInput>>,
+}
+
+/// A light-edit document (`phong snapshot --lights`, the viewer's saved edits): changes
+/// to a scene's lights and light model in `phong eval`'s field names.
+///
+/// ```json
+/// {"light_model": {"ambient": [0.1, 0.1, 0.1], "local_viewer": true},
+///  "lights": [{"index": 0, "diffuse": [1, 0, 0], "spot_cutoff": 30},
+///             {"index": 2, "enabled": false},
+///             {"position": [0, 5, 0, 1], "diffuse": [0, 0, 1]}]}
+/// ```
+/// An entry with `index` changes the fields it gives of that scene light; an entry
+/// without adds a light (`GL_LIGHTk`'s defaults, k its new index). Positions and
+/// directions are in world space.
+pub struct LightEdits {
+    light_model: Option<LightModelInput>,
+    lights: Vec<LightInput>,
+}
+
+/// A scene's lights as [`LightEdits::apply`] changes them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EditableLight {
+    /// The GL light.
+    pub light: Light,
+    /// Whether it is on.
+    pub enabled: bool,
+}
+
+impl LightEdits {
+    /// Parses a light-edit document.
+    pub fn parse(text: &str) -> Result<Self, EvalError> {
+        let json: LightEditsJson = parse_document(text)?;
+        Ok(Self {
+            light_model: json.light_model.map(|o| o.0),
+            lights: json.lights.into_iter().map(|o| o.0).collect(),
+        })
+    }
+
+    /// Applies the edits; every changed or added light is validated, errors naming the
+    /// entry (`lights[1].spot_cutoff: ...`). Nothing changes on error.
+    pub fn apply(
+        self,
+        lights: &mut Vec<EditableLight>,
+        model: &mut LightModel,
+    ) -> Result<(), EvalError> {
+        let mut new_lights = lights.clone();
+        for (entry, edit) in self.lights.into_iter().enumerate() {
+            let path = format!("lights[{entry}]");
+            let slot = match edit.index {
+                Some(index) => new_lights.get_mut(index).ok_or_else(|| EvalError::Json {
+                    path: format!("{path}.index"),
+                    message: format!(
+                        "the scene has {} lights, so there is no light {index}",
+                        lights.len()
+                    ),
+                })?,
+                None => {
+                    let index = new_lights.len();
+                    new_lights.push(EditableLight {
+                        light: Light::gl_default(index),
+                        enabled: true,
+                    });
+                    new_lights.last_mut().ok_or_else(|| EvalError::Json {
+                        path: path.clone(),
+                        message: "cannot add a light".to_owned(),
+                    })?
+                }
+            };
+            if let Some(enabled) = edit.enabled {
+                slot.enabled = enabled;
+            }
+            slot.light = apply_light(slot.light, edit);
+            slot.light.validate().map_err(|e| e.within(&path))?;
+        }
+        let new_model = match self.light_model {
+            Some(input) => apply_light_model(*model, input),
+            None => *model,
+        };
+        new_model.validate().map_err(|e| e.within("light_model"))?;
+        *lights = new_lights;
+        *model = new_model;
+        Ok(())
+    }
 }
 
 /// The shadow block of the output.
@@ -507,4 +634,69 @@ impl EvalOutput {
 pub fn run(text: &str, unclamped: bool) -> Result<String, EvalError> {
     let input = parse(text)?;
     Ok(evaluate(&input, unclamped)?.to_json())
+}
+
+#[cfg(test)]
+mod light_edit_tests {
+    use super::*;
+
+    fn scene_lights() -> Vec<EditableLight> {
+        (0..2)
+            .map(|i| EditableLight {
+                light: Light::gl_default(i),
+                enabled: true,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn edits_change_given_fields_disable_and_add() {
+        let edits = LightEdits::parse(
+            r#"{"light_model": {"local_viewer": true},
+                "lights": [{"index": 0, "diffuse": [1, 0, 0], "spot_cutoff": 30},
+                           {"index": 1, "enabled": false},
+                           {"position": [0, 5, 0, 1], "diffuse": [0, 0, 1]}]}"#,
+        )
+        .expect("valid edits");
+        let mut lights = scene_lights();
+        let mut model = LightModel::GL_DEFAULT;
+        edits.apply(&mut lights, &mut model).expect("applies");
+        assert!(model.local_viewer);
+        assert_eq!(lights[0].light.diffuse, Vec4::new(1.0, 0.0, 0.0, 1.0));
+        assert_eq!(lights[0].light.spot_cutoff, 30.0);
+        // Unchanged fields keep the scene's values.
+        assert_eq!(lights[0].light.specular, Light::GL_LIGHT0.specular);
+        assert!(!lights[1].enabled);
+        assert_eq!(lights.len(), 3);
+        assert_eq!(lights[2].light.position, Vec4::new(0.0, 5.0, 0.0, 1.0));
+        assert_eq!(lights[2].light.specular, Light::gl_default(2).specular);
+    }
+
+    #[test]
+    fn bad_edits_name_the_entry_and_change_nothing() {
+        let mut lights = scene_lights();
+        let mut model = LightModel::GL_DEFAULT;
+        for (text, needle) in [
+            (r#"{"lights": [{"index": 5}]}"#, "lights[0].index"),
+            (
+                r#"{"lights": [{"index": 0, "diffuse": [1,0,0]}, {"index": 1, "spot_cutoff": 100}]}"#,
+                "lights[1].spot_cutoff",
+            ),
+            (r#"{"lights": [{"index": 0, "colour": [1,0,0]}]}"#, "colour"),
+            (
+                r#"{"lights": [{"index": 0, "spot_exponent": 1e40}]}"#,
+                "spot_exponent",
+            ),
+            (
+                r#"{"light_model": {"ambient": [1, 2]}}"#,
+                "light_model.ambient",
+            ),
+        ] {
+            let result = LightEdits::parse(text).and_then(|e| e.apply(&mut lights, &mut model));
+            let message = result.expect_err(text).to_string();
+            assert!(message.contains(needle), "{text}: {message}");
+        }
+        assert_eq!(lights, scene_lights());
+        assert_eq!(model, LightModel::GL_DEFAULT);
+    }
 }

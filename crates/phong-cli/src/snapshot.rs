@@ -1,0 +1,290 @@
+//! `phong snapshot`: arguments to render settings, frames to PNG files written atomically.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use phong_render::{CameraChoice, ColorOutput, Offscreen, Orbit, RenderSettings, Shading};
+use phong_scene::Scene;
+
+/// `phong snapshot` arguments.
+#[derive(clap::Args)]
+pub struct SnapshotArgs {
+    /// The scene: .gltf, .glb or a phong scene .json.
+    pub file: PathBuf,
+    /// Output PNG (with --turntable N: OUT-000.png ... OUT-<N-1>.png).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 1280)]
+    pub width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 720)]
+    pub height: u32,
+    /// Use the scene's camera with this index.
+    #[arg(long, conflicts_with = "orbit")]
+    pub camera: Option<usize>,
+    /// Orbit camera: yaw and pitch in degrees, distance as a multiple of the distance
+    /// that frames the scene (1 fits it). Default 30,25,1 (without --camera).
+    #[arg(long, value_name = "YAW,PITCH,DIST", value_parser = parse_orbit)]
+    pub orbit: Option<Orbit>,
+    /// Lighting per vertex (Gouraud, as fixed-function OpenGL) or per fragment.
+    #[arg(long, value_enum, default_value_t = ShadingArg::Fragment)]
+    pub shading: ShadingArg,
+    /// Shadow plane A,B,C,D (Ax + By + Cz + D = 0); default: the ground under the scene.
+    #[arg(long, value_name = "A,B,C,D", value_parser = parse_plane, allow_hyphen_values = true)]
+    pub shadow_plane: Option<glam::DVec4>,
+    /// Draw no shadows.
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// Hide the ground (the shadow plane's finite floor).
+    #[arg(long)]
+    pub no_ground: bool,
+    /// Light edits (JSON, `phong eval` field names): change, disable or add lights and
+    /// change the light model.
+    #[arg(long, value_name = "EDITS.json")]
+    pub lights: Option<PathBuf>,
+    /// Write N frames around the scene (yaw steps of 360/N degrees).
+    #[arg(long, value_name = "N")]
+    pub turntable: Option<u32>,
+    /// The legacy OpenGL look: lighting results written without sRGB encoding.
+    #[arg(long)]
+    pub legacy_gl: bool,
+    /// One generic pipeline instead of pipelines specialised to the scene (same pixels).
+    #[arg(long)]
+    pub generic: bool,
+    /// No multisampling.
+    #[arg(long)]
+    pub no_msaa: bool,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `--shading`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ShadingArg {
+    /// Per vertex (Gouraud).
+    Vertex,
+    /// Per fragment (Phong shading).
+    Fragment,
+}
+
+fn numbers<const N: usize>(text: &str, what: &str) -> Result<[f64; N], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != N {
+        return Err(format!(
+            "{what} takes {N} comma-separated numbers, not {}",
+            parts.len()
+        ));
+    }
+    let mut out = [0.0; N];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f64>()
+            .map_err(|e| format!("{what}: {p:?} is not a number ({e})"))?;
+        if !o.is_finite() {
+            return Err(format!("{what}: {p} is not finite"));
+        }
+    }
+    Ok(out)
+}
+
+fn parse_orbit(text: &str) -> Result<Orbit, String> {
+    let [yaw, pitch, distance] = numbers::<3>(text, "--orbit")?;
+    let orbit = Orbit {
+        yaw_deg: yaw as f32,
+        pitch_deg: pitch as f32,
+        distance: distance as f32,
+    };
+    orbit.validate().map_err(|e| e.to_string())?;
+    Ok(orbit)
+}
+
+fn parse_plane(text: &str) -> Result<glam::DVec4, String> {
+    let p = glam::DVec4::from_array(numbers::<4>(text, "--shadow-plane")?);
+    if p.truncate() == glam::DVec3::ZERO {
+        return Err("--shadow-plane: the normal (A, B, C) is zero".to_owned());
+    }
+    Ok(p)
+}
+
+/// Applies a light-edit file to the scene's lights and the settings' light model.
+fn apply_light_edits(
+    path: &Path,
+    scene: &mut Scene,
+    settings: &mut RenderSettings,
+) -> anyhow::Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let edits = phong_eval::LightEdits::parse(&text)
+        .with_context(|| format!("invalid light edits in {}", path.display()))?;
+    let mut lights: Vec<phong_eval::EditableLight> = scene
+        .lights
+        .iter()
+        .map(|l| phong_eval::EditableLight {
+            light: l.gl,
+            enabled: l.enabled,
+        })
+        .collect();
+    edits
+        .apply(&mut lights, &mut settings.light_model)
+        .with_context(|| format!("invalid light edits in {}", path.display()))?;
+    for (k, edited) in lights.into_iter().enumerate() {
+        match scene.lights.get_mut(k) {
+            Some(l) => {
+                l.gl = edited.light;
+                l.enabled = edited.enabled;
+            }
+            None => scene.lights.push(phong_scene::SceneLight {
+                name: Some(format!("added light {k}")),
+                gl: edited.light,
+                range: None,
+                source: None,
+                enabled: edited.enabled,
+            }),
+        }
+    }
+    Ok(())
+}
+
+fn png_bytes(image: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .context("cannot encode the PNG")?;
+    Ok(bytes)
+}
+
+/// The output names: OUT itself, or OUT-000.png ... for a turntable.
+fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
+    match frames {
+        None => vec![output.to_path_buf()],
+        Some(n) => {
+            let stem = output.with_extension("");
+            let digits = n.saturating_sub(1).max(1).to_string().len().max(3);
+            (0..n)
+                .map(|k| PathBuf::from(format!("{}-{k:0digits$}.png", stem.display())))
+                .collect()
+        }
+    }
+}
+
+/// Runs `phong snapshot`; returns the lines to print.
+pub fn run(args: &SnapshotArgs, mut scene: Scene) -> anyhow::Result<String> {
+    let is_png = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    anyhow::ensure!(
+        is_png,
+        "{}: the output must be a .png file",
+        args.output.display()
+    );
+    if let Some(n) = args.turntable {
+        anyhow::ensure!(
+            (1..=10_000).contains(&n),
+            "--turntable {n} must be within 1..=10000"
+        );
+    }
+    let mut settings = RenderSettings::for_scene(&scene);
+    settings.shading = match args.shading {
+        ShadingArg::Vertex => Shading::Vertex,
+        ShadingArg::Fragment => Shading::Fragment,
+    };
+    settings.shadows = !args.no_shadows;
+    settings.show_ground = !args.no_ground;
+    settings.shadow_plane = args.shadow_plane;
+    settings.specialize = !args.generic;
+    settings.msaa = !args.no_msaa;
+    if args.legacy_gl {
+        settings.color = ColorOutput::LegacyGl;
+    }
+    if let Some(path) = &args.lights {
+        apply_light_edits(path, &mut scene, &mut settings)?;
+    }
+    if let Some(index) = args.camera {
+        anyhow::ensure!(
+            index < scene.cameras.len(),
+            "--camera {index}: the scene has {} cameras",
+            scene.cameras.len()
+        );
+    }
+    let outputs = output_paths(&args.output, args.turntable);
+    for path in &outputs {
+        anyhow::ensure!(
+            args.force || !path.exists(),
+            "{} exists: pass --force to replace it",
+            path.display()
+        );
+    }
+
+    let mut offscreen = Offscreen::new(&scene).context("cannot set up rendering")?;
+    let progress = args.turntable.map(|n| {
+        let bar = indicatif::ProgressBar::new(u64::from(n));
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let base = args.orbit.unwrap_or_default();
+    let mut lines = String::new();
+    let mut warned = false;
+    for (k, path) in outputs.iter().enumerate() {
+        let camera = match (args.camera, args.turntable) {
+            (Some(index), None) => CameraChoice::Scene(index),
+            (_, Some(n)) => CameraChoice::Orbit(Orbit {
+                yaw_deg: base.yaw_deg + 360.0 * k as f32 / n as f32,
+                ..base
+            }),
+            (None, None) => CameraChoice::Orbit(base),
+        };
+        let (image, report) = offscreen
+            .render(&scene, camera, &settings, args.width, args.height)
+            .with_context(|| format!("cannot render {}", path.display()))?;
+        if !warned {
+            for warning in &report.warnings {
+                eprintln!("warning: {warning}");
+            }
+            warned = true;
+        }
+        let file = phong_convert::OutputFile {
+            path: path.clone(),
+            bytes: png_bytes(&image)?,
+        };
+        phong_convert::write_all(&[file], &args.file, args.force)?;
+        if let Some(bar) = &progress {
+            bar.inc(1);
+        } else {
+            lines.push_str(&format!(
+                "wrote {} ({}x{}, {} on {})\n",
+                path.display(),
+                args.width,
+                args.height,
+                match settings.shading {
+                    Shading::Vertex => "per-vertex",
+                    Shading::Fragment => "per-fragment",
+                },
+                offscreen.ctx.adapter_description()
+            ));
+        }
+    }
+    if let Some(bar) = progress {
+        bar.finish_and_clear();
+        lines.push_str(&format!(
+            "wrote {} frames {} ... {}\n",
+            outputs.len(),
+            outputs
+                .first()
+                .map_or_else(String::new, |p| p.display().to_string()),
+            outputs
+                .last()
+                .map_or_else(String::new, |p| p.display().to_string())
+        ));
+    }
+    Ok(lines)
+}

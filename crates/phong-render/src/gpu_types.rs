@@ -1,0 +1,293 @@
+//! Rust mirrors of the WGSL structs in `shaders/`, byte for byte (sizes asserted at
+//! compile time), and their construction from phong-core and phong-scene values.
+
+use bytemuck::{Pod, Zeroable};
+use glam::{DVec4, Mat3, Mat4, Vec3, Vec4};
+use phong_core::reference::cos_cutoff;
+use phong_core::{Falloff, Light, Material};
+
+/// `Light.flags`: a directional light (`w = 0`).
+pub const LIGHT_DIRECTIONAL: u32 = 1;
+/// `Light.flags`: a spot light (cutoff other than 180).
+pub const LIGHT_SPOT: u32 = 2;
+/// `Light.flags`: attenuation other than `(1, 0, 0)`.
+pub const LIGHT_ATTENUATED: u32 = 4;
+/// `Light.flags`: KHR_lights_punctual's exact falloff.
+pub const LIGHT_GLTF_FALLOFF: u32 = 8;
+/// `Light.flags`: the glTF falloff has a finite range.
+pub const LIGHT_HAS_RANGE: u32 = 16;
+/// `Light.flags`: the specular colour is not zero.
+pub const LIGHT_SPECULAR: u32 = 32;
+
+/// `Draw.flags`: alpha mode MASK.
+pub const DRAW_ALPHA_MASK: u32 = 1;
+/// `Draw.flags`: alpha mode BLEND.
+pub const DRAW_ALPHA_BLEND: u32 = 2;
+/// `Draw.flags`: a base colour texture is bound.
+pub const DRAW_BASE_TEXTURE: u32 = 4;
+/// `Draw.flags`: an emissive texture is bound.
+pub const DRAW_EMISSIVE_TEXTURE: u32 = 8;
+/// `Draw.flags`: a metallic-roughness texture is bound (per-texel mapping).
+pub const DRAW_MR_TEXTURE: u32 = 16;
+/// `Draw.flags`: the mesh has vertex colours.
+pub const DRAW_VERTEX_COLORS: u32 = 32;
+
+/// WGSL `Light`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuLight {
+    /// Position (divided by w) or unit direction towards the light.
+    pub position: [f32; 4],
+    /// Ambient colour.
+    pub ambient: [f32; 4],
+    /// Diffuse colour.
+    pub diffuse: [f32; 4],
+    /// Specular colour.
+    pub specular: [f32; 4],
+    /// Unit spot axis.
+    pub spot_direction: [f32; 3],
+    /// `cos(cutoff)`, exact at 0 and 90 degrees.
+    pub spot_cos_cutoff: f32,
+    /// `a0, a1, a2`.
+    pub attenuation: [f32; 3],
+    /// Spot exponent.
+    pub spot_exponent: f32,
+    /// `LIGHT_*` flags.
+    pub flags: u32,
+    /// glTF range (with `LIGHT_HAS_RANGE`).
+    pub range: f32,
+    /// `cos(inner cone)` of the glTF falloff.
+    pub spot_cos_inner: f32,
+    /// Shadow mask slot, or -1.
+    pub shadow_slot: i32,
+}
+const _: () = assert!(size_of::<GpuLight>() == 112);
+
+impl GpuLight {
+    /// The GPU form of a world-space light.
+    #[must_use]
+    pub fn new(light: &Light, shadow_slot: Option<u32>) -> Self {
+        let p = light.position;
+        let directional = light.is_directional();
+        let position = if directional {
+            p.truncate().normalize_or_zero().extend(0.0)
+        } else {
+            // The reference divides in f64; the quotient rounds to the same f32 here.
+            (p.as_dvec4().truncate() / f64::from(p.w))
+                .as_vec3()
+                .extend(1.0)
+        };
+        let mut flags = 0;
+        if directional {
+            flags |= LIGHT_DIRECTIONAL;
+        }
+        if light.is_spot() {
+            flags |= LIGHT_SPOT;
+        }
+        if !directional && light.is_attenuated() {
+            flags |= LIGHT_ATTENUATED;
+        }
+        if light.specular.truncate() != Vec3::ZERO {
+            flags |= LIGHT_SPECULAR;
+        }
+        let (mut range, mut spot_cos_inner) = (0.0, 1.0);
+        if let Falloff::Gltf {
+            range: r,
+            inner_cone,
+        } = light.falloff
+        {
+            flags |= LIGHT_GLTF_FALLOFF;
+            if let Some(r) = r {
+                flags |= LIGHT_HAS_RANGE;
+                range = r;
+            }
+            spot_cos_inner = cos_cutoff(f64::from(inner_cone)) as f32;
+        }
+        Self {
+            position: position.to_array(),
+            ambient: light.ambient.to_array(),
+            diffuse: light.diffuse.to_array(),
+            specular: light.specular.to_array(),
+            spot_direction: light.spot_direction.normalize_or_zero().to_array(),
+            spot_cos_cutoff: cos_cutoff(f64::from(light.spot_cutoff)) as f32,
+            attenuation: [
+                light.constant_attenuation,
+                light.linear_attenuation,
+                light.quadratic_attenuation,
+            ],
+            spot_exponent: light.spot_exponent,
+            flags,
+            range,
+            spot_cos_inner,
+            shadow_slot: shadow_slot.map_or(-1, |s| s as i32),
+        }
+    }
+}
+
+/// WGSL `Material`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Emission.
+    pub emission: [f32; 4],
+    /// Ambient reflectance.
+    pub ambient: [f32; 4],
+    /// Diffuse reflectance (alpha is the surface's).
+    pub diffuse: [f32; 4],
+    /// Specular reflectance.
+    pub specular: [f32; 4],
+    /// Shininess.
+    pub shininess: f32,
+    /// Padding.
+    pub pad: [f32; 3],
+}
+const _: () = assert!(size_of::<GpuMaterial>() == 80);
+
+impl From<&Material> for GpuMaterial {
+    fn from(m: &Material) -> Self {
+        Self {
+            emission: m.emission.to_array(),
+            ambient: m.ambient.to_array(),
+            diffuse: m.diffuse.to_array(),
+            specular: m.specular.to_array(),
+            shininess: m.shininess,
+            pad: [0.0; 3],
+        }
+    }
+}
+
+/// WGSL `Frame`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuFrame {
+    /// Projection times view.
+    pub clip_from_world: [[f32; 4]; 4],
+    /// Eye position (w = 1).
+    pub eye_position: [f32; 4],
+    /// Unit vector towards the viewer.
+    pub view_direction: [f32; 4],
+    /// Global ambient light.
+    pub global_ambient: [f32; 4],
+    /// The shadow plane, normalised.
+    pub ground_plane: [f32; 4],
+    /// Number of lights in the storage buffer.
+    pub light_count: u32,
+    /// Number of shadow mask slots in use.
+    pub shadow_count: u32,
+    /// Padding.
+    pub pad: [u32; 2],
+}
+const _: () = assert!(size_of::<GpuFrame>() == 144);
+
+/// WGSL `Draw` (mesh.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuDraw {
+    /// Model matrix.
+    pub world_from_local: [[f32; 4]; 4],
+    /// Normal matrix columns (xyz).
+    pub normal_matrix: [[f32; 4]; 3],
+    /// Front material.
+    pub front: GpuMaterial,
+    /// Back material.
+    pub back: GpuMaterial,
+    /// glTF base colour factor (for per-texel metallic-roughness).
+    pub base_color_factor: [f32; 4],
+    /// Texture slot k's UV transform rows `2k, 2k+1`; `w` of row `2k` is the UV set.
+    pub uv_transform: [[f32; 4]; 6],
+    /// glTF metallic factor.
+    pub metallic: f32,
+    /// glTF roughness factor.
+    pub roughness: f32,
+    /// Alpha cutoff of MASK.
+    pub alpha_cutoff: f32,
+    /// `DRAW_*` flags.
+    pub flags: u32,
+    /// First entry of this draw's light list.
+    pub light_offset: u32,
+    /// Number of lights in the list.
+    pub light_count: u32,
+    /// Padding.
+    pub pad: [u32; 2],
+}
+const _: () = assert!(size_of::<GpuDraw>() == 416);
+
+/// Byte stride between draws in the dynamic uniform buffer (a multiple of 256, the
+/// largest `min_uniform_buffer_offset_alignment` wgpu allows).
+pub const DRAW_STRIDE: u64 = 512;
+const _: () = assert!(size_of::<GpuDraw>() as u64 <= DRAW_STRIDE);
+
+/// The identity UV transform of every slot, UV set 0.
+pub const IDENTITY_UV: [[f32; 4]; 6] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+];
+
+/// WGSL `ShadowPass` (shadow.wgsl).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuShadowPass {
+    /// `clip_from_world * translate(origin) * shadow_matrix_about(origin)`.
+    pub clip_from_rebased: [[f32; 4]; 4],
+    /// The local origin.
+    pub origin: [f32; 4],
+    /// Plane in rebased coordinates, unit normal towards the light.
+    pub plane: [f32; 4],
+    /// Point light height above the plane, `f32::MAX` for directional lights.
+    pub light_height: f32,
+    /// Padding.
+    pub pad: [f32; 3],
+}
+const _: () = assert!(size_of::<GpuShadowPass>() == 112);
+
+/// Byte stride between shadow passes in their dynamic uniform buffer.
+pub const SHADOW_PASS_STRIDE: u64 = 256;
+
+/// One interleaved vertex (mesh.wgsl `VertexIn`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuVertex {
+    /// Local position.
+    pub position: [f32; 3],
+    /// Local normal.
+    pub normal: [f32; 3],
+    /// TEXCOORD_0.
+    pub uv0: [f32; 2],
+    /// TEXCOORD_1.
+    pub uv1: [f32; 2],
+    /// COLOR_0 (white without).
+    pub color: [f32; 4],
+}
+const _: () = assert!(size_of::<GpuVertex>() == 56);
+
+/// Columns of a `Mat4` as WGSL's `mat4x4f`.
+#[must_use]
+pub fn mat4(m: Mat4) -> [[f32; 4]; 4] {
+    m.to_cols_array_2d()
+}
+
+/// Columns of a normal matrix padded to `vec4f`.
+#[must_use]
+pub fn mat3_columns(m: Mat3) -> [[f32; 4]; 3] {
+    [
+        m.x_axis.extend(0.0).to_array(),
+        m.y_axis.extend(0.0).to_array(),
+        m.z_axis.extend(0.0).to_array(),
+    ]
+}
+
+/// An f64 plane as `vec4f`.
+#[must_use]
+pub fn plane(p: DVec4) -> [f32; 4] {
+    p.as_vec4().to_array()
+}
+
+/// `Vec4` to an array, for symmetry with the helpers above.
+#[must_use]
+pub fn vec4(v: Vec4) -> [f32; 4] {
+    v.to_array()
+}

@@ -1,0 +1,797 @@
+//! The one render entry point: [`Renderer::render`] draws a scene into a
+//! `wgpu::TextureView`. The headless snapshot, the viewer and the tests all call it.
+
+use std::collections::HashMap;
+
+use phong_scene::Scene;
+use wgpu::util::DeviceExt;
+
+use crate::camera::View;
+use crate::context::GpuContext;
+use crate::error::RenderError;
+use crate::gpu_types::{
+    DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE, mat4,
+    plane,
+};
+use crate::plan::{FramePlan, Specialization, plan_frame};
+use crate::settings::{ColorOutput, RenderSettings};
+use crate::upload::{GpuScene, texture_bind_group_layout};
+
+/// Format of the output the renderer draws into (what egui can show as a native texture).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Depth buffer format.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Shadow mask format: one light per channel.
+const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// WGSL of the lit geometry: lighting.wgsl followed by mesh.wgsl.
+#[must_use]
+pub fn mesh_shader_source() -> String {
+    format!(
+        "{}\n{}",
+        include_str!("shaders/lighting.wgsl"),
+        include_str!("shaders/mesh.wgsl")
+    )
+}
+
+/// WGSL of the shadow mask pass.
+#[must_use]
+pub fn shadow_shader_source() -> &'static str {
+    include_str!("shaders/shadow.wgsl")
+}
+
+/// What a frame did.
+#[derive(Clone, Debug, Default)]
+pub struct FrameReport {
+    /// Draw calls of scene geometry.
+    pub draws: usize,
+    /// Lights drawn with.
+    pub lights: usize,
+    /// Lights that cast shadows.
+    pub shadow_lights: usize,
+    /// Light entries skipped for draws they cannot reach.
+    pub culled_light_draws: usize,
+    /// Pipeline features used.
+    pub specialization: Option<Specialization>,
+    /// Things the user should know (a light in the shadow plane, ...).
+    pub warnings: Vec<String>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+struct MeshPipelineKey {
+    spec: Specialization,
+    is_ground: bool,
+    blended: bool,
+    cull_back: bool,
+    clockwise: bool,
+    samples: u32,
+}
+
+struct Targets {
+    width: u32,
+    height: u32,
+    samples: u32,
+    mask_layers: u32,
+    color_msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+    mask_msaa: Option<wgpu::TextureView>,
+    mask_layer_views: Vec<wgpu::TextureView>,
+    mask_array: wgpu::TextureView,
+}
+
+/// Pipelines, layouts and per-frame buffers; create once per device and output format.
+pub struct Renderer {
+    mesh_module: wgpu::ShaderModule,
+    shadow_module: wgpu::ShaderModule,
+    frame_layout: wgpu::BindGroupLayout,
+    draw_layout: wgpu::BindGroupLayout,
+    texture_layout: wgpu::BindGroupLayout,
+    shadow_pass_layout: wgpu::BindGroupLayout,
+    mesh_pipeline_layout: wgpu::PipelineLayout,
+    shadow_pipeline_layout: wgpu::PipelineLayout,
+    mesh_pipelines: HashMap<MeshPipelineKey, wgpu::RenderPipeline>,
+    shadow_pipelines: HashMap<(u32, u32), wgpu::RenderPipeline>,
+    targets: Option<Targets>,
+}
+
+fn uniform_entry(binding: u32, dynamic: bool, size: u64) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: dynamic,
+            min_binding_size: wgpu::BufferSize::new(size),
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: true },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x2, 4 => Float32x4
+];
+
+impl Renderer {
+    /// Compiles the shaders and creates the layouts.
+    #[must_use]
+    pub fn new(ctx: &GpuContext) -> Self {
+        let device = &ctx.device;
+        let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("phong mesh.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(mesh_shader_source().into()),
+        });
+        let shadow_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("phong shadow.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(shadow_shader_source().into()),
+        });
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("phong frame"),
+            entries: &[
+                uniform_entry(0, false, size_of::<GpuFrame>() as u64),
+                storage_entry(1),
+                storage_entry(2),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2Array,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("phong draw"),
+            entries: &[uniform_entry(0, true, size_of::<GpuDraw>() as u64)],
+        });
+        let shadow_pass_layout =
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("phong shadow pass"),
+                entries: &[uniform_entry(0, true, size_of::<GpuShadowPass>() as u64)],
+            });
+        let texture_layout = texture_bind_group_layout(device);
+        let mesh_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("phong mesh"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&draw_layout),
+                Some(&texture_layout),
+            ],
+            immediate_size: 0,
+        });
+        let shadow_pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("phong shadow"),
+                bind_group_layouts: &[Some(&shadow_pass_layout), Some(&draw_layout)],
+                immediate_size: 0,
+            });
+        Self {
+            mesh_module,
+            shadow_module,
+            frame_layout,
+            draw_layout,
+            texture_layout,
+            shadow_pass_layout,
+            mesh_pipeline_layout,
+            shadow_pipeline_layout,
+            mesh_pipelines: HashMap::new(),
+            shadow_pipelines: HashMap::new(),
+            targets: None,
+        }
+    }
+
+    /// Uploads a scene for this renderer.
+    pub fn upload(&self, ctx: &GpuContext, scene: &Scene) -> Result<GpuScene, RenderError> {
+        GpuScene::new(ctx, &self.texture_layout, scene)
+    }
+
+    fn mesh_pipeline(&mut self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
+        if let Some(p) = self.mesh_pipelines.get(&key) {
+            return p.clone();
+        }
+        let constants = key.spec.constants(key.is_ground);
+        let options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            zero_initialize_workgroup_memory: false,
+        };
+        let blend = key.blended.then_some(wgpu::BlendState::ALPHA_BLENDING);
+        let pipeline = ctx
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("phong mesh"),
+                layout: Some(&self.mesh_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &self.mesh_module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: options.clone(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<GpuVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRIBUTES,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: if key.clockwise {
+                        wgpu::FrontFace::Cw
+                    } else {
+                        wgpu::FrontFace::Ccw
+                    },
+                    cull_mode: key.cull_back.then_some(wgpu::Face::Back),
+                    ..wgpu::PrimitiveState::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!key.blended),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: key.samples,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.mesh_module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: options,
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        self.mesh_pipelines.insert(key, pipeline.clone());
+        pipeline
+    }
+
+    fn shadow_pipeline(
+        &mut self,
+        ctx: &GpuContext,
+        channel: u32,
+        samples: u32,
+    ) -> wgpu::RenderPipeline {
+        if let Some(p) = self.shadow_pipelines.get(&(channel, samples)) {
+            return p.clone();
+        }
+        let write_mask = [
+            wgpu::ColorWrites::RED,
+            wgpu::ColorWrites::GREEN,
+            wgpu::ColorWrites::BLUE,
+            wgpu::ColorWrites::ALPHA,
+        ][channel as usize];
+        let pipeline = ctx
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("phong shadow mask"),
+                layout: Some(&self.shadow_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shadow_module,
+                    entry_point: Some("vs_shadow"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<GpuVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRIBUTES[..1],
+                    })],
+                },
+                // Both windings: a projected triangle may face either way.
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shadow_module,
+                    entry_point: Some("fs_shadow"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: MASK_FORMAT,
+                        blend: None,
+                        write_mask,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        self.shadow_pipelines
+            .insert((channel, samples), pipeline.clone());
+        pipeline
+    }
+
+    fn ensure_targets(
+        &mut self,
+        ctx: &GpuContext,
+        width: u32,
+        height: u32,
+        samples: u32,
+        mask_layers: u32,
+    ) {
+        if let Some(t) = &self.targets
+            && t.width == width
+            && t.height == height
+            && t.samples == samples
+            && t.mask_layers == mask_layers
+        {
+            return;
+        }
+        let device = &ctx.device;
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, samples, layers, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    depth_or_array_layers: layers,
+                    ..size
+                },
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let color_msaa = (samples > 1).then(|| {
+            texture("phong colour (MSAA)", COLOR_FORMAT, samples, 1, attachment)
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        });
+        let depth = texture("phong depth", DEPTH_FORMAT, samples, 1, attachment)
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let mask_msaa = (samples > 1).then(|| {
+            texture(
+                "phong shadow mask (MSAA)",
+                MASK_FORMAT,
+                samples,
+                1,
+                attachment,
+            )
+            .create_view(&wgpu::TextureViewDescriptor::default())
+        });
+        let masks = texture(
+            "phong shadow masks",
+            MASK_FORMAT,
+            1,
+            mask_layers,
+            attachment | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let mask_layer_views = (0..mask_layers)
+            .map(|layer| {
+                masks.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..wgpu::TextureViewDescriptor::default()
+                })
+            })
+            .collect();
+        let mask_array = masks.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..wgpu::TextureViewDescriptor::default()
+        });
+        self.targets = Some(Targets {
+            width,
+            height,
+            samples,
+            mask_layers,
+            color_msaa,
+            depth,
+            mask_msaa,
+            mask_layer_views,
+            mask_array,
+        });
+    }
+
+    /// Renders `scene` (uploaded as `gpu`) seen through `view` into `target`, a
+    /// `width` x `height` view of a [`COLOR_FORMAT`] texture.
+    #[allow(clippy::too_many_arguments, clippy::too_many_lines)]
+    pub fn render(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        gpu: &GpuScene,
+        view: &View,
+        settings: &RenderSettings,
+        target: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+    ) -> Result<FrameReport, RenderError> {
+        if width == 0
+            || height == 0
+            || width > ctx.max_texture_side
+            || height > ctx.max_texture_side
+        {
+            return Err(RenderError::Size {
+                width,
+                height,
+                max: ctx.max_texture_side,
+            });
+        }
+        let plan = plan_frame(scene, &gpu.summary, view, settings)?;
+        let samples = if settings.msaa && ctx.msaa_supported {
+            4
+        } else {
+            1
+        };
+        let mask_layers = (plan.shadows.len() as u32).div_ceil(4).max(1);
+        self.ensure_targets(ctx, width, height, samples, mask_layers);
+        let spec = if settings.specialize {
+            plan.specialization
+        } else {
+            plan.specialization.generic()
+        };
+
+        let device = &ctx.device;
+        let frame = GpuFrame {
+            clip_from_world: mat4(view.clip_from_world()),
+            eye_position: view.eye.extend(1.0).to_array(),
+            view_direction: view.towards_viewer().extend(0.0).to_array(),
+            global_ambient: settings.light_model.ambient.to_array(),
+            ground_plane: plane(plan.plane),
+            light_count: plan.lights.len() as u32,
+            shadow_count: plan.shadows.len() as u32,
+            pad: [0; 2],
+        };
+        let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong frame"),
+            contents: bytemuck::bytes_of(&frame),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let lights: Vec<GpuLight> = if plan.lights.is_empty() {
+            vec![bytemuck::Zeroable::zeroed()]
+        } else {
+            plan.lights.clone()
+        };
+        let light_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong lights"),
+            contents: bytemuck::cast_slice(&lights),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let indices = if plan.light_indices.is_empty() {
+            vec![0u32]
+        } else {
+            plan.light_indices.clone()
+        };
+        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong light lists"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+        let draw_bytes = draw_uniform_bytes(&plan);
+        let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong draws"),
+            contents: &draw_bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let mut shadow_bytes = vec![0u8; (plan.shadows.len().max(1)) * SHADOW_PASS_STRIDE as usize];
+        for (k, s) in plan.shadows.iter().enumerate() {
+            let at = k * SHADOW_PASS_STRIDE as usize;
+            shadow_bytes[at..at + size_of::<GpuShadowPass>()]
+                .copy_from_slice(bytemuck::bytes_of(&s.uniform));
+        }
+        let shadow_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong shadow passes"),
+            contents: &shadow_bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let ground_buffer = plan.ground.as_ref().map(|g| {
+            let vertices: Vec<GpuVertex> = g
+                .corners
+                .iter()
+                .map(|c| GpuVertex {
+                    position: c.to_array(),
+                    normal: g.normal.to_array(),
+                    uv0: [0.0; 2],
+                    uv1: [0.0; 2],
+                    color: [1.0; 4],
+                })
+                .collect();
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("phong ground"),
+                contents: bytemuck::cast_slice(&vertices),
+                usage: wgpu::BufferUsages::VERTEX,
+            })
+        });
+        let ground_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("phong ground indices"),
+            contents: bytemuck::cast_slice(&[0u32, 1, 2, 0, 2, 3]),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+
+        // Pipelines first (they borrow self mutably).
+        let mut draw_pipelines = Vec::with_capacity(plan.draws.len());
+        for d in &plan.draws {
+            draw_pipelines.push(self.mesh_pipeline(
+                ctx,
+                MeshPipelineKey {
+                    spec,
+                    is_ground: false,
+                    blended: d.blended,
+                    cull_back: !d.double_sided,
+                    clockwise: d.flips_winding,
+                    samples,
+                },
+            ));
+        }
+        let ground_pipeline = plan.ground.as_ref().map(|_| {
+            self.mesh_pipeline(
+                ctx,
+                MeshPipelineKey {
+                    spec,
+                    is_ground: true,
+                    blended: false,
+                    cull_back: false,
+                    clockwise: false,
+                    samples,
+                },
+            )
+        });
+        let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..4)
+            .map(|channel| self.shadow_pipeline(ctx, channel, samples))
+            .collect();
+        let targets = self
+            .targets
+            .as_ref()
+            .ok_or_else(|| RenderError::Gpu("render targets were not created".to_owned()))?;
+
+        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("phong frame"),
+            layout: &self.frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: light_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: index_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&targets.mask_array),
+                },
+            ],
+        });
+        let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("phong draw"),
+            layout: &self.draw_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &draw_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(size_of::<GpuDraw>() as u64),
+                }),
+            }],
+        });
+        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("phong shadow pass"),
+            layout: &self.shadow_pass_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &shadow_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(size_of::<GpuShadowPass>() as u64),
+                }),
+            }],
+        });
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("phong frame"),
+        });
+        // Shadow masks: one pass per layer of four lights.
+        for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
+            let (view, resolve) = match &targets.mask_msaa {
+                Some(msaa) => (msaa, Some(layer_view)),
+                None => (layer_view, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("phong shadow masks"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        // The MSAA samples are resolved into the layer and not needed.
+                        store: if resolve.is_some() {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            for shadow in plan.shadows.iter().filter(|s| s.slot / 4 == layer as u32) {
+                pass.set_pipeline(&shadow_pipelines[(shadow.slot % 4) as usize]);
+                pass.set_bind_group(
+                    0,
+                    &shadow_group,
+                    &[(shadow.slot as u64 * SHADOW_PASS_STRIDE) as u32],
+                );
+                for (k, d) in plan.draws.iter().enumerate() {
+                    if d.blended {
+                        continue;
+                    }
+                    let Some(primitive) = primitive_of(scene, gpu, d) else {
+                        continue;
+                    };
+                    pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
+                    pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+                    pass.set_index_buffer(primitive.indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..primitive.index_count, 0, 0..1);
+                }
+            }
+        }
+
+        // The lit scene.
+        {
+            let bg = settings.background;
+            let bg = if settings.color == ColorOutput::Srgb {
+                glam::Vec3::from_array(
+                    bg.truncate()
+                        .to_array()
+                        .map(|c| srgb_encode(c.clamp(0.0, 1.0))),
+                )
+                .extend(bg.w)
+            } else {
+                bg
+            };
+            let (view, resolve) = match &targets.color_msaa {
+                Some(msaa) => (msaa, Some(target)),
+                None => (target, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("phong scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: f64::from(bg.x),
+                            g: f64::from(bg.y),
+                            b: f64::from(bg.z),
+                            a: f64::from(bg.w),
+                        }),
+                        store: if resolve.is_some() {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &frame_group, &[]);
+            let ground_index = plan.draws.len();
+            let first_blended = plan
+                .draws
+                .iter()
+                .position(|d| d.blended)
+                .unwrap_or(plan.draws.len());
+            let color_mode = usize::from(settings.color == ColorOutput::LegacyGl);
+            let draw_one = |pass: &mut wgpu::RenderPass<'_>, k: usize| {
+                let d = &plan.draws[k];
+                let Some(primitive) = primitive_of(scene, gpu, d) else {
+                    return;
+                };
+                pass.set_pipeline(&draw_pipelines[k]);
+                pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
+                let textures = d
+                    .material
+                    .and_then(|m| gpu.material_bind_groups.get(m))
+                    .map_or(&gpu.default_bind_group, |g| &g[color_mode]);
+                pass.set_bind_group(2, textures, &[]);
+                pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+                pass.set_index_buffer(primitive.indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..primitive.index_count, 0, 0..1);
+            };
+            for k in 0..first_blended {
+                draw_one(&mut pass, k);
+            }
+            if let (Some(pipeline), Some(buffer)) = (&ground_pipeline, &ground_buffer) {
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(
+                    1,
+                    &draw_group,
+                    &[(ground_index as u64 * DRAW_STRIDE) as u32],
+                );
+                pass.set_bind_group(2, &gpu.default_bind_group, &[]);
+                pass.set_vertex_buffer(0, buffer.slice(..));
+                pass.set_index_buffer(ground_indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..6, 0, 0..1);
+            }
+            for k in first_blended..plan.draws.len() {
+                draw_one(&mut pass, k);
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+        Ok(FrameReport {
+            draws: plan.draws.len(),
+            lights: plan.lights.len(),
+            shadow_lights: plan.shadows.len(),
+            culled_light_draws: plan.culled_light_draws,
+            specialization: Some(spec),
+            warnings: plan.warnings,
+        })
+    }
+}
+
+fn primitive_of<'a>(
+    scene: &Scene,
+    gpu: &'a GpuScene,
+    d: &crate::plan::DrawPlan,
+) -> Option<&'a crate::upload::GpuPrimitive> {
+    let mesh = scene.instances.get(d.instance)?.mesh;
+    gpu.meshes.get(mesh)?.get(d.primitive)
+}
+
+/// The draws' uniforms (and the ground's, last) at [`DRAW_STRIDE`] apart.
+fn draw_uniform_bytes(plan: &FramePlan) -> Vec<u8> {
+    let count = plan.draws.len() + 1;
+    let mut bytes = vec![0u8; count * DRAW_STRIDE as usize];
+    let uniforms = plan
+        .draws
+        .iter()
+        .map(|d| d.uniform)
+        .chain(plan.ground.map(|g| g.uniform));
+    for (k, u) in uniforms.enumerate() {
+        let at = k * DRAW_STRIDE as usize;
+        bytes[at..at + size_of::<GpuDraw>()].copy_from_slice(bytemuck::bytes_of(&u));
+    }
+    bytes
+}
+
+/// The sRGB transfer function (IEC 61966-2-1), as the shader applies it.
+#[must_use]
+pub fn srgb_encode(linear: f32) -> f32 {
+    if linear <= 0.003_130_8 {
+        linear * 12.92
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}

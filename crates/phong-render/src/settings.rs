@@ -1,0 +1,96 @@
+//! How to render: shading mode, light model, shadows, colour output.
+
+use glam::{DVec4, Vec4};
+use phong_core::{LightModel, Material};
+use phong_scene::Scene;
+
+/// Where the lighting equation is evaluated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Shading {
+    /// At the vertices, colours interpolated (Gouraud: what fixed-function OpenGL does).
+    Vertex,
+    /// At every fragment, normals interpolated (Phong shading).
+    #[default]
+    Fragment,
+}
+
+/// How lighting results become pixel values.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ColorOutput {
+    /// Lighting in linear space, sRGB-encoded output, sRGB textures decoded.
+    #[default]
+    Srgb,
+    /// The legacy OpenGL look: lighting results and texels used as stored, no encoding.
+    LegacyGl,
+}
+
+/// The material of the ground drawn on the shadow plane.
+pub const GROUND_MATERIAL: Material = Material {
+    emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
+    ambient: Vec4::new(0.6, 0.6, 0.6, 1.0),
+    diffuse: Vec4::new(0.6, 0.6, 0.6, 1.0),
+    specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+    shininess: 0.0,
+};
+
+/// Most lights that cast shadows in one frame (the brightest at the scene's centre win;
+/// the rest still light the scene and are reported).
+pub const MAX_SHADOW_LIGHTS: usize = 32;
+
+/// Everything about a frame except the scene and the camera.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Per-vertex or per-fragment lighting.
+    pub shading: Shading,
+    /// Global ambient, local viewer, two-sided lighting, separate specular.
+    pub light_model: LightModel,
+    /// Draw planar projected shadows on the shadow plane.
+    pub shadows: bool,
+    /// Draw the ground (the finite piece of the shadow plane under the scene).
+    pub show_ground: bool,
+    /// The ground's material.
+    pub ground_material: Material,
+    /// Replaces the scene's shadow plane `(A, B, C, D)`.
+    pub shadow_plane: Option<DVec4>,
+    /// sRGB or the legacy GL look.
+    pub color: ColorOutput,
+    /// Specialise pipelines to what the scene uses (`false`: one generic pipeline, for
+    /// comparison; the pixels are the same).
+    pub specialize: bool,
+    /// 4x multisampling where the adapter supports it.
+    pub msaa: bool,
+    /// Background colour, linear RGBA.
+    pub background: Vec4,
+    /// Lights whose largest possible contribution to an object is below this are skipped
+    /// for its draw (0: only lights that provably contribute nothing are skipped).
+    pub cull_threshold: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        Self {
+            shading: Shading::Fragment,
+            light_model: LightModel::GL_DEFAULT,
+            shadows: true,
+            show_ground: true,
+            ground_material: GROUND_MATERIAL,
+            shadow_plane: None,
+            color: ColorOutput::Srgb,
+            specialize: true,
+            msaa: true,
+            background: Vec4::new(0.05, 0.05, 0.06, 1.0),
+            cull_threshold: 0.0,
+        }
+    }
+}
+
+impl RenderSettings {
+    /// The defaults for `scene`: two-sided lighting when any material is double-sided
+    /// (so that glTF's double-sided surfaces are lit from both sides).
+    #[must_use]
+    pub fn for_scene(scene: &Scene) -> Self {
+        let mut settings = Self::default();
+        settings.light_model.two_side = scene.materials.iter().any(|m| m.double_sided);
+        settings
+    }
+}

@@ -1,0 +1,182 @@
+// The OpenGL fixed-function lighting model (lighting-model.md, sections 2 and 5), in world
+// space: the same equation as phong-core's f64 reference (`reference.rs`), which the
+// renderer's tests compare against. Prepended to mesh.wgsl and shadow.wgsl.
+
+// ---- Specialisation: the renderer sets these per scene (`Specialization` in Rust). ----
+// Meaning switches: they change the result.
+override PER_FRAGMENT: bool = true;
+override TWO_SIDED: bool = false;
+override SEPARATE_SPECULAR: bool = false;
+override LOCAL_VIEWER: bool = false;
+override SRGB_OUTPUT: bool = true;
+override IS_GROUND: bool = false;
+// What the scene uses: false removes work whose result is known (true everywhere is the
+// generic pipeline, which gives identical pixels).
+override HAS_DIRECTIONAL: bool = true;
+override HAS_POSITIONAL: bool = true;
+override HAS_ATTENUATION: bool = true;
+override HAS_SPOT: bool = true;
+override HAS_SPECULAR: bool = true;
+override HAS_GLTF_FALLOFF: bool = true;
+override HAS_TEXTURES: bool = true;
+
+// Light flags (`gpu_types.rs`).
+const LIGHT_DIRECTIONAL: u32 = 1u;
+const LIGHT_SPOT: u32 = 2u;
+const LIGHT_ATTENUATED: u32 = 4u;
+const LIGHT_GLTF_FALLOFF: u32 = 8u;
+const LIGHT_HAS_RANGE: u32 = 16u;
+const LIGHT_SPECULAR: u32 = 32u;
+
+// Stands in for +infinity (attenuation 1/0): positive terms saturate to 1 after clamping,
+// opposite saturated terms cancel to 0, as the reference's infinities do.
+const SATURATED: f32 = 1e30;
+
+struct Light {
+    // xyz: position (already divided by w) or unit direction towards the light.
+    position: vec4f,
+    ambient: vec4f,
+    diffuse: vec4f,
+    specular: vec4f,
+    spot_direction: vec3f,
+    spot_cos_cutoff: f32,
+    attenuation: vec3f,
+    spot_exponent: f32,
+    flags: u32,
+    range: f32,
+    spot_cos_inner: f32,
+    // Shadow mask slot (layer * 4 + channel), or -1 when the light casts no shadow.
+    shadow_slot: i32,
+}
+
+struct Material {
+    emission: vec4f,
+    ambient: vec4f,
+    diffuse: vec4f,
+    specular: vec4f,
+    shininess: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+}
+
+struct Frame {
+    clip_from_world: mat4x4f,
+    eye_position: vec4f,
+    // Unit vector towards the viewer (the eye-space +z of a non-local viewer).
+    view_direction: vec4f,
+    global_ambient: vec4f,
+    ground_plane: vec4f,
+    light_count: u32,
+    shadow_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// x^e with the limit 0^0 = 1 (and x^0 = 1 for every x); x <= 0 with e > 0 gives 0.
+fn pow_limit(x: f32, e: f32) -> f32 {
+    if e == 0.0 {
+        return 1.0;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    return pow(x, e);
+}
+
+// Multiplies by a factor that may be SATURATED, keeping zero components zero.
+fn scale_saturating(c: vec3f, factor: f32) -> vec3f {
+    return select(c * factor, vec3f(0.0), c == vec3f(0.0));
+}
+
+struct Side {
+    // Unclamped primary (rgb) and secondary (rgb) colours.
+    primary: vec3f,
+    secondary: vec3f,
+}
+
+// 1 / (a0 + a1 d + a2 d^2), or KHR's windowed inverse square; SATURATED where infinite.
+fn distance_factor(light: Light, d: f32) -> f32 {
+    if HAS_GLTF_FALLOFF && (light.flags & LIGHT_GLTF_FALLOFF) != 0u {
+        if d == 0.0 {
+            return SATURATED;
+        }
+        var window = 1.0;
+        if (light.flags & LIGHT_HAS_RANGE) != 0u {
+            let q = d / light.range;
+            window = clamp(1.0 - q * q * q * q, 0.0, 1.0);
+        }
+        return window / (d * d);
+    }
+    if HAS_ATTENUATION && (light.flags & LIGHT_ATTENUATED) != 0u {
+        let denominator = light.attenuation.x + d * (light.attenuation.y + d * light.attenuation.z);
+        if denominator <= 0.0 {
+            return SATURATED;
+        }
+        return min(1.0 / denominator, SATURATED);
+    }
+    return 1.0;
+}
+
+// The spot factor at cosine c from the axis (1 without a cone).
+fn spot_factor(light: Light, c: f32) -> f32 {
+    if !HAS_SPOT || (light.flags & LIGHT_SPOT) == 0u {
+        return 1.0;
+    }
+    if c < light.spot_cos_cutoff {
+        return 0.0;
+    }
+    if HAS_GLTF_FALLOFF && (light.flags & LIGHT_GLTF_FALLOFF) != 0u {
+        let width = light.spot_cos_inner - light.spot_cos_cutoff;
+        if width <= 0.0 {
+            return 1.0;
+        }
+        let t = clamp((c - light.spot_cos_cutoff) / width, 0.0, 1.0);
+        return t * t;
+    }
+    return pow_limit(max(c, 0.0), light.spot_exponent);
+}
+
+// One light's contribution to one side; `direct` scales its diffuse and specular terms
+// (1 - shadow coverage on the ground, 1 elsewhere). Returns ambient+diffuse in the
+// first, specular in the second field.
+fn light_side(light: Light, material: Material, p: vec3f, n: vec3f, to_eye: vec3f, direct: f32) -> Side {
+    var l = light.position.xyz;
+    var distance = -1.0;
+    if HAS_POSITIONAL && (!HAS_DIRECTIONAL || (light.flags & LIGHT_DIRECTIONAL) == 0u) {
+        let to_light = light.position.xyz - p;
+        distance = length(to_light);
+        l = select(vec3f(0.0), to_light / distance, distance > 0.0);
+    }
+    var factor = 1.0;
+    if distance >= 0.0 {
+        factor = distance_factor(light, distance);
+        // At the apex the direction is undefined: inside the cone with factor 1.
+        if distance > 0.0 {
+            factor *= spot_factor(light, dot(-l, light.spot_direction));
+        }
+    }
+    if factor == 0.0 {
+        return Side(vec3f(0.0), vec3f(0.0));
+    }
+    let ambient = light.ambient.rgb * material.ambient.rgb;
+    let n_dot_l = dot(n, l);
+    let diffuse = max(n_dot_l, 0.0) * light.diffuse.rgb * material.diffuse.rgb;
+    var specular = vec3f(0.0);
+    if HAS_SPECULAR && (light.flags & LIGHT_SPECULAR) != 0u && n_dot_l > 0.0 {
+        let h = l + to_eye;
+        let h_length = length(h);
+        // L + Obs = 0: the halfway vector is undefined, no specular.
+        if h_length > 0.0 {
+            let n_dot_h = max(dot(n, h / h_length), 0.0);
+            specular = pow_limit(n_dot_h, material.shininess) * light.specular.rgb * material.specular.rgb;
+        }
+    }
+    return Side(scale_saturating(ambient + diffuse * direct, factor), scale_saturating(specular * direct, factor));
+}
+
+// Removes NaN from opposite saturated terms (+SATURATED + -SATURATED is 0 already; this
+// guards against products of SATURATED overflowing to infinity and meeting).
+fn finite_or_zero(v: vec3f) -> vec3f {
+    return select(v, vec3f(0.0), v != v);
+}

@@ -1,0 +1,246 @@
+// Scene geometry and the ground, lit per vertex (Gouraud, as fixed-function OpenGL) or per
+// fragment. lighting.wgsl is prepended.
+
+// Draw flags (`gpu_types.rs`).
+const DRAW_ALPHA_MASK: u32 = 1u;
+const DRAW_ALPHA_BLEND: u32 = 2u;
+const DRAW_BASE_TEXTURE: u32 = 4u;
+const DRAW_EMISSIVE_TEXTURE: u32 = 8u;
+const DRAW_MR_TEXTURE: u32 = 16u;
+const DRAW_VERTEX_COLORS: u32 = 32u;
+
+struct Draw {
+    world_from_local: mat4x4f,
+    // Columns of the normal matrix (inverse transpose of the upper 3x3).
+    normal_matrix_0: vec4f,
+    normal_matrix_1: vec4f,
+    normal_matrix_2: vec4f,
+    front: Material,
+    back: Material,
+    base_color_factor: vec4f,
+    // Texture slot k (0 base colour, 1 emissive, 2 metallic-roughness): rows 2k and 2k+1
+    // of its 2x3 UV transform in xyz; w of row 2k is the UV set (0 or 1).
+    uv_transform: array<vec4f, 6>,
+    metallic: f32,
+    roughness: f32,
+    alpha_cutoff: f32,
+    flags: u32,
+    light_offset: u32,
+    light_count: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var<storage, read> lights: array<Light>;
+@group(0) @binding(2) var<storage, read> light_indices: array<u32>;
+@group(0) @binding(3) var shadow_masks: texture_2d_array<f32>;
+
+@group(1) @binding(0) var<uniform> draw: Draw;
+
+@group(2) @binding(0) var base_color_texture: texture_2d<f32>;
+@group(2) @binding(1) var base_color_sampler: sampler;
+@group(2) @binding(2) var emissive_texture: texture_2d<f32>;
+@group(2) @binding(3) var emissive_sampler: sampler;
+@group(2) @binding(4) var metallic_roughness_texture: texture_2d<f32>;
+@group(2) @binding(5) var metallic_roughness_sampler: sampler;
+
+struct VertexIn {
+    @location(0) position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv0: vec2f,
+    @location(3) uv1: vec2f,
+    @location(4) color: vec4f,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4f,
+    @location(0) world_position: vec3f,
+    @location(1) normal: vec3f,
+    @location(2) uv0: vec2f,
+    @location(3) uv1: vec2f,
+    @location(4) color: vec4f,
+    // Per-vertex mode: the clamped colours of each side (rgb; a of primary is alpha).
+    @location(5) front_primary: vec4f,
+    @location(6) front_secondary: vec3f,
+    @location(7) back_primary: vec4f,
+    @location(8) back_secondary: vec3f,
+}
+
+fn safe_normalize(v: vec3f) -> vec3f {
+    let length = length(v);
+    return select(vec3f(0.0), v / length, length > 0.0);
+}
+
+fn to_eye_at(p: vec3f) -> vec3f {
+    if LOCAL_VIEWER {
+        return safe_normalize(frame.eye_position.xyz - p);
+    }
+    return frame.view_direction.xyz;
+}
+
+// The material with vertex colours applied to ambient and diffuse (glColorMaterial's
+// GL_AMBIENT_AND_DIFFUSE, which is what glTF's COLOR_0 scaling the base colour means).
+fn colored(material: Material, color: vec4f) -> Material {
+    var m = material;
+    if (draw.flags & DRAW_VERTEX_COLORS) != 0u {
+        m.ambient = vec4f(m.ambient.rgb * color.rgb, m.ambient.a);
+        m.diffuse = m.diffuse * color;
+    }
+    return m;
+}
+
+fn shadow_coverage(slot: i32, pixel: vec2u) -> f32 {
+    if slot < 0 {
+        return 0.0;
+    }
+    let texel = textureLoad(shadow_masks, pixel, slot / 4, 0);
+    return texel[slot % 4];
+}
+
+// emission (unless an emissive texture adds it later) + global ambient * ambient + the
+// sum over the draw's lights; unclamped.
+fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u) -> Side {
+    var primary = material.ambient.rgb * frame.global_ambient.rgb;
+    if (draw.flags & DRAW_EMISSIVE_TEXTURE) == 0u {
+        primary += material.emission.rgb;
+    }
+    var specular = vec3f(0.0);
+    let to_eye = to_eye_at(p);
+    for (var k = 0u; k < draw.light_count; k++) {
+        let light = lights[light_indices[draw.light_offset + k]];
+        var direct = 1.0;
+        if IS_GROUND {
+            direct = 1.0 - shadow_coverage(light.shadow_slot, pixel);
+        }
+        let c = light_side(light, material, p, n, to_eye, direct);
+        primary += c.primary;
+        specular += c.secondary;
+    }
+    if SEPARATE_SPECULAR {
+        return Side(finite_or_zero(primary), finite_or_zero(specular));
+    }
+    return Side(finite_or_zero(primary + specular), vec3f(0.0));
+}
+
+fn uv_for(slot: u32, uv0: vec2f, uv1: vec2f) -> vec2f {
+    let row0 = draw.uv_transform[2u * slot];
+    let row1 = draw.uv_transform[2u * slot + 1u];
+    let uv = select(uv0, uv1, row0.w > 0.5);
+    return vec2f(dot(row0.xyz, vec3f(uv, 1.0)), dot(row1.xyz, vec3f(uv, 1.0)));
+}
+
+@vertex
+fn vs_main(in: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    let world = draw.world_from_local * vec4f(in.position, 1.0);
+    out.clip = frame.clip_from_world * world;
+    out.world_position = world.xyz;
+    let normal_matrix = mat3x3f(draw.normal_matrix_0.xyz, draw.normal_matrix_1.xyz, draw.normal_matrix_2.xyz);
+    out.normal = safe_normalize(normal_matrix * in.normal);
+    out.uv0 = in.uv0;
+    out.uv1 = in.uv1;
+    out.color = in.color;
+    if !PER_FRAGMENT && !IS_GROUND {
+        let front_material = colored(draw.front, in.color);
+        let front = shade_side(front_material, out.world_position, out.normal, vec2u(0u));
+        out.front_primary = vec4f(clamp(front.primary, vec3f(0.0), vec3f(1.0)), front_material.diffuse.a);
+        out.front_secondary = clamp(front.secondary, vec3f(0.0), vec3f(1.0));
+        if TWO_SIDED {
+            let back_material = colored(draw.back, in.color);
+            let back = shade_side(back_material, out.world_position, -out.normal, vec2u(0u));
+            out.back_primary = vec4f(clamp(back.primary, vec3f(0.0), vec3f(1.0)), back_material.diffuse.a);
+            out.back_secondary = clamp(back.secondary, vec3f(0.0), vec3f(1.0));
+        }
+    }
+    return out;
+}
+
+// glTF's metallic-roughness at one texel mapped to Phong by the importer's closed form
+// (phong-scene `mapping::from_metallic_roughness`; the renderer's tests compare the two).
+fn material_from_metallic_roughness(base: vec4f, metallic_in: f32, roughness_in: f32, emission: vec4f) -> Material {
+    let metallic = clamp(metallic_in, 0.0, 1.0);
+    let r = clamp(roughness_in, 0.01, 1.0);
+    let alpha2 = (r * r) * (r * r);
+    let shininess = min(max(2.0 / alpha2 - 2.0, 0.0), 128.0);
+    let f0 = mix(vec3f(0.04), base.rgb, metallic);
+    let diffuse = base.rgb * (1.0 - metallic);
+    var m: Material;
+    m.emission = emission;
+    m.ambient = vec4f(diffuse, 1.0);
+    m.diffuse = vec4f(diffuse, base.a);
+    m.specular = vec4f(f0 * ((shininess + 2.0) / 8.0), 1.0);
+    m.shininess = shininess;
+    return m;
+}
+
+fn srgb_encode(linear: vec3f) -> vec3f {
+    let low = linear * 12.92;
+    let high = 1.055 * pow(linear, vec3f(1.0 / 2.4)) - 0.055;
+    return select(high, low, linear <= vec3f(0.0031308));
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+    var base_texel = vec4f(1.0);
+    var emissive_texel = vec4f(1.0);
+    var mr_texel = vec4f(1.0);
+    if HAS_TEXTURES {
+        if (draw.flags & DRAW_BASE_TEXTURE) != 0u {
+            base_texel = textureSampleLevel(base_color_texture, base_color_sampler, uv_for(0u, in.uv0, in.uv1), 0.0);
+        }
+        if (draw.flags & DRAW_EMISSIVE_TEXTURE) != 0u {
+            emissive_texel = textureSampleLevel(emissive_texture, emissive_sampler, uv_for(1u, in.uv0, in.uv1), 0.0);
+        }
+        if (draw.flags & DRAW_MR_TEXTURE) != 0u {
+            mr_texel = textureSampleLevel(metallic_roughness_texture, metallic_roughness_sampler, uv_for(2u, in.uv0, in.uv1), 0.0);
+        }
+    }
+    let back = TWO_SIDED && !is_front;
+    var primary: vec4f;
+    var secondary: vec3f;
+    // GL_MODULATE: the lit primary colour times the base colour texel.
+    var modulate = base_texel;
+    if PER_FRAGMENT || IS_GROUND {
+        var material = draw.front;
+        if back {
+            material = draw.back;
+        }
+        if HAS_TEXTURES && PER_FRAGMENT && (draw.flags & DRAW_MR_TEXTURE) != 0u {
+            // The texel's own Phong material; the base texel is part of it.
+            var base = draw.base_color_factor * base_texel;
+            if (draw.flags & DRAW_VERTEX_COLORS) != 0u {
+                base *= in.color;
+            }
+            material = material_from_metallic_roughness(base, draw.metallic * mr_texel.b, draw.roughness * mr_texel.g, material.emission);
+            modulate = vec4f(1.0);
+        } else {
+            material = colored(material, in.color);
+        }
+        let n = select(1.0, -1.0, back) * safe_normalize(in.normal);
+        let side = shade_side(material, in.world_position, n, vec2u(in.clip.xy));
+        primary = vec4f(clamp(side.primary, vec3f(0.0), vec3f(1.0)), material.diffuse.a);
+        secondary = clamp(side.secondary, vec3f(0.0), vec3f(1.0));
+    } else {
+        primary = select(in.front_primary, in.back_primary, back);
+        secondary = select(in.front_secondary, in.back_secondary, back);
+    }
+    var color = primary * modulate;
+    if (draw.flags & DRAW_EMISSIVE_TEXTURE) != 0u {
+        let emission = select(draw.front.emission.rgb, draw.back.emission.rgb, back);
+        color = vec4f(clamp(color.rgb + emission * emissive_texel.rgb, vec3f(0.0), vec3f(1.0)), color.a);
+    }
+    color = vec4f(color.rgb + secondary, color.a);
+    if (draw.flags & DRAW_ALPHA_MASK) != 0u && color.a < draw.alpha_cutoff {
+        discard;
+    }
+    var alpha = 1.0;
+    if (draw.flags & DRAW_ALPHA_BLEND) != 0u {
+        alpha = clamp(color.a, 0.0, 1.0);
+    }
+    var rgb = clamp(color.rgb, vec3f(0.0), vec3f(1.0));
+    if SRGB_OUTPUT {
+        rgb = srgb_encode(rgb);
+    }
+    return vec4f(rgb, alpha);
+}

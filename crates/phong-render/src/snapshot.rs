@@ -1,0 +1,169 @@
+//! Headless rendering to an image: what `phong snapshot` and the tests use.
+
+use phong_scene::Scene;
+
+use crate::camera::{CameraChoice, View};
+use crate::context::GpuContext;
+use crate::error::RenderError;
+use crate::renderer::{COLOR_FORMAT, FrameReport, Renderer};
+use crate::settings::RenderSettings;
+use crate::upload::GpuScene;
+
+/// A renderer with its device and one uploaded scene, drawing offscreen.
+pub struct Offscreen {
+    /// The device.
+    pub ctx: GpuContext,
+    /// The renderer.
+    pub renderer: Renderer,
+    /// The uploaded scene.
+    pub gpu_scene: GpuScene,
+}
+
+impl Offscreen {
+    /// Finds a headless adapter and uploads `scene`.
+    pub fn new(scene: &Scene) -> Result<Self, RenderError> {
+        let ctx = GpuContext::headless()?;
+        Self::with_context(ctx, scene)
+    }
+
+    /// Uploads `scene` on an existing device.
+    pub fn with_context(ctx: GpuContext, scene: &Scene) -> Result<Self, RenderError> {
+        let renderer = Renderer::new(&ctx);
+        let gpu_scene = renderer.upload(&ctx, scene)?;
+        ctx.take_errors()?;
+        Ok(Self {
+            ctx,
+            renderer,
+            gpu_scene,
+        })
+    }
+
+    /// Renders one `width` x `height` frame and reads it back as RGBA8.
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        camera: CameraChoice,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
+        let view = View::new(scene, camera, width, height)?;
+        self.render_view(scene, &view, settings, width, height)
+    }
+
+    /// Renders one frame from an explicit view.
+    pub fn render_view(
+        &mut self,
+        scene: &Scene,
+        view: &View,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
+        let max = self.ctx.max_texture_side;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(RenderError::Size { width, height, max });
+        }
+        let device = &self.ctx.device;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("phong snapshot"),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let report = self.renderer.render(
+            &self.ctx,
+            scene,
+            &self.gpu_scene,
+            view,
+            settings,
+            &target,
+            width,
+            height,
+        );
+        let image = read_back(&self.ctx, &texture, width, height);
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(error.to_string()));
+        }
+        self.ctx.take_errors()?;
+        Ok((image?, report?))
+    }
+}
+
+/// Copies a [`COLOR_FORMAT`] texture into an image.
+pub fn read_back(
+    ctx: &GpuContext,
+    texture: &wgpu::Texture,
+    width: u32,
+    height: u32,
+) -> Result<image::RgbaImage, RenderError> {
+    let unpadded = width * 4;
+    let padded =
+        unpadded.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("phong readback"),
+        size: u64::from(padded) * u64::from(height),
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("phong readback"),
+        });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(height),
+            },
+        },
+        wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+    );
+    ctx.queue.submit([encoder.finish()]);
+    let slice = buffer.slice(..);
+    let (sender, receiver) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        let _ = sender.send(result);
+    });
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    receiver
+        .recv()
+        .map_err(|e| RenderError::Readback(e.to_string()))?
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let mut pixels = Vec::with_capacity((unpadded * height) as usize);
+    for row in data.chunks(padded as usize).take(height as usize) {
+        pixels.extend_from_slice(&row[..unpadded as usize]);
+    }
+    drop(data);
+    buffer.unmap();
+    image::RgbaImage::from_raw(width, height, pixels)
+        .ok_or_else(|| RenderError::Readback("pixel data does not match the size".to_owned()))
+}

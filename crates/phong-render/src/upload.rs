@@ -1,0 +1,306 @@
+//! A phong-scene `Scene` on the GPU: vertex and index buffers per primitive, textures
+//! with their samplers, and one texture bind group per material and colour mode.
+
+use std::collections::HashMap;
+
+use phong_scene::{ColorSpace, Scene, TextureRef, Wrap};
+use wgpu::util::DeviceExt;
+
+use crate::context::GpuContext;
+use crate::error::RenderError;
+use crate::gpu_types::GpuVertex;
+use crate::plan::SceneSummary;
+use crate::settings::ColorOutput;
+
+/// One primitive's buffers.
+#[derive(Debug)]
+pub struct GpuPrimitive {
+    /// Interleaved vertices.
+    pub vertices: wgpu::Buffer,
+    /// u32 indices.
+    pub indices: wgpu::Buffer,
+    /// Number of indices.
+    pub index_count: u32,
+}
+
+/// The scene's GPU resources.
+#[derive(Debug)]
+pub struct GpuScene {
+    /// Buffers per mesh, per primitive.
+    pub meshes: Vec<Vec<GpuPrimitive>>,
+    /// Texture bind groups per material: `[sRGB decoding, legacy GL (raw texels)]`.
+    pub material_bind_groups: Vec<[wgpu::BindGroup; 2]>,
+    /// Bind group of white textures, for draws without a material.
+    pub default_bind_group: wgpu::BindGroup,
+    /// CPU-side facts the frame plan needs.
+    pub summary: SceneSummary,
+    /// Bytes of vertex, index and texture data uploaded.
+    pub uploaded_bytes: u64,
+}
+
+/// The layout of group 2 (textures): three texture + sampler pairs.
+#[must_use]
+pub fn texture_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let mut entries = Vec::new();
+    for k in 0..3 {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: 2 * k,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        });
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: 2 * k + 1,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        });
+    }
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("phong textures"),
+        entries: &entries,
+    })
+}
+
+fn address_mode(wrap: Wrap) -> wgpu::AddressMode {
+    match wrap {
+        Wrap::Repeat => wgpu::AddressMode::Repeat,
+        Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
+        Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+    }
+}
+
+/// Interleaves a primitive's attributes (missing UVs 0, missing colours white).
+#[must_use]
+pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
+    let uv = |set: usize, i: usize| {
+        primitive
+            .tex_coords
+            .get(set)
+            .and_then(|t| t.get(i))
+            .copied()
+            .unwrap_or([0.0; 2])
+    };
+    (0..primitive.positions.len())
+        .map(|i| GpuVertex {
+            position: primitive.positions[i],
+            normal: primitive.normals.get(i).copied().unwrap_or([0.0; 3]),
+            uv0: uv(0, i),
+            uv1: uv(1, i),
+            color: primitive
+                .colors
+                .as_ref()
+                .and_then(|c| c.get(i))
+                .copied()
+                .unwrap_or([1.0; 4]),
+        })
+        .collect()
+}
+
+impl GpuScene {
+    /// Uploads `scene`.
+    pub fn new(
+        ctx: &GpuContext,
+        layout: &wgpu::BindGroupLayout,
+        scene: &Scene,
+    ) -> Result<Self, RenderError> {
+        let device = &ctx.device;
+        let mut uploaded_bytes = 0u64;
+        let mut meshes = Vec::with_capacity(scene.meshes.len());
+        for (mesh_index, mesh) in scene.meshes.iter().enumerate() {
+            let mut primitives = Vec::with_capacity(mesh.primitives.len());
+            for (primitive_index, primitive) in mesh.primitives.iter().enumerate() {
+                let vertex_count = primitive.positions.len();
+                if let Some(bad) = primitive
+                    .indices
+                    .iter()
+                    .find(|&&i| i as usize >= vertex_count)
+                {
+                    return Err(RenderError::Scene(format!(
+                        "mesh {mesh_index} primitive {primitive_index}: index {bad} is beyond its {vertex_count} vertices"
+                    )));
+                }
+                let vertices = interleave(primitive);
+                // Buffers may not be empty; an empty primitive draws nothing anyway.
+                let vertex_bytes: &[u8] = if vertices.is_empty() {
+                    &[0; 56]
+                } else {
+                    bytemuck::cast_slice(&vertices)
+                };
+                let index_bytes: &[u8] = if primitive.indices.is_empty() {
+                    &[0; 4]
+                } else {
+                    bytemuck::cast_slice(&primitive.indices)
+                };
+                uploaded_bytes += (vertex_bytes.len() + index_bytes.len()) as u64;
+                primitives.push(GpuPrimitive {
+                    vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("phong vertices"),
+                        contents: vertex_bytes,
+                        usage: wgpu::BufferUsages::VERTEX,
+                    }),
+                    indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("phong indices"),
+                        contents: index_bytes,
+                        usage: wgpu::BufferUsages::INDEX,
+                    }),
+                    index_count: primitive.indices.len() as u32,
+                });
+            }
+            meshes.push(primitives);
+        }
+
+        let mut textures = Vec::with_capacity(scene.images.len());
+        for (index, image) in scene.images.iter().enumerate() {
+            let expected = u64::from(image.width) * u64::from(image.height) * 4;
+            if image.width == 0
+                || image.height == 0
+                || image.rgba8.len() as u64 != expected
+                || image.width > ctx.max_texture_side
+                || image.height > ctx.max_texture_side
+            {
+                return Err(RenderError::Scene(format!(
+                    "image {index}: {}x{} with {} bytes cannot be a texture (at most {} per side)",
+                    image.width,
+                    image.height,
+                    image.rgba8.len(),
+                    ctx.max_texture_side
+                )));
+            }
+            uploaded_bytes += expected;
+            textures.push(device.create_texture_with_data(
+                &ctx.queue,
+                &wgpu::TextureDescriptor {
+                    label: image.name.as_deref(),
+                    size: wgpu::Extent3d {
+                        width: image.width,
+                        height: image.height,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8Unorm,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[wgpu::TextureFormat::Rgba8UnormSrgb],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &image.rgba8,
+            ));
+        }
+        let white = device.create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some("phong white"),
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &[255; 4],
+        );
+        let white_view = white.create_view(&wgpu::TextureViewDescriptor::default());
+
+        let mut samplers: HashMap<([Wrap; 2], bool), wgpu::Sampler> = HashMap::new();
+        let mut sampler_for = |wrap: [Wrap; 2], linear: bool| {
+            samplers
+                .entry((wrap, linear))
+                .or_insert_with(|| {
+                    let filter = if linear {
+                        wgpu::FilterMode::Linear
+                    } else {
+                        wgpu::FilterMode::Nearest
+                    };
+                    device.create_sampler(&wgpu::SamplerDescriptor {
+                        label: Some("phong sampler"),
+                        address_mode_u: address_mode(wrap[0]),
+                        address_mode_v: address_mode(wrap[1]),
+                        mag_filter: filter,
+                        min_filter: filter,
+                        ..wgpu::SamplerDescriptor::default()
+                    })
+                })
+                .clone()
+        };
+        let default_sampler = sampler_for([Wrap::Repeat; 2], true);
+
+        let view_of = |t: &TextureRef, output: ColorOutput| {
+            let format = match (t.color_space, output) {
+                (ColorSpace::Srgb, ColorOutput::Srgb) => wgpu::TextureFormat::Rgba8UnormSrgb,
+                _ => wgpu::TextureFormat::Rgba8Unorm,
+            };
+            textures.get(t.image).map(|texture| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(format),
+                    ..wgpu::TextureViewDescriptor::default()
+                })
+            })
+        };
+        let bind_group = |views: [(wgpu::TextureView, wgpu::Sampler); 3]| {
+            let entries: Vec<wgpu::BindGroupEntry> = views
+                .iter()
+                .enumerate()
+                .flat_map(|(k, (view, sampler))| {
+                    [
+                        wgpu::BindGroupEntry {
+                            binding: 2 * k as u32,
+                            resource: wgpu::BindingResource::TextureView(view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 2 * k as u32 + 1,
+                            resource: wgpu::BindingResource::Sampler(sampler),
+                        },
+                    ]
+                })
+                .collect();
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("phong material textures"),
+                layout,
+                entries: &entries,
+            })
+        };
+        let default_bind_group = bind_group(std::array::from_fn(|_| {
+            (white_view.clone(), default_sampler.clone())
+        }));
+        let mut material_bind_groups = Vec::with_capacity(scene.materials.len());
+        for material in &scene.materials {
+            let slots = [
+                material.textures.base_color,
+                material.textures.emissive,
+                material.textures.metallic_roughness,
+            ];
+            let mut group = |output: ColorOutput| {
+                let views = slots.map(|slot| match slot {
+                    Some(t) => match view_of(&t, output) {
+                        Some(view) => (view, sampler_for(t.wrap, t.linear_filter)),
+                        None => (white_view.clone(), default_sampler.clone()),
+                    },
+                    None => (white_view.clone(), default_sampler.clone()),
+                });
+                bind_group(views)
+            };
+            let srgb = group(ColorOutput::Srgb);
+            let legacy = group(ColorOutput::LegacyGl);
+            material_bind_groups.push([srgb, legacy]);
+        }
+        Ok(Self {
+            meshes,
+            material_bind_groups,
+            default_bind_group,
+            summary: SceneSummary::new(scene),
+            uploaded_bytes,
+        })
+    }
+}

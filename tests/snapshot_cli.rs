@@ -1,0 +1,162 @@
+//! End-to-end tests of `phong snapshot` on the bundled default scene: a PNG of the asked
+//! size that shows the lit scene (not a blank frame), shadows that change the picture,
+//! turntables, light edits, and refusals (existing outputs, bad arguments) that name the
+//! problem. They need a GPU adapter; in CI that is Mesa's lavapipe, and its absence fails
+//! them.
+
+#[path = "support/cli.rs"]
+mod cli;
+mod support;
+
+use std::path::Path;
+
+use cli::{assert_success, run_phong};
+use support::{repo_root, temp_dir};
+
+fn default_scene() -> String {
+    repo_root()
+        .join("assets/scenes/default.gltf")
+        .to_str()
+        .expect("utf-8 path")
+        .to_owned()
+}
+
+fn snapshot(out: &Path, extra: &[&str]) -> std::process::Output {
+    let scene = default_scene();
+    let mut args = vec![
+        "snapshot",
+        scene.as_str(),
+        "-o",
+        out.to_str().expect("utf-8 path"),
+        "--width",
+        "160",
+        "--height",
+        "96",
+    ];
+    args.extend_from_slice(extra);
+    run_phong(&args)
+}
+
+fn load(path: &Path) -> image::RgbaImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgba8()
+}
+
+fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > 8))
+        .count()
+}
+
+#[test]
+fn renders_the_default_scene_with_its_shadows() {
+    let dir = temp_dir("snapshot-default");
+    let lit = dir.join("lit.png");
+    assert_success(&snapshot(&lit, &[]));
+    let image = load(&lit);
+    assert_eq!(image.dimensions(), (160, 96));
+    let mut colours: Vec<[u8; 4]> = image.pixels().map(|p| p.0).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(
+        colours.len() > 500,
+        "only {} distinct colours: a blank frame?",
+        colours.len()
+    );
+
+    let unshadowed = dir.join("unshadowed.png");
+    assert_success(&snapshot(&unshadowed, &["--no-shadows"]));
+    let changed = differing_pixels(&image, &load(&unshadowed));
+    // Shadows of four objects under three lights cover a visible part of the ground.
+    assert!(changed > 300, "shadows changed only {changed} pixels");
+
+    let vertex = dir.join("vertex.png");
+    assert_success(&snapshot(&vertex, &["--shading", "vertex"]));
+    assert_eq!(load(&vertex).dimensions(), (160, 96));
+}
+
+#[test]
+fn turntable_writes_numbered_frames_that_differ() {
+    let dir = temp_dir("snapshot-turntable");
+    let out = dir.join("spin.png");
+    assert_success(&snapshot(&out, &["--turntable", "3"]));
+    let frames: Vec<_> = (0..3)
+        .map(|k| load(&dir.join(format!("spin-{k:03}.png"))))
+        .collect();
+    assert!(differing_pixels(&frames[0], &frames[1]) > 500);
+    assert!(!out.exists(), "the turntable writes numbered frames only");
+}
+
+#[test]
+fn light_edits_change_the_picture_and_bad_edits_name_the_field() {
+    let dir = temp_dir("snapshot-edits");
+    let plain = dir.join("plain.png");
+    assert_success(&snapshot(&plain, &[]));
+    let edits = dir.join("dark.json");
+    std::fs::write(
+        &edits,
+        r#"{"lights": [{"index": 0, "enabled": false}, {"index": 1, "enabled": false},
+                       {"index": 2, "enabled": false}],
+            "light_model": {"ambient": [0, 0, 0]}}"#,
+    )
+    .expect("write edits");
+    let dark = dir.join("dark.png");
+    assert_success(&snapshot(
+        &dark,
+        &["--lights", edits.to_str().expect("utf-8")],
+    ));
+    // No light and no ambient: the scene and the ground are black before the background
+    // (edges blend the two).
+    let image = load(&dark);
+    let background = image.get_pixel(0, 0).0;
+    let brightest = background[..3].iter().max().copied().unwrap_or(0);
+    assert!(
+        image
+            .pixels()
+            .all(|p| p.0[..3].iter().all(|&c| c <= brightest)),
+        "the unlit scene shows something brighter than the background"
+    );
+    assert!(
+        image.pixels().any(|p| p.0[..3] == [0, 0, 0]),
+        "no black ground"
+    );
+
+    std::fs::write(&edits, r#"{"lights": [{"index": 2, "spot_cutoff": 100}]}"#).expect("write");
+    let out = snapshot(
+        &dir.join("bad.png"),
+        &["--lights", edits.to_str().expect("utf-8")],
+    );
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("lights[0].spot_cutoff"), "{stderr}");
+}
+
+#[test]
+fn refuses_existing_outputs_and_bad_arguments() {
+    let dir = temp_dir("snapshot-refusals");
+    let out = dir.join("keep.png");
+    std::fs::write(&out, b"precious").expect("write");
+    let result = snapshot(&out, &[]);
+    assert_eq!(result.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&result.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&out).expect("read"), b"precious");
+    assert_success(&snapshot(&out, &["--force"]));
+    assert_eq!(load(&out).dimensions(), (160, 96));
+
+    for (extra, needle) in [
+        (&["--camera", "3"][..], "has 0 cameras"),
+        (&["--orbit", "0,95,1"][..], "pitch"),
+        (&["--shadow-plane", "0,0,0,1"][..], "normal"),
+        (&["--width", "0"][..], "size"),
+    ] {
+        let result = snapshot(&dir.join("never.png"), extra);
+        assert!(!result.status.success(), "{extra:?} accepted");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+        assert!(!dir.join("never.png").exists());
+    }
+    let result = snapshot(&dir.join("out.jpg"), &[]);
+    assert!(String::from_utf8_lossy(&result.stderr).contains(".png"));
+}
