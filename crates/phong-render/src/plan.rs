@@ -222,10 +222,12 @@ pub struct FramePlan {
 }
 
 /// Does light `light` possibly contribute to points within `sphere`? `false` only where
-/// the model gives exactly 0 (outside a glTF range, outside a spot cone), or, with a
-/// positive `threshold`, where the largest possible contribution is below it.
+/// the model gives exactly 0 (beyond a glTF range, outside a spot cone), or, with a
+/// positive `threshold`, where the largest possible contribution is below it. `range` is
+/// the scene light's glTF range: beyond it glTF lights have no effect, and the importer
+/// promises that GL-fitted lights are culled there too.
 #[must_use]
-pub fn light_reaches(light: &Light, sphere: &Sphere, threshold: f32) -> bool {
+pub fn light_reaches(light: &Light, range: Option<f32>, sphere: &Sphere, threshold: f32) -> bool {
     if light.is_directional() {
         return true;
     }
@@ -237,7 +239,11 @@ pub fn light_reaches(light: &Light, sphere: &Sphere, threshold: f32) -> bool {
     // A margin against rounding in the shader: cull only what is clearly out.
     let margin = 1e-4 * (distance + radius) + 1e-6;
     let nearest = (distance - radius - margin).max(0.0);
-    if let Falloff::Gltf { range: Some(r), .. } = light.falloff
+    let range = match light.falloff {
+        Falloff::Gltf { range, .. } => range,
+        Falloff::Gl => range,
+    };
+    if let Some(r) = range
         && nearest >= f64::from(r)
     {
         return false;
@@ -297,6 +303,7 @@ pub fn plan_frame(
 
     // Enabled lights, validated.
     let mut enabled: Vec<(usize, Light)> = Vec::new();
+    let mut ranges: Vec<Option<f32>> = Vec::new();
     for (index, light) in scene.lights.iter().enumerate() {
         if !light.enabled {
             continue;
@@ -306,6 +313,7 @@ pub fn plan_frame(
             source,
         })?;
         enabled.push((index, light.gl));
+        ranges.push(light.range);
     }
 
     // Shadows: the brightest lights at the scene's centre first.
@@ -422,7 +430,7 @@ pub fn plan_frame(
             let lit = material.is_none_or(|m| m.lit);
             if lit {
                 for (k, (_, light)) in enabled.iter().enumerate() {
-                    if light_reaches(light, &sphere, settings.cull_threshold) {
+                    if light_reaches(light, ranges[k], &sphere, settings.cull_threshold) {
                         light_indices.push(k as u32);
                     } else {
                         culled_light_draws += 1;
@@ -470,7 +478,7 @@ pub fn plan_frame(
         Some(ground_plan(
             scene,
             plane,
-            &settings.ground_material,
+            settings,
             offset,
             enabled.len() as u32,
         ))
@@ -658,7 +666,7 @@ pub fn uv_rows(transform: Option<phong_scene::TextureTransform>) -> [[f32; 3]; 2
 fn ground_plan(
     scene: &Scene,
     plane: DVec4,
-    material: &Material,
+    settings: &RenderSettings,
     light_offset: u32,
     light_count: u32,
 ) -> GroundPlan {
@@ -674,7 +682,13 @@ fn ground_plan(
     let center = bounds.center().as_dvec3();
     // The centre's foot on the plane.
     let foot = center - normal * (normal.dot(center) + plane.w);
-    let half = f64::from(bounding_radius(&bounds)) * 2.0;
+    let scale = if settings.ground_scale.is_finite() && settings.ground_scale > 0.0 {
+        settings.ground_scale
+    } else {
+        2.0
+    };
+    let half = f64::from(bounding_radius(&bounds) * scale);
+    let material = &settings.ground_material;
     let helper = if normal.x.abs() < 0.9 {
         DVec3::X
     } else {
@@ -729,8 +743,8 @@ mod tests {
             center: Vec3::splat(1e6),
             radius: 1.0,
         };
-        assert!(light_reaches(&Light::gl_default(0), &far, 0.0));
-        assert!(light_reaches(&point_light(Vec3::ZERO), &far, 0.0));
+        assert!(light_reaches(&Light::gl_default(0), None, &far, 0.0));
+        assert!(light_reaches(&point_light(Vec3::ZERO), None, &far, 0.0));
     }
 
     #[test]
@@ -744,8 +758,12 @@ mod tests {
             center: Vec3::new(x, 0.0, 0.0),
             radius: 1.0,
         };
-        assert!(light_reaches(&light, &sphere(10.5), 0.0));
-        assert!(!light_reaches(&light, &sphere(11.1), 0.0));
+        assert!(light_reaches(&light, None, &sphere(10.5), 0.0));
+        assert!(!light_reaches(&light, None, &sphere(11.1), 0.0));
+        // A GL-fitted light with the scene's range: culled there too.
+        light.falloff = Falloff::Gl;
+        assert!(light_reaches(&light, None, &sphere(11.1), 0.0));
+        assert!(!light_reaches(&light, Some(10.0), &sphere(11.1), 0.0));
     }
 
     #[test]
@@ -770,15 +788,15 @@ mod tests {
             ),
             radius: 1.0,
         };
-        assert!(light_reaches(&light, &on_axis, 0.0));
-        assert!(!light_reaches(&light, &behind, 0.0));
-        assert!(light_reaches(&light, &edge, 0.0));
+        assert!(light_reaches(&light, None, &on_axis, 0.0));
+        assert!(!light_reaches(&light, None, &behind, 0.0));
+        assert!(light_reaches(&light, None, &edge, 0.0));
         // Containing the light: always reached.
         let around = Sphere {
             center: Vec3::new(0.0, 0.0, 0.5),
             radius: 1.0,
         };
-        assert!(light_reaches(&light, &around, 0.0));
+        assert!(light_reaches(&light, None, &around, 0.0));
     }
 
     #[test]
@@ -791,8 +809,8 @@ mod tests {
             radius: 1.0,
         };
         // Largest contribution about 1 / 99^2 = 1.02e-4.
-        assert!(light_reaches(&light, &sphere, 1e-4));
-        assert!(!light_reaches(&light, &sphere, 2e-4));
+        assert!(light_reaches(&light, None, &sphere, 1e-4));
+        assert!(!light_reaches(&light, None, &sphere, 2e-4));
     }
 
     #[test]

@@ -50,6 +50,8 @@ pub struct RenderSettings {
     pub show_ground: bool,
     /// The ground's material.
     pub ground_material: Material,
+    /// Half the ground's side as a multiple of the scene's bounding radius.
+    pub ground_scale: f32,
     /// Replaces the scene's shadow plane `(A, B, C, D)`.
     pub shadow_plane: Option<DVec4>,
     /// sRGB or the legacy GL look.
@@ -74,6 +76,7 @@ impl Default for RenderSettings {
             shadows: true,
             show_ground: true,
             ground_material: GROUND_MATERIAL,
+            ground_scale: 2.0,
             shadow_plane: None,
             color: ColorOutput::Srgb,
             specialize: true,

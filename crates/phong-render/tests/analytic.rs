@@ -1,0 +1,785 @@
+//! The renderer against phong-core's f64 reference on scenes whose every pixel's position
+//! and normal are known: a quad seen straight on through an orthographic camera (pixel
+//! centres map to known points), a tessellated sphere (the pixel's triangle and
+//! barycentric coordinates found on the CPU), and planar shadows against the silhouette
+//! projected on the CPU by phong-core's shadow math.
+//!
+//! These need a GPU adapter (Mesa's lavapipe in CI, where a missing one fails them;
+//! elsewhere they skip with a message).
+
+use glam::{DVec3, DVec4, Mat3, Mat4, Vec3, Vec4};
+use phong_core::{Falloff, Light, LightModel, Lighting, Material, Materials, PlanarShadow};
+use phong_render::camera::View;
+use phong_render::{GpuContext, Offscreen, RenderSettings, Shading};
+use phong_scene::{
+    AlphaMode, Bounds, Instance, MaterialSource, MaterialTextures, Mesh, Primitive, Scene,
+    SceneLight, SceneMaterial,
+};
+
+const SIZE: u32 = 64;
+
+fn context() -> Option<GpuContext> {
+    match GpuContext::headless() {
+        Ok(ctx) => Some(ctx),
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI needs a GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping: {e}");
+            None
+        }
+    }
+}
+
+fn material(m: Material, double_sided: bool) -> SceneMaterial {
+    SceneMaterial {
+        name: None,
+        source: MaterialSource::MetallicRoughness {
+            base_color: [1.0; 4],
+            metallic: 0.0,
+            roughness: 1.0,
+            emissive: [0.0; 3],
+        },
+        phong: Materials::both(m),
+        lit: true,
+        alpha: AlphaMode::Opaque,
+        double_sided,
+        textures: MaterialTextures::default(),
+        shininess_unclamped: None,
+        mapping_error: None,
+    }
+}
+
+/// A scene of meshes (each at the identity transform) with one material each.
+fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Light>) -> Scene {
+    let mut bounds = Bounds::EMPTY;
+    for p in &meshes {
+        for v in &p.positions {
+            bounds.add(Vec3::from_array(*v));
+        }
+    }
+    let instances = (0..meshes.len())
+        .map(|k| Instance {
+            node: k,
+            name: None,
+            mesh: k,
+            world_from_local: Mat4::IDENTITY,
+            normal_matrix: Mat3::IDENTITY,
+            flips_winding: false,
+        })
+        .collect();
+    Scene {
+        meshes: meshes
+            .into_iter()
+            .map(|p| Mesh {
+                name: None,
+                primitives: vec![p],
+            })
+            .collect(),
+        instances,
+        materials,
+        images: Vec::new(),
+        cameras: Vec::new(),
+        lights: lights
+            .into_iter()
+            .map(|gl| SceneLight {
+                name: None,
+                gl,
+                range: None,
+                source: None,
+                enabled: true,
+            })
+            .collect(),
+        shadow_plane: DVec4::new(0.0, 0.0, 1.0, 0.0),
+        bounds,
+    }
+}
+
+/// The quad [-1, 1]^2 at height z, normal +z, tessellated n x n.
+fn quad(z: f32, half: f32, n: u32, material: usize) -> Primitive {
+    let mut positions = Vec::new();
+    let mut indices = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let x = -half + 2.0 * half * i as f32 / n as f32;
+            let y = -half + 2.0 * half * j as f32 / n as f32;
+            positions.push([x, y, z]);
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * (n + 1) + i;
+            indices.extend([a, a + 1, a + n + 2, a, a + n + 2, a + n + 1]);
+        }
+    }
+    Primitive {
+        normals: vec![[0.0, 0.0, 1.0]; positions.len()],
+        positions,
+        tex_coords: Vec::new(),
+        colors: None,
+        indices,
+        material: Some(material),
+        generated_normals: false,
+    }
+}
+
+/// Looking down -z from z = 5 (or up +z from z = -5) at [-1, 1]^2, orthographic.
+fn top_view(from_below: bool) -> View {
+    let (eye, up) = if from_below {
+        (Vec3::new(0.0, 0.0, -5.0), Vec3::Y)
+    } else {
+        (Vec3::new(0.0, 0.0, 5.0), Vec3::Y)
+    };
+    View {
+        view_from_world: glam::camera::rh::view::look_at_mat4(eye, Vec3::ZERO, up),
+        clip_from_view: glam::camera::rh::proj::directx::orthographic(
+            -1.0, 1.0, -1.0, 1.0, 0.1, 20.0,
+        ),
+        eye,
+        orthographic: true,
+    }
+}
+
+/// World point under the centre of pixel (i, j) at height z.
+fn pixel_point(view: &View, i: u32, j: u32, z: f64) -> DVec3 {
+    let ndc_x = -1.0 + (f64::from(i) + 0.5) * 2.0 / f64::from(SIZE);
+    let ndc_y = 1.0 - (f64::from(j) + 0.5) * 2.0 / f64::from(SIZE);
+    let world_from_view = view.view_from_world.as_dmat4().inverse();
+    let p = world_from_view.transform_point3(DVec3::new(ndc_x, ndc_y, 0.0));
+    DVec3::new(p.x, p.y, z)
+}
+
+fn settings(shading: Shading, model: LightModel) -> RenderSettings {
+    RenderSettings {
+        shading,
+        light_model: model,
+        shadows: false,
+        show_ground: false,
+        msaa: false,
+        background: Vec4::ZERO,
+        ..RenderSettings::default()
+    }
+}
+
+/// The reference's lighting in eye space: positions and directions through the rigid
+/// view transform, as OpenGL's modelview puts them.
+fn eye_lighting(
+    lights: &[Light],
+    materials: Materials,
+    model: LightModel,
+    view: &View,
+) -> Lighting {
+    let m = view.view_from_world;
+    let lights = lights
+        .iter()
+        .map(|l| {
+            let mut e = *l;
+            e.position = m * l.position;
+            e.spot_direction = m.transform_vector3(l.spot_direction);
+            e
+        })
+        .collect();
+    Lighting {
+        model,
+        materials,
+        lights,
+        normalize: true,
+    }
+}
+
+/// The reference's pixel value: clamp, colour sum, sRGB encoding, 8 bits.
+fn encode(c: phong_core::SideColor) -> [f64; 3] {
+    let c = c.clamped();
+    let sum = (c.primary.truncate() + c.secondary.truncate()).clamp(DVec3::ZERO, DVec3::ONE);
+    sum.to_array().map(|x| {
+        let e = if x <= 0.003_130_8 {
+            x * 12.92
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        };
+        e * 255.0
+    })
+}
+
+fn reference_at(lighting: &Lighting, view: &View, p: DVec3, n: DVec3, back: bool) -> [f64; 3] {
+    let m = view.view_from_world.as_dmat4();
+    let pe = m.transform_point3(p);
+    let ne = m.transform_vector3(n);
+    let v = phong_core::evaluate_vertex(lighting, pe, ne);
+    encode(if back {
+        v.back.expect("two-sided")
+    } else {
+        v.front
+    })
+}
+
+struct Comparison {
+    covered: usize,
+    max_error: f64,
+    over_one: usize,
+}
+
+fn compare(
+    image: &image::RgbaImage,
+    mut expected: impl FnMut(u32, u32) -> Option<[f64; 3]>,
+) -> Comparison {
+    let mut c = Comparison {
+        covered: 0,
+        max_error: 0.0,
+        over_one: 0,
+    };
+
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let Some(e) = expected(i, j) else { continue };
+            c.covered += 1;
+            let px = image.get_pixel(i, j).0;
+            let error = (0..3)
+                .map(|k| (f64::from(px[k]) - e[k]).abs())
+                .fold(0.0, f64::max);
+            c.max_error = c.max_error.max(error);
+            if error > 1.0 {
+                c.over_one += 1;
+            }
+        }
+    }
+    // The measured error, shown with --nocapture.
+    eprintln!("max error {:.3}/255 over {} pixels", c.max_error, c.covered);
+    c
+}
+
+fn plastic() -> Material {
+    Material {
+        emission: Vec4::new(0.02, 0.0, 0.01, 1.0),
+        ambient: Vec4::new(0.3, 0.2, 0.1, 1.0),
+        diffuse: Vec4::new(0.7, 0.5, 0.3, 1.0),
+        specular: Vec4::new(0.6, 0.6, 0.6, 1.0),
+        shininess: 24.0,
+    }
+}
+
+fn light_kinds() -> Vec<(&'static str, Light)> {
+    let directional = Light {
+        position: Vec4::new(0.3, -0.4, 1.0, 0.0),
+        diffuse: Vec4::new(0.9, 0.8, 0.7, 1.0),
+        specular: Vec4::ONE,
+        ambient: Vec4::new(0.05, 0.05, 0.05, 1.0),
+        ..Light::gl_default(1)
+    };
+    let point = Light {
+        position: Vec4::new(-0.4, 0.3, 0.8, 1.0),
+        diffuse: Vec4::new(1.0, 0.9, 0.8, 1.0),
+        specular: Vec4::ONE,
+        constant_attenuation: 0.5,
+        linear_attenuation: 0.4,
+        quadratic_attenuation: 0.6,
+        ..Light::gl_default(1)
+    };
+    // The cone edge crosses the quad: cutoff 25 degrees from 1.2 above.
+    let spot = Light {
+        position: Vec4::new(0.1, 0.0, 1.2, 1.0),
+        diffuse: Vec4::ONE,
+        specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
+        spot_direction: Vec3::new(0.1, 0.05, -1.0),
+        spot_cutoff: 25.0,
+        spot_exponent: 6.0,
+        ..Light::gl_default(1)
+    };
+    let gltf_spot = Light {
+        falloff: Falloff::Gltf {
+            range: Some(2.5),
+            inner_cone: 12.0,
+        },
+        ..spot
+    };
+    vec![
+        ("directional", directional),
+        ("point with attenuation", point),
+        ("spot (cone edge)", spot),
+        ("spot with glTF falloff", gltf_spot),
+    ]
+}
+
+/// Per-fragment shading of a quad under each light kind, several light models: every
+/// pixel within 1/255 of the reference.
+#[test]
+fn per_fragment_quad_matches_the_reference_under_each_light_kind() {
+    let Some(ctx) = context() else { return };
+    let models = [
+        LightModel::GL_DEFAULT,
+        LightModel {
+            local_viewer: true,
+            separate_specular: true,
+            ambient: Vec4::new(0.1, 0.1, 0.15, 1.0),
+            two_side: false,
+        },
+    ];
+    let mut offscreen: Option<Offscreen> = None;
+    for (name, light) in light_kinds() {
+        let s = scene(
+            vec![quad(0.0, 1.0, 1, 0)],
+            vec![material(plastic(), false)],
+            vec![light],
+        );
+        let off = match offscreen.take() {
+            Some(mut o) => {
+                o.gpu_scene = o.renderer.upload(&o.ctx, &s).expect("upload");
+                o
+            }
+            None => Offscreen::with_context(ctx.clone(), &s).expect("upload"),
+        };
+        let mut off = off;
+        for model in models {
+            let view = top_view(false);
+            let (image, _) = off
+                .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+                .expect("render");
+            let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
+            let c = compare(&image, |i, j| {
+                Some(reference_at(
+                    &lighting,
+                    &view,
+                    pixel_point(&view, i, j, 0.0),
+                    DVec3::Z,
+                    false,
+                ))
+            });
+            assert_eq!(c.covered, (SIZE * SIZE) as usize);
+            assert!(
+                c.over_one == 0,
+                "{name}, {model:?}: {} of {} pixels over 1/255 (max {:.2}/255)",
+                c.over_one,
+                c.covered,
+                c.max_error
+            );
+        }
+        offscreen = Some(off);
+    }
+}
+
+/// Two-sided lighting: the quad seen from below shows the back material lit with the
+/// negated normal; without two-sided lighting (and a double-sided material) the front
+/// material with the normal as given, as OpenGL does.
+#[test]
+fn back_faces_use_the_back_material_and_the_flipped_normal() {
+    let Some(ctx) = context() else { return };
+    let light = Light {
+        position: Vec4::new(0.2, 0.3, -1.0, 1.0),
+        diffuse: Vec4::ONE,
+        specular: Vec4::ONE,
+        ..Light::gl_default(1)
+    };
+    let back = Material {
+        diffuse: Vec4::new(0.1, 0.6, 0.9, 1.0),
+        ..plastic()
+    };
+    let mut m = material(plastic(), true);
+    m.phong.back = back;
+    let s = scene(vec![quad(0.0, 1.0, 1, 0)], vec![m], vec![light]);
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(true);
+    for two_side in [true, false] {
+        let model = LightModel {
+            two_side,
+            ..LightModel::GL_DEFAULT
+        };
+        let (image, _) = off
+            .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+            .expect("render");
+        let lighting = eye_lighting(
+            &[light],
+            Materials {
+                front: plastic(),
+                back,
+            },
+            model,
+            &view,
+        );
+        let c = compare(&image, |i, j| {
+            Some(reference_at(
+                &lighting,
+                &view,
+                pixel_point(&view, i, j, 0.0),
+                DVec3::Z,
+                two_side,
+            ))
+        });
+        assert!(
+            c.over_one == 0,
+            "two_side {two_side}: {} pixels over 1/255 (max {:.2})",
+            c.over_one,
+            c.max_error
+        );
+    }
+}
+
+/// Per-vertex shading equals the reference evaluated at the vertices, clamped, and
+/// interpolated across each triangle (orthographic: linear in screen space).
+#[test]
+fn per_vertex_quad_interpolates_the_reference_at_the_vertices() {
+    let Some(ctx) = context() else { return };
+    let n = 4;
+    let (_, light) = light_kinds()[1];
+    let s = scene(
+        vec![quad(0.0, 1.0, n, 0)],
+        vec![material(plastic(), false)],
+        vec![light],
+    );
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let model = LightModel::GL_DEFAULT;
+    let (image, _) = off
+        .render_view(&s, &view, &settings(Shading::Vertex, model), SIZE, SIZE)
+        .expect("render");
+    let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
+    let m = view.view_from_world.as_dmat4();
+    let vertex_colour = |x: f64, y: f64| {
+        let v = phong_core::evaluate_vertex(
+            &lighting,
+            m.transform_point3(DVec3::new(x, y, 0.0)),
+            m.transform_vector3(DVec3::Z),
+        )
+        .front
+        .clamped();
+        (v.primary + v.secondary).truncate()
+    };
+    let cell = 2.0 / f64::from(n);
+    let c = compare(&image, |i, j| {
+        let p = pixel_point(&view, i, j, 0.0);
+        // The grid cell and the triangle (a, a+1, a+n+2) or (a, a+n+2, a+n+1).
+        let (ci, cj) = (((p.x + 1.0) / cell).floor(), ((p.y + 1.0) / cell).floor());
+        let (x0, y0) = (-1.0 + ci * cell, -1.0 + cj * cell);
+        let (u, v) = ((p.x - x0) / cell, (p.y - y0) / cell);
+        let c00 = vertex_colour(x0, y0);
+        let c10 = vertex_colour(x0 + cell, y0);
+        let c11 = vertex_colour(x0 + cell, y0 + cell);
+        let c01 = vertex_colour(x0, y0 + cell);
+        let linear = if u >= v {
+            c00 * (1.0 - u) + c10 * (u - v) + c11 * v
+        } else {
+            c00 * (1.0 - v) + c01 * (v - u) + c11 * u
+        };
+        let e = linear.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
+            if x <= 0.003_130_8 {
+                x * 12.92 * 255.0
+            } else {
+                (1.055 * x.powf(1.0 / 2.4) - 0.055) * 255.0
+            }
+        });
+        Some(e)
+    });
+    assert!(
+        c.over_one == 0,
+        "{} pixels over 1/255 (max {:.2})",
+        c.over_one,
+        c.max_error
+    );
+}
+
+/// The specialised pipelines give exactly the pixels of the one generic pipeline.
+#[test]
+fn specialised_and_generic_pipelines_agree_exactly() {
+    let Some(ctx) = context() else { return };
+    let lights: Vec<Light> = light_kinds().into_iter().map(|(_, l)| l).collect();
+    let mut off: Option<Offscreen> = None;
+    for subset in [&lights[..1], &lights[1..2], &lights[2..3], &lights[..]] {
+        let s = scene(
+            vec![quad(0.0, 1.0, 3, 0)],
+            vec![material(plastic(), false)],
+            subset.to_vec(),
+        );
+        let mut o = match off.take() {
+            Some(mut o) => {
+                o.gpu_scene = o.renderer.upload(&o.ctx, &s).expect("upload");
+                o
+            }
+            None => Offscreen::with_context(ctx.clone(), &s).expect("upload"),
+        };
+        for shading in [Shading::Fragment, Shading::Vertex] {
+            let view = top_view(false);
+            let base = settings(shading, LightModel::GL_DEFAULT);
+            let (special, report) = o.render_view(&s, &view, &base, SIZE, SIZE).expect("render");
+            let generic = RenderSettings {
+                specialize: false,
+                ..base
+            };
+            let (general, _) = o
+                .render_view(&s, &view, &generic, SIZE, SIZE)
+                .expect("render");
+            assert!(
+                special == general,
+                "{} lights, {shading:?}: specialised {:?} differs from generic",
+                subset.len(),
+                report.specialization
+            );
+        }
+        off = Some(o);
+    }
+}
+
+/// A tessellated sphere, per fragment: each pixel against the reference at the point and
+/// interpolated normal of the triangle it shows (found on the CPU).
+#[test]
+fn per_fragment_sphere_matches_the_reference() {
+    let Some(ctx) = context() else { return };
+    let (rings, segments) = (12u32, 24u32);
+    let mut positions = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for k in 0..=segments {
+            let phi = std::f32::consts::TAU * k as f32 / segments as f32;
+            positions.push([
+                theta.sin() * phi.cos() * 0.9,
+                theta.sin() * phi.sin() * 0.9,
+                theta.cos() * 0.9,
+            ]);
+        }
+    }
+    let mut indices = Vec::new();
+    for r in 0..rings {
+        for k in 0..segments {
+            let a = r * (segments + 1) + k;
+            let b = a + segments + 1;
+            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
+        }
+    }
+    let normals = positions
+        .iter()
+        .map(|p| Vec3::from_array(*p).normalize().to_array())
+        .collect();
+    let sphere = Primitive {
+        positions: positions.clone(),
+        normals,
+        tex_coords: Vec::new(),
+        colors: None,
+        indices: indices.clone(),
+        material: Some(0),
+        generated_normals: false,
+    };
+    for (name, light) in light_kinds() {
+        let s = scene(
+            vec![sphere.clone()],
+            vec![material(plastic(), false)],
+            vec![light],
+        );
+        let mut off = Offscreen::with_context(ctx.clone(), &s).expect("upload");
+        let view = top_view(false);
+        let model = LightModel::GL_DEFAULT;
+        let (image, _) = off
+            .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+            .expect("render");
+        let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
+        let tris: Vec<[DVec3; 3]> = indices
+            .chunks(3)
+            .map(|t| [0, 1, 2].map(|k| Vec3::from_array(positions[t[k] as usize]).as_dvec3()))
+            .collect();
+        let mut silhouette = 0;
+        let c = compare(&image, |i, j| {
+            let p = pixel_point(&view, i, j, 0.0);
+            // The front-most triangle under the pixel centre (looking down -z).
+            let mut best: Option<(f64, DVec3, DVec3)> = None;
+            for t in &tris {
+                let [a, b, cc] = *t;
+                let d = (b.x - a.x) * (cc.y - a.y) - (cc.x - a.x) * (b.y - a.y);
+                if d <= 0.0 {
+                    continue;
+                }
+                let w1 = ((p.x - a.x) * (cc.y - a.y) - (cc.x - a.x) * (p.y - a.y)) / d;
+                let w2 = ((b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y)) / d;
+                let w0 = 1.0 - w1 - w2;
+                if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                    continue;
+                }
+                let q = a * w0 + b * w1 + cc * w2;
+                let n = a.normalize() * w0 + b.normalize() * w1 + cc.normalize() * w2;
+                if best.is_none_or(|(z, _, _)| q.z > z) {
+                    best = Some((q.z, q, n));
+                }
+            }
+            let (_, q, n) = best?;
+            // Pixels whose centre is within a pixel of the outline may be covered
+            // differently by the rasteriser's edge rules; they are counted apart.
+            let r = (q.x * q.x + q.y * q.y).sqrt();
+            if r > 0.9 * (std::f64::consts::PI / f64::from(segments)).cos() - 2.0 / f64::from(SIZE)
+            {
+                silhouette += 1;
+                return None;
+            }
+            Some(reference_at(&lighting, &view, q, n, false))
+        });
+        assert!(
+            c.covered > 2000,
+            "{name}: only {} pixels compared",
+            c.covered
+        );
+        assert!(
+            c.over_one == 0,
+            "{name}: {} of {} pixels over 1/255 (max {:.2}); {silhouette} silhouette pixels excluded",
+            c.over_one,
+            c.covered,
+            c.max_error
+        );
+    }
+}
+
+/// The shadow of a floating square equals its silhouette projected by phong-core's
+/// matrix; a caster above the light casts none; overlapping casters darken once.
+#[test]
+fn shadows_match_the_cpu_projection() {
+    let Some(ctx) = context() else { return };
+    let light = Light {
+        position: Vec4::new(0.5, 0.3, 2.0, 1.0),
+        diffuse: Vec4::new(0.8, 0.8, 0.8, 1.0),
+        ambient: Vec4::new(0.1, 0.1, 0.1, 1.0),
+        ..Light::gl_default(1)
+    };
+    let caster = |x: f32, y: f32, z: f32, half: f32| {
+        let mut q = quad(z, half, 1, 0);
+        for p in &mut q.positions {
+            p[0] += x;
+            p[1] += y;
+        }
+        q
+    };
+    let ground_settings = RenderSettings {
+        shadows: true,
+        show_ground: true,
+        ground_scale: 40.0,
+        ..settings(Shading::Fragment, LightModel::GL_DEFAULT)
+    };
+    let view = top_view(false);
+    let shadow = PlanarShadow::new(DVec4::new(0.0, 0.0, 1.0, 0.0), light.position.as_dvec4())
+        .expect("light above the plane");
+    // Inside the projected square (the projection of a square parallel to the plane is a
+    // square: scale h / (h - z) about the light's foot).
+    let in_shadow = |p: DVec3, x: f64, y: f64, z: f64, half: f64| {
+        let corners = [(-1.0, -1.0), (1.0, 1.0)].map(|(a, b)| {
+            shadow
+                .project(DVec3::new(x + a * half, y + b * half, z))
+                .expect("casts")
+        });
+        p.x > corners[0].x && p.x < corners[1].x && p.y > corners[0].y && p.y < corners[1].y
+    };
+    let ground_pixel = |image: &image::RgbaImage, i: u32, j: u32| image.get_pixel(i, j).0[0];
+
+    // One caster, small and high enough that its shadow lies beside it.
+    let (x, y, z, half) = (-0.35, -0.2, 0.8, 0.15);
+    let s = scene(
+        vec![caster(x, y, z, half)],
+        vec![material(plastic(), true)],
+        vec![light],
+    );
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let (image, report) = off
+        .render_view(&s, &view, &ground_settings, SIZE, SIZE)
+        .expect("render");
+    assert_eq!(report.shadow_lights, 1);
+    let (mut shadowed, mut wrong, mut edge) = (0, 0, 0);
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let p = pixel_point(&view, i, j, 0.0);
+            let on_caster = (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
+                && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04;
+            if on_caster {
+                continue;
+            }
+            let expected = in_shadow(p, f64::from(x), f64::from(y), f64::from(z), f64::from(half));
+            // Lit and shadowed ground differ by far more than 40/255 here.
+            let unshadowed = ground_lit(&light, p, &view);
+            let observed = f64::from(ground_pixel(&image, i, j));
+            let is_dark = observed < unshadowed - 40.0;
+            if expected {
+                shadowed += 1;
+            }
+            if expected != is_dark {
+                // Within a pixel of the projected outline, coverage may go either way.
+                let near_edge = [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
+                    .iter()
+                    .any(|(a, b)| {
+                        let q = p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE));
+                        in_shadow(q, f64::from(x), f64::from(y), f64::from(z), f64::from(half))
+                            != expected
+                    });
+                if near_edge {
+                    edge += 1;
+                } else {
+                    wrong += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        shadowed > 40,
+        "the test shadow covers only {shadowed} pixels"
+    );
+    assert_eq!(
+        wrong, 0,
+        "{wrong} pixels away from the outline disagree ({edge} on it)"
+    );
+    // Differences only along the outline: at most its length in pixels.
+    assert!(edge <= 40, "{edge} outline pixels differ");
+
+    // Above the light: no shadow at all.
+    let high = scene(
+        vec![caster(-0.35, -0.2, 2.5, 0.15)],
+        vec![material(plastic(), true)],
+        vec![light],
+    );
+    off.gpu_scene = off.renderer.upload(&off.ctx, &high).expect("upload");
+    let (with, _) = off
+        .render_view(&high, &view, &ground_settings, SIZE, SIZE)
+        .expect("render");
+    let without_settings = RenderSettings {
+        shadows: false,
+        ..ground_settings
+    };
+    let (without, _) = off
+        .render_view(&high, &view, &without_settings, SIZE, SIZE)
+        .expect("render");
+    assert!(
+        with == without,
+        "a caster above the light changed the image"
+    );
+
+    // Two overlapping casters: the overlap is exactly as dark as either alone.
+    let two = scene(
+        vec![
+            caster(-0.35, -0.2, 0.8, 0.15),
+            caster(-0.25, -0.1, 0.7, 0.15),
+        ],
+        vec![material(plastic(), true)],
+        vec![light],
+    );
+    off.gpu_scene = off.renderer.upload(&off.ctx, &two).expect("upload");
+    let (image, _) = off
+        .render_view(&two, &view, &ground_settings, SIZE, SIZE)
+        .expect("render");
+    let mut shades = std::collections::BTreeSet::new();
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let p = pixel_point(&view, i, j, 0.0);
+            let a = in_shadow(p, -0.35, -0.2, 0.8, 0.15);
+            let b = in_shadow(p, -0.25, -0.1, 0.7, 0.15);
+            let on_casters = (p.x + 0.3).abs() < 0.25 && (p.y + 0.15).abs() < 0.25;
+            if a && b && !on_casters {
+                shades.insert(ground_pixel(&image, i, j));
+            }
+        }
+    }
+    // Shadowed ground shows only the ambient term, the same everywhere.
+    assert!(!shades.is_empty(), "no overlap pixels");
+    assert!(
+        shades.len() == 1,
+        "overlap shades {shades:?}: overlapping casters darkened twice"
+    );
+}
+
+/// The red channel of the unshadowed ground at `p` (GL default light model, the
+/// renderer's ground material), 8-bit sRGB.
+fn ground_lit(light: &Light, p: DVec3, view: &View) -> f64 {
+    let lighting = eye_lighting(
+        &[*light],
+        Materials::both(phong_render::settings::GROUND_MATERIAL),
+        LightModel::GL_DEFAULT,
+        view,
+    );
+    reference_at(&lighting, view, p, DVec3::Z, false)[0]
+}
