@@ -55,6 +55,10 @@ pub struct SnapshotArgs {
     /// No multisampling.
     #[arg(long)]
     pub no_msaa: bool,
+    /// Render a scene without lights unlit (only the global ambient) instead of with
+    /// phong's default key and fill lights.
+    #[arg(long)]
+    pub no_default_lights: bool,
     /// Replace existing output files.
     #[arg(long)]
     pub force: bool,
@@ -202,6 +206,11 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene) -> anyhow::Result<String> {
     settings.msaa = !args.no_msaa;
     if args.legacy_gl {
         settings.color = ColorOutput::LegacyGl;
+    }
+    if !args.no_default_lights && scene.add_default_lights() {
+        eprintln!(
+            "note: the scene has no lights: lit by phong's default key and fill lights (--no-default-lights to switch them off)"
+        );
     }
     if let Some(path) = &args.lights {
         apply_light_edits(path, &mut scene, &mut settings)?;

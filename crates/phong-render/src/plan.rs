@@ -66,9 +66,10 @@ impl Specialization {
 
     /// The `override` constants, by WGSL name.
     #[must_use]
-    pub fn constants(&self, is_ground: bool) -> Vec<(&'static str, f64)> {
+    pub fn constants(&self, is_ground: bool, alpha_mask: bool) -> Vec<(&'static str, f64)> {
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         vec![
+            ("ALPHA_MASK", b(alpha_mask)),
             ("PER_FRAGMENT", b(self.per_fragment)),
             ("TWO_SIDED", b(self.two_sided)),
             ("SEPARATE_SPECULAR", b(self.separate_specular)),
@@ -172,6 +173,8 @@ pub struct DrawPlan {
     pub blended: bool,
     /// Back faces drawn (glTF `doubleSided`).
     pub double_sided: bool,
+    /// Alpha mode MASK (fragments below the cutoff discarded).
+    pub alpha_mask: bool,
     /// The instance's transform flips the winding.
     pub flips_winding: bool,
 }
@@ -391,7 +394,7 @@ pub fn plan_frame(
     // Draws.
     let eye = view.eye;
     let mut light_indices = Vec::new();
-    let mut opaque = Vec::new();
+    let mut opaque: Vec<(f32, DrawPlan)> = Vec::new();
     let mut blended: Vec<(f32, DrawPlan)> = Vec::new();
     let mut culled_light_draws = 0;
     for (instance_index, instance) in scene.instances.iter().enumerate() {
@@ -456,18 +459,22 @@ pub fn plan_frame(
                 uniform,
                 blended: is_blended,
                 double_sided,
+                alpha_mask: uniform.flags & DRAW_ALPHA_MASK != 0,
                 flips_winding: instance.flips_winding,
             };
+            let distance = sphere.center.distance_squared(eye);
             if is_blended {
-                blended.push((sphere.center.distance_squared(eye), plan));
+                blended.push((distance, plan));
             } else {
-                opaque.push(plan);
+                opaque.push((distance, plan));
             }
         }
     }
-    blended.sort_by(|a, b| b.0.partial_cmp(&a.0).unwrap_or(std::cmp::Ordering::Equal));
-    let mut draws = opaque;
-    draws.extend(blended.into_iter().map(|(_, d)| d));
+    // Opaque front to back (hidden fragments fail the depth test before shading),
+    // blended back to front (each blends over what is behind it).
+    opaque.sort_by(|a, b| a.0.total_cmp(&b.0));
+    blended.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let draws: Vec<DrawPlan> = opaque.into_iter().chain(blended).map(|(_, d)| d).collect();
 
     let ground = if settings.show_ground {
         let offset = light_indices.len() as u32;

@@ -62,6 +62,7 @@ struct MeshPipelineKey {
     spec: Specialization,
     is_ground: bool,
     blended: bool,
+    alpha_mask: bool,
     cull_back: bool,
     clockwise: bool,
     samples: u32,
@@ -74,7 +75,6 @@ struct Targets {
     mask_layers: u32,
     color_msaa: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
-    mask_msaa: Option<wgpu::TextureView>,
     mask_layer_views: Vec<wgpu::TextureView>,
     mask_array: wgpu::TextureView,
 }
@@ -204,7 +204,7 @@ impl Renderer {
         if let Some(p) = self.mesh_pipelines.get(&key) {
             return p.clone();
         }
-        let constants = key.spec.constants(key.is_ground);
+        let constants = key.spec.constants(key.is_ground, key.alpha_mask);
         let options = wgpu::PipelineCompilationOptions {
             constants: &constants,
             zero_initialize_workgroup_memory: false,
@@ -263,12 +263,10 @@ impl Renderer {
         pipeline
     }
 
-    fn shadow_pipeline(
-        &mut self,
-        ctx: &GpuContext,
-        channel: u32,
-        samples: u32,
-    ) -> wgpu::RenderPipeline {
+    fn shadow_pipeline(&mut self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
+        // Masks are single-sampled: at 4x, projected geometry's overdraw cost more than
+        // the rest of a 1080p frame on lavapipe, for antialiased shadow edges only.
+        let samples = 1;
         if let Some(p) = self.shadow_pipelines.get(&(channel, samples)) {
             return p.clone();
         }
@@ -362,23 +360,31 @@ impl Renderer {
         });
         let depth = texture("phong depth", DEPTH_FORMAT, samples, 1, attachment)
             .create_view(&wgpu::TextureViewDescriptor::default());
-        let mask_msaa = (samples > 1).then(|| {
+        // Without shadows a 1x1 texture stands in: bound, never read.
+        let masks = if mask_layers == 0 {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("phong shadow masks (none)"),
+                size: wgpu::Extent3d {
+                    width: 1,
+                    height: 1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: MASK_FORMAT,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            })
+        } else {
             texture(
-                "phong shadow mask (MSAA)",
+                "phong shadow masks",
                 MASK_FORMAT,
-                samples,
                 1,
-                attachment,
+                mask_layers,
+                attachment | wgpu::TextureUsages::TEXTURE_BINDING,
             )
-            .create_view(&wgpu::TextureViewDescriptor::default())
-        });
-        let masks = texture(
-            "phong shadow masks",
-            MASK_FORMAT,
-            1,
-            mask_layers,
-            attachment | wgpu::TextureUsages::TEXTURE_BINDING,
-        );
+        };
         let mask_layer_views = (0..mask_layers)
             .map(|layer| {
                 masks.create_view(&wgpu::TextureViewDescriptor {
@@ -400,7 +406,6 @@ impl Renderer {
             mask_layers,
             color_msaa,
             depth,
-            mask_msaa,
             mask_layer_views,
             mask_array,
         });
@@ -437,7 +442,7 @@ impl Renderer {
         } else {
             1
         };
-        let mask_layers = (plan.shadows.len() as u32).div_ceil(4).max(1);
+        let mask_layers = (plan.shadows.len() as u32).div_ceil(4);
         self.ensure_targets(ctx, width, height, samples, mask_layers);
         let spec = if settings.specialize {
             plan.specialization
@@ -531,6 +536,7 @@ impl Renderer {
                     spec,
                     is_ground: false,
                     blended: d.blended,
+                    alpha_mask: d.alpha_mask,
                     cull_back: !d.double_sided,
                     clockwise: d.flips_winding,
                     samples,
@@ -544,14 +550,17 @@ impl Renderer {
                     spec,
                     is_ground: true,
                     blended: false,
+                    alpha_mask: false,
                     cull_back: false,
                     clockwise: false,
                     samples,
                 },
             )
         });
-        let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..4)
-            .map(|channel| self.shadow_pipeline(ctx, channel, samples))
+        // Only the mask channels in use (pipeline creation is costly on CPU drivers).
+        let channels = plan.shadows.len().min(4) as u32;
+        let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..channels)
+            .map(|channel| self.shadow_pipeline(ctx, channel))
             .collect();
         let targets = self
             .targets
@@ -610,24 +619,15 @@ impl Renderer {
         });
         // Shadow masks: one pass per layer of four lights.
         for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
-            let (view, resolve) = match &targets.mask_msaa {
-                Some(msaa) => (msaa, Some(layer_view)),
-                None => (layer_view, None),
-            };
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("phong shadow masks"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
+                    view: layer_view,
                     depth_slice: None,
-                    resolve_target: resolve,
+                    resolve_target: None,
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        // The MSAA samples are resolved into the layer and not needed.
-                        store: if resolve.is_some() {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
+                        store: wgpu::StoreOp::Store,
                     },
                 })],
                 depth_stencil_attachment: None,

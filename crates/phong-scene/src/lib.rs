@@ -36,6 +36,47 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Gives a scene without lights phong's default rig and returns whether it did: a
+    /// white directional key light from the upper left of the default view (it casts
+    /// shadows and highlights) and a dimmer fill from the right with no specular.
+    /// Directional, so that they suit any scene scale.
+    pub fn add_default_lights(&mut self) -> bool {
+        if !self.lights.is_empty() {
+            return false;
+        }
+        let from = |yaw_deg: f32, pitch_deg: f32| {
+            let (yaw, pitch) = (yaw_deg.to_radians(), pitch_deg.to_radians());
+            glam::Vec4::new(
+                pitch.cos() * yaw.sin(),
+                pitch.sin(),
+                pitch.cos() * yaw.cos(),
+                0.0,
+            )
+        };
+        let key = Light {
+            position: from(-15.0, 55.0),
+            ambient: glam::Vec4::new(0.05, 0.05, 0.05, 1.0),
+            diffuse: glam::Vec4::new(0.85, 0.83, 0.8, 1.0),
+            specular: glam::Vec4::new(0.8, 0.8, 0.8, 1.0),
+            ..Light::gl_default(1)
+        };
+        let fill = Light {
+            position: from(100.0, 20.0),
+            diffuse: glam::Vec4::new(0.3, 0.32, 0.36, 1.0),
+            ..Light::gl_default(1)
+        };
+        for (name, gl) in [("default key light", key), ("default fill light", fill)] {
+            self.lights.push(SceneLight {
+                name: Some(name.to_owned()),
+                gl,
+                range: None,
+                source: None,
+                enabled: true,
+            });
+        }
+        true
+    }
+
     /// Triangles drawn: each instance counts its mesh's triangles.
     #[must_use]
     pub fn drawn_triangles(&self) -> usize {

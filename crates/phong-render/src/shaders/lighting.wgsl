@@ -10,6 +10,9 @@ override SEPARATE_SPECULAR: bool = false;
 override LOCAL_VIEWER: bool = false;
 override SRGB_OUTPUT: bool = true;
 override IS_GROUND: bool = false;
+// The draw's material uses alpha MASK: the only pipelines with a discard (the others keep
+// early depth testing).
+override ALPHA_MASK: bool = true;
 // What the scene uses: false removes work whose result is known (true everywhere is the
 // generic pipeline, which gives identical pixels).
 override HAS_DIRECTIONAL: bool = true;

@@ -231,7 +231,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0)
         color = vec4f(clamp(color.rgb + emission * emissive_texel.rgb, vec3f(0.0), vec3f(1.0)), color.a);
     }
     color = vec4f(color.rgb + secondary, color.a);
-    if (draw.flags & DRAW_ALPHA_MASK) != 0u && color.a < draw.alpha_cutoff {
+    if ALPHA_MASK && (draw.flags & DRAW_ALPHA_MASK) != 0u && color.a < draw.alpha_cutoff {
         discard;
     }
     var alpha = 1.0;
