@@ -665,9 +665,11 @@ pub fn uv_rows(transform: Option<phong_scene::TextureTransform>) -> [[f32; 3]; 2
     let (s, c) = t.rotation.sin_cos();
     let [sx, sy] = t.scale;
     let [ox, oy] = t.offset;
-    // The extension's GLSL `mat3(c, s, 0, -s, c, 0, 0, 0, 1)` is column-major: rows
-    // (c, -s) and (s, c).
-    [[c * sx, -s * sy, ox], [s * sx, c * sy, oy]]
+    // Rows (c, s) and (-s, c): the extension's sample TextureTransformTest (its arrow
+    // points at the green marker only so) and its GLSL `mat3(c, s, 0, -s, c, 0, 0, 0, 1)`
+    // read row by row, as glTF viewers do. With v pointing down the image, this turns
+    // the texture counter-clockwise as seen.
+    [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]
 }
 
 fn ground_plan(
@@ -830,11 +832,11 @@ mod tests {
         let [r0, r1] = uv_rows(Some(t));
         let apply = |u: f32, v: f32| (r0[0] * u + r0[1] * v + r0[2], r1[0] * u + r1[1] * v + r1[2]);
         // KHR_texture_transform: uv' = T R S uv; (1, 0) scaled to (2, 0), rotated a
-        // quarter turn to (0, 2), offset to (0.5, 2.25).
+        // quarter turn to (0, -2), offset to (0.5, -1.75).
         let (u, v) = apply(1.0, 0.0);
-        assert!((u - 0.5).abs() < 1e-6 && (v - 2.25).abs() < 1e-6, "{u} {v}");
-        // (0, 1): scaled to (0, 3), rotated to (-3, 0), offset to (-2.5, 0.25).
+        assert!((u - 0.5).abs() < 1e-6 && (v + 1.75).abs() < 1e-6, "{u} {v}");
+        // (0, 1): scaled to (0, 3), rotated to (3, 0), offset to (3.5, 0.25).
         let (u, v) = apply(0.0, 1.0);
-        assert!((u + 2.5).abs() < 1e-6 && (v - 0.25).abs() < 1e-6, "{u} {v}");
+        assert!((u - 3.5).abs() < 1e-6 && (v - 0.25).abs() < 1e-6, "{u} {v}");
     }
 }

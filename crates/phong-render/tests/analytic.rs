@@ -10,24 +10,16 @@
 use glam::{DVec3, DVec4, Mat3, Mat4, Vec3, Vec4};
 use phong_core::{Falloff, Light, LightModel, Lighting, Material, Materials, PlanarShadow};
 use phong_render::camera::View;
-use phong_render::{GpuContext, Offscreen, RenderSettings, Shading};
+use phong_render::{Offscreen, RenderSettings, Shading};
+
+mod gpu_support;
+use gpu_support::context;
 use phong_scene::{
     AlphaMode, Bounds, Instance, MaterialSource, MaterialTextures, Mesh, Primitive, Scene,
     SceneLight, SceneMaterial,
 };
 
 const SIZE: u32 = 64;
-
-fn context() -> Option<GpuContext> {
-    match GpuContext::headless() {
-        Ok(ctx) => Some(ctx),
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI needs a GPU adapter: {e}"),
-        Err(e) => {
-            eprintln!("skipping: {e}");
-            None
-        }
-    }
-}
 
 fn material(m: Material, double_sided: bool) -> SceneMaterial {
     SceneMaterial {
@@ -782,4 +774,187 @@ fn ground_lit(light: &Light, p: DVec3, view: &View) -> f64 {
         view,
     );
     reference_at(&lighting, view, p, DVec3::Z, false)[0]
+}
+
+/// 4 x 4 texels of distinct colours (sRGB-encoded bytes), row-major from the top.
+fn checker_image() -> phong_scene::Image {
+    let mut rgba8 = Vec::new();
+    for j in 0..4u8 {
+        for i in 0..4u8 {
+            rgba8.extend([40 + 60 * i, 30 + 70 * j, 200 - 40 * i, 255]);
+        }
+    }
+    phong_scene::Image {
+        name: None,
+        width: 4,
+        height: 4,
+        rgba8,
+    }
+}
+
+fn srgb_decode(byte: u8) -> f64 {
+    let c = f64::from(byte) / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The quad with UVs (0, 0) at the top left to (1, 1) at the bottom right.
+fn textured_quad() -> Primitive {
+    let mut q = quad(0.0, 1.0, 1, 0);
+    q.tex_coords = vec![
+        q.positions
+            .iter()
+            .map(|p| [(p[0] + 1.0) / 2.0, (1.0 - p[1]) / 2.0])
+            .collect(),
+    ];
+    q
+}
+
+fn texture_ref(transform: Option<phong_scene::TextureTransform>) -> phong_scene::TextureRef {
+    phong_scene::TextureRef {
+        image: 0,
+        tex_coord: 0,
+        color_space: phong_scene::ColorSpace::Srgb,
+        wrap: [phong_scene::Wrap::Repeat; 2],
+        linear_filter: false,
+        transform,
+    }
+}
+
+/// A base colour texture modulates the lit colour (GL_MODULATE) after sRGB decoding,
+/// the specular sum is added after texturing, and KHR_texture_transform moves texels.
+#[test]
+fn textured_quad_modulates_the_lit_colour_texel_by_texel() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[0];
+    let model = LightModel {
+        separate_specular: true,
+        ..LightModel::GL_DEFAULT
+    };
+    let view = top_view(false);
+    let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
+    let offset = phong_scene::TextureTransform {
+        offset: [0.25, 0.5],
+        rotation: 0.0,
+        scale: [1.0, 1.0],
+    };
+    for transform in [None, Some(offset)] {
+        let mut m = material(plastic(), false);
+        m.textures.base_color = Some(texture_ref(transform));
+        let mut s = scene(vec![textured_quad()], vec![m], vec![light]);
+        s.images.push(checker_image());
+        let image_data = checker_image();
+        let mut off = Offscreen::with_context(ctx.clone(), &s).expect("upload");
+        let (image, _) = off
+            .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+            .expect("render");
+        let c = compare(&image, |i, j| {
+            let p = pixel_point(&view, i, j, 0.0);
+            let (mut u, mut v) = ((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0);
+            if let Some(t) = transform {
+                u += f64::from(t.offset[0]);
+                v += f64::from(t.offset[1]);
+            }
+            let (ti, tj) = (
+                ((u.rem_euclid(1.0)) * 4.0).floor() as u32,
+                ((v.rem_euclid(1.0)) * 4.0).floor() as u32,
+            );
+            let at = ((tj * 4 + ti) * 4) as usize;
+            let texel = DVec3::new(
+                srgb_decode(image_data.rgba8[at]),
+                srgb_decode(image_data.rgba8[at + 1]),
+                srgb_decode(image_data.rgba8[at + 2]),
+            );
+            let m = view.view_from_world.as_dmat4();
+            let lit = phong_core::evaluate_vertex(
+                &lighting,
+                m.transform_point3(p),
+                m.transform_vector3(DVec3::Z),
+            )
+            .front
+            .clamped();
+            let colour = (lit.primary.truncate() * texel + lit.secondary.truncate())
+                .clamp(DVec3::ZERO, DVec3::ONE);
+            Some(colour.to_array().map(|x| {
+                255.0
+                    * if x <= 0.003_130_8 {
+                        x * 12.92
+                    } else {
+                        1.055 * x.powf(1.0 / 2.4) - 0.055
+                    }
+            }))
+        });
+        assert!(
+            c.over_one == 0,
+            "transform {transform:?}: {} pixels over 1/255 (max {:.2})",
+            c.over_one,
+            c.max_error
+        );
+    }
+}
+
+/// A metallic-roughness texture maps each texel to Phong with the importer's closed form
+/// (`phong_scene::mapping::from_metallic_roughness`): the renderer's WGSL copy agrees.
+#[test]
+fn metallic_roughness_texels_use_the_importers_mapping() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[1];
+    let base = [0.9f32, 0.6, 0.3, 1.0];
+    let mut m = material(plastic(), false);
+    m.source = MaterialSource::MetallicRoughness {
+        base_color: base,
+        metallic: 1.0,
+        roughness: 1.0,
+        emissive: [0.0; 3],
+    };
+    let mut mr = phong_scene::Image {
+        name: None,
+        width: 4,
+        height: 4,
+        rgba8: Vec::new(),
+    };
+    for j in 0..4u8 {
+        for i in 0..4u8 {
+            // green: roughness, blue: metallic.
+            mr.rgba8.extend([0, 40 + 60 * i, 85 * j, 255]);
+        }
+    }
+    let mut t = texture_ref(None);
+    t.color_space = phong_scene::ColorSpace::Linear;
+    m.textures.metallic_roughness = Some(t);
+    let mut s = scene(vec![textured_quad()], vec![m], vec![light]);
+    s.images.push(mr.clone());
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let model = LightModel::GL_DEFAULT;
+    let (image, _) = off
+        .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+        .expect("render");
+    let c = compare(&image, |i, j| {
+        let p = pixel_point(&view, i, j, 0.0);
+        let (u, v) = ((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0);
+        let (ti, tj) = ((u * 4.0).floor() as usize, (v * 4.0).floor() as usize);
+        let at = (tj * 4 + ti) * 4;
+        let roughness = f32::from(mr.rgba8[at + 1]) / 255.0;
+        let metallic = f32::from(mr.rgba8[at + 2]) / 255.0;
+        let terms = phong_scene::mapping::from_metallic_roughness(
+            Vec3::new(base[0], base[1], base[2]),
+            metallic,
+            roughness,
+        );
+        // The material's own emission stays (the texture maps the reflectances only).
+        let texel_material =
+            phong_scene::mapping::gl_material(&terms, plastic().emission.truncate(), 1.0);
+        let lighting = eye_lighting(&[light], Materials::both(texel_material), model, &view);
+        Some(reference_at(&lighting, &view, p, DVec3::Z, false))
+    });
+    assert!(
+        c.over_one == 0,
+        "{} pixels over 1/255 (max {:.2})",
+        c.over_one,
+        c.max_error
+    );
 }
