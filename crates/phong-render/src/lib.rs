@@ -20,6 +20,7 @@ pub mod renderer;
 pub mod settings;
 pub mod snapshot;
 pub mod upload;
+pub mod workload;
 
 pub use camera::{CameraChoice, Orbit, View};
 pub use context::GpuContext;

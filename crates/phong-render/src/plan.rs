@@ -199,6 +199,9 @@ pub struct GroundPlan {
     pub normal: Vec3,
     /// The uniform data (all lights, the ground material).
     pub uniform: GpuDraw,
+    /// The ground's own pipeline features: the scene's, less textures and (for its
+    /// material) specular.
+    pub specialization: Specialization,
 }
 
 /// Everything one frame draws.
@@ -479,15 +482,18 @@ pub fn plan_frame(
     let ground = if settings.show_ground {
         let offset = light_indices.len() as u32;
         light_indices.extend(0..enabled.len() as u32);
-        if has_specular(&settings.ground_material) && any_light_specular {
-            spec.has_specular = true;
-        }
+        let ground_spec = Specialization {
+            has_specular: has_specular(&settings.ground_material) && any_light_specular,
+            has_textures: false,
+            ..spec
+        };
         Some(ground_plan(
             scene,
             plane,
             settings,
             offset,
             enabled.len() as u32,
+            ground_spec,
         ))
     } else {
         None
@@ -678,6 +684,7 @@ fn ground_plan(
     settings: &RenderSettings,
     light_offset: u32,
     light_count: u32,
+    specialization: Specialization,
 ) -> GroundPlan {
     let normal = plane.truncate();
     let bounds = if scene.bounds.is_empty() {
@@ -731,6 +738,7 @@ fn ground_plan(
         corners,
         normal: normal.as_vec3(),
         uniform,
+        specialization,
     }
 }
 

@@ -200,18 +200,66 @@ impl Renderer {
         GpuScene::new(ctx, &self.texture_layout, scene)
     }
 
+    /// Creates the pipelines of `keys` and shadow `channels` that do not exist yet, on
+    /// up to four threads (each costs tens of milliseconds on CPU drivers, where shader
+    /// code generation happens at pipeline creation).
+    fn prepare_pipelines(&mut self, ctx: &GpuContext, keys: &[MeshPipelineKey], channels: u32) {
+        let mut missing: Vec<MeshPipelineKey> = keys
+            .iter()
+            .filter(|k| !self.mesh_pipelines.contains_key(k))
+            .copied()
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        missing.retain(|k| seen.insert(*k));
+        let missing_channels: Vec<u32> = (0..channels)
+            .filter(|c| !self.shadow_pipelines.contains_key(&(*c, 1)))
+            .collect();
+        let this = &*self;
+        let (meshes, shadows) = std::thread::scope(|scope| {
+            let meshes: Vec<_> = missing
+                .iter()
+                .map(|&key| scope.spawn(move || (key, this.build_mesh_pipeline(ctx, key))))
+                .collect();
+            let shadows: Vec<_> = missing_channels
+                .iter()
+                .map(|&c| scope.spawn(move || (c, this.build_shadow_pipeline(ctx, c))))
+                .collect();
+            (
+                meshes
+                    .into_iter()
+                    .filter_map(|h| h.join().ok())
+                    .collect::<Vec<_>>(),
+                shadows
+                    .into_iter()
+                    .filter_map(|h| h.join().ok())
+                    .collect::<Vec<_>>(),
+            )
+        });
+        for (key, pipeline) in meshes {
+            self.mesh_pipelines.insert(key, pipeline);
+        }
+        for (channel, pipeline) in shadows {
+            self.shadow_pipelines.insert((channel, 1), pipeline);
+        }
+    }
+
     fn mesh_pipeline(&mut self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
         if let Some(p) = self.mesh_pipelines.get(&key) {
             return p.clone();
         }
+        let pipeline = self.build_mesh_pipeline(ctx, key);
+        self.mesh_pipelines.insert(key, pipeline.clone());
+        pipeline
+    }
+
+    fn build_mesh_pipeline(&self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
         let constants = key.spec.constants(key.is_ground, key.alpha_mask);
         let options = wgpu::PipelineCompilationOptions {
             constants: &constants,
             zero_initialize_workgroup_memory: false,
         };
         let blend = key.blended.then_some(wgpu::BlendState::ALPHA_BLENDING);
-        let pipeline = ctx
-            .device
+        ctx.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("phong mesh"),
                 layout: Some(&self.mesh_pipeline_layout),
@@ -258,26 +306,29 @@ impl Renderer {
                 }),
                 multiview_mask: None,
                 cache: None,
-            });
-        self.mesh_pipelines.insert(key, pipeline.clone());
-        pipeline
+            })
     }
 
     fn shadow_pipeline(&mut self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
+        if let Some(p) = self.shadow_pipelines.get(&(channel, 1)) {
+            return p.clone();
+        }
+        let pipeline = self.build_shadow_pipeline(ctx, channel);
+        self.shadow_pipelines.insert((channel, 1), pipeline.clone());
+        pipeline
+    }
+
+    fn build_shadow_pipeline(&self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
         // Masks are single-sampled: at 4x, projected geometry's overdraw cost more than
         // the rest of a 1080p frame on lavapipe, for antialiased shadow edges only.
         let samples = 1;
-        if let Some(p) = self.shadow_pipelines.get(&(channel, samples)) {
-            return p.clone();
-        }
         let write_mask = [
             wgpu::ColorWrites::RED,
             wgpu::ColorWrites::GREEN,
             wgpu::ColorWrites::BLUE,
             wgpu::ColorWrites::ALPHA,
         ][channel as usize];
-        let pipeline = ctx
-            .device
+        ctx.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("phong shadow mask"),
                 layout: Some(&self.shadow_pipeline_layout),
@@ -310,10 +361,7 @@ impl Renderer {
                 }),
                 multiview_mask: None,
                 cache: None,
-            });
-        self.shadow_pipelines
-            .insert((channel, samples), pipeline.clone());
-        pipeline
+            })
     }
 
     fn ensure_targets(
@@ -528,37 +576,41 @@ impl Renderer {
         });
 
         // Pipelines first (they borrow self mutably).
-        let mut draw_pipelines = Vec::with_capacity(plan.draws.len());
-        for d in &plan.draws {
-            draw_pipelines.push(self.mesh_pipeline(
-                ctx,
-                MeshPipelineKey {
-                    spec,
-                    is_ground: false,
-                    blended: d.blended,
-                    alpha_mask: d.alpha_mask,
-                    cull_back: !d.double_sided,
-                    clockwise: d.flips_winding,
-                    samples,
-                },
-            ));
-        }
-        let ground_pipeline = plan.ground.as_ref().map(|_| {
-            self.mesh_pipeline(
-                ctx,
-                MeshPipelineKey {
-                    spec,
-                    is_ground: true,
-                    blended: false,
-                    alpha_mask: false,
-                    cull_back: false,
-                    clockwise: false,
-                    samples,
-                },
-            )
+        let draw_keys: Vec<MeshPipelineKey> = plan
+            .draws
+            .iter()
+            .map(|d| MeshPipelineKey {
+                spec,
+                is_ground: false,
+                blended: d.blended,
+                alpha_mask: d.alpha_mask,
+                cull_back: !d.double_sided,
+                clockwise: d.flips_winding,
+                samples,
+            })
+            .collect();
+        let ground_key = plan.ground.as_ref().map(|g| MeshPipelineKey {
+            spec: if settings.specialize {
+                g.specialization
+            } else {
+                g.specialization.generic()
+            },
+            is_ground: true,
+            blended: false,
+            alpha_mask: false,
+            cull_back: false,
+            clockwise: false,
+            samples,
         });
         // Only the mask channels in use (pipeline creation is costly on CPU drivers).
         let channels = plan.shadows.len().min(4) as u32;
+        let all_keys: Vec<MeshPipelineKey> = draw_keys.iter().copied().chain(ground_key).collect();
+        self.prepare_pipelines(ctx, &all_keys, channels);
+        let draw_pipelines: Vec<wgpu::RenderPipeline> = draw_keys
+            .iter()
+            .map(|&key| self.mesh_pipeline(ctx, key))
+            .collect();
+        let ground_pipeline = ground_key.map(|key| self.mesh_pipeline(ctx, key));
         let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..channels)
             .map(|channel| self.shadow_pipeline(ctx, channel))
             .collect();

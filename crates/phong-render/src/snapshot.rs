@@ -51,21 +51,43 @@ impl Offscreen {
         self.render_view(scene, &view, settings, width, height)
     }
 
-    /// Renders one frame from an explicit view.
-    pub fn render_view(
+    /// Renders one frame into an offscreen texture and waits for the GPU to finish,
+    /// without reading it back: the frame time of benchmarks.
+    pub fn render_and_wait(
         &mut self,
         scene: &Scene,
         view: &View,
         settings: &RenderSettings,
         width: u32,
         height: u32,
-    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
+    ) -> Result<FrameReport, RenderError> {
+        let texture = self.target(width, height)?;
+        let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let report = self.renderer.render(
+            &self.ctx,
+            scene,
+            &self.gpu_scene,
+            view,
+            settings,
+            &target,
+            width,
+            height,
+        )?;
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Gpu(e.to_string()))?;
+        self.ctx.take_errors()?;
+        Ok(report)
+    }
+
+    /// An output texture of this size.
+    fn target(&self, width: u32, height: u32) -> Result<wgpu::Texture, RenderError> {
         let max = self.ctx.max_texture_side;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::Size { width, height, max });
         }
-        let device = &self.ctx.device;
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
+        Ok(self.ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("phong snapshot"),
             size: wgpu::Extent3d {
                 width,
@@ -78,7 +100,20 @@ impl Offscreen {
             format: COLOR_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
-        });
+        }))
+    }
+
+    /// Renders one frame from an explicit view.
+    pub fn render_view(
+        &mut self,
+        scene: &Scene,
+        view: &View,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
+        let texture = self.target(width, height)?;
+        let device = &self.ctx.device;
         let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let report = self.renderer.render(
