@@ -830,6 +830,115 @@ mod tests {
         assert!(!light_reaches(&light, None, &sphere, 2e-4));
     }
 
+    fn scene_with_lights(lights: Vec<Light>) -> Scene {
+        Scene {
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            materials: Vec::new(),
+            images: Vec::new(),
+            cameras: Vec::new(),
+            lights: lights
+                .into_iter()
+                .map(|gl| phong_scene::SceneLight {
+                    name: None,
+                    gl,
+                    range: None,
+                    source: None,
+                    enabled: true,
+                })
+                .collect(),
+            shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
+            bounds: phong_scene::Bounds::EMPTY,
+        }
+    }
+
+    fn plan(scene: &Scene) -> FramePlan {
+        let view = crate::camera::orbit_view(
+            &phong_scene::Bounds {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            },
+            crate::camera::Orbit::default(),
+            1.0,
+        );
+        plan_frame(
+            scene,
+            &SceneSummary::new(scene),
+            &view,
+            &RenderSettings::default(),
+        )
+        .expect("plans")
+    }
+
+    #[test]
+    fn lights_in_the_plane_cast_no_shadow_and_say_so() {
+        let in_plane = point_light(Vec3::new(1.0, 0.0, 0.0));
+        let grazing = Light {
+            position: Vec4::new(1.0, 0.0, 0.0, 0.0),
+            ..Light::gl_default(1)
+        };
+        let above = point_light(Vec3::new(0.0, 2.0, 0.0));
+        let below = point_light(Vec3::new(0.0, -2.0, 0.0));
+        let p = plan(&scene_with_lights(vec![in_plane, grazing, above, below]));
+        // Only the lights off the plane cast shadows (the one below onto the underside).
+        let casting: Vec<usize> = p.shadows.iter().map(|s| s.light).collect();
+        assert_eq!(casting.len(), 2, "{casting:?}");
+        assert!(casting.contains(&2) && casting.contains(&3));
+        assert!(
+            p.warnings
+                .iter()
+                .any(|w| w.contains("light 0 lies in the shadow plane"))
+        );
+        assert!(
+            p.warnings
+                .iter()
+                .any(|w| w.contains("light 1 is directional and parallel"))
+        );
+        // Every light still lights the scene.
+        assert_eq!(p.lights.len(), 4);
+    }
+
+    #[test]
+    fn shadows_are_capped_and_the_rest_reported() {
+        let lights = (0..MAX_SHADOW_LIGHTS + 3)
+            .map(|k| point_light(Vec3::new(k as f32, 3.0, 0.0)))
+            .collect();
+        let p = plan(&scene_with_lights(lights));
+        assert_eq!(p.shadows.len(), MAX_SHADOW_LIGHTS);
+        assert!(
+            p.warnings
+                .iter()
+                .any(|w| w.contains("3 more light the scene"))
+        );
+        let slots: std::collections::BTreeSet<u32> = p.shadows.iter().map(|s| s.slot).collect();
+        assert_eq!(slots.len(), MAX_SHADOW_LIGHTS, "slots are distinct");
+    }
+
+    #[test]
+    fn disabled_and_invalid_lights() {
+        let mut scene = scene_with_lights(vec![point_light(Vec3::Y), point_light(Vec3::Y)]);
+        scene.lights[0].enabled = false;
+        assert_eq!(plan(&scene).lights.len(), 1);
+        scene.lights[1].gl.spot_cutoff = 100.0;
+        let view = crate::camera::orbit_view(
+            &phong_scene::Bounds {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            },
+            crate::camera::Orbit::default(),
+            1.0,
+        );
+        let error = plan_frame(
+            &scene,
+            &SceneSummary::new(&scene),
+            &view,
+            &RenderSettings::default(),
+        )
+        .expect_err("cutoff 100 is illegal");
+        assert!(error.to_string().contains("light 1"), "{error}");
+        assert!(error.to_string().contains("spot_cutoff"), "{error}");
+    }
+
     #[test]
     fn uv_rows_follow_khr_texture_transform() {
         let t = phong_scene::TextureTransform {

@@ -958,3 +958,219 @@ fn metallic_roughness_texels_use_the_importers_mapping() {
         c.max_error
     );
 }
+
+/// Expected 8-bit sRGB value of a linear colour.
+fn encode_linear(c: DVec3) -> [f64; 3] {
+    c.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
+        255.0
+            * if x <= 0.003_130_8 {
+                x * 12.92
+            } else {
+                1.055 * x.powf(1.0 / 2.4) - 0.055
+            }
+    })
+}
+
+fn lit_front(lighting: &Lighting, view: &View, p: DVec3) -> phong_core::SideColor {
+    let m = view.view_from_world.as_dmat4();
+    phong_core::evaluate_vertex(
+        lighting,
+        m.transform_point3(p),
+        m.transform_vector3(DVec3::Z),
+    )
+    .front
+    .clamped()
+}
+
+/// The checker texel under a pixel of the textured quad.
+fn checker_texel(view: &View, i: u32, j: u32) -> [u8; 4] {
+    let p = pixel_point(view, i, j, 0.0);
+    let (u, v) = ((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0);
+    let (ti, tj) = ((u * 4.0).floor() as usize, (v * 4.0).floor() as usize);
+    let at = (tj * 4 + ti) * 4;
+    let data = checker_image().rgba8;
+    [data[at], data[at + 1], data[at + 2], data[at + 3]]
+}
+
+/// An emissive texture adds emission times the texel to the lit colour (no base
+/// texture: nothing modulates).
+#[test]
+fn emissive_texture_adds_to_the_lit_colour() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[0];
+    let mut lit = plastic();
+    lit.emission = Vec4::new(0.3, 0.2, 0.1, 1.0);
+    let mut m = material(lit, false);
+    m.textures.emissive = Some(texture_ref(None));
+    let mut s = scene(vec![textured_quad()], vec![m], vec![light]);
+    s.images.push(checker_image());
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let model = LightModel::GL_DEFAULT;
+    let (image, _) = off
+        .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+        .expect("render");
+    // The reference without emission, plus emission x texel.
+    let mut dark = lit;
+    dark.emission = Vec4::new(0.0, 0.0, 0.0, 1.0);
+    let lighting = eye_lighting(&[light], Materials::both(dark), model, &view);
+    let c = compare(&image, |i, j| {
+        let t = checker_texel(&view, i, j);
+        let texel = DVec3::new(srgb_decode(t[0]), srgb_decode(t[1]), srgb_decode(t[2]));
+        let l = lit_front(&lighting, &view, pixel_point(&view, i, j, 0.0));
+        Some(encode_linear(
+            l.primary.truncate() + lit.emission.truncate().as_dvec3() * texel,
+        ))
+    });
+    assert!(
+        c.over_one == 0,
+        "{} pixels over 1/255 (max {:.2})",
+        c.over_one,
+        c.max_error
+    );
+}
+
+/// Alpha MASK discards texels below the cutoff (the background shows); BLEND composites
+/// back to front whatever the order of the scene's nodes.
+#[test]
+fn alpha_mask_discards_and_blend_sorts_back_to_front() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[0];
+    let model = LightModel::GL_DEFAULT;
+    let view = top_view(false);
+
+    // MASK: texels with alpha 0 in a checker.
+    let mut image_data = checker_image();
+    for (k, px) in image_data.rgba8.chunks_mut(4).enumerate() {
+        px[3] = if (k + k / 4) % 2 == 0 { 255 } else { 0 };
+    }
+    let mut m = material(plastic(), false);
+    m.alpha = AlphaMode::Mask { cutoff: 0.5 };
+    m.textures.base_color = Some(texture_ref(None));
+    let mut s = scene(vec![textured_quad()], vec![m], vec![light]);
+    s.images.push(image_data.clone());
+    let mut off = Offscreen::with_context(ctx.clone(), &s).expect("upload");
+    let (image, _) = off
+        .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+        .expect("render");
+    let mut discarded = 0;
+    for j in 0..SIZE {
+        for i in 0..SIZE {
+            let p = pixel_point(&view, i, j, 0.0);
+            let (u, v) = ((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0);
+            let k = (v * 4.0).floor() as usize * 4 + (u * 4.0).floor() as usize;
+            let transparent = image_data.rgba8[k * 4 + 3] == 0;
+            let px = image.get_pixel(i, j).0;
+            if transparent {
+                discarded += 1;
+                assert_eq!(px[..3], [0, 0, 0], "pixel ({i}, {j}) should be discarded");
+            } else {
+                assert!(px[..3] != [0, 0, 0], "pixel ({i}, {j}) was discarded");
+            }
+        }
+    }
+    assert_eq!(discarded, (SIZE * SIZE / 2) as usize);
+
+    // BLEND: two half-transparent quads, the far one listed last.
+    let blend = |colour: Vec4| {
+        let mut m = material(
+            Material {
+                emission: colour.with_w(1.0),
+                ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+                diffuse: Vec3::ZERO.extend(0.5),
+                specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+                shininess: 0.0,
+            },
+            false,
+        );
+        m.alpha = AlphaMode::Blend;
+        m
+    };
+    let near = quad(0.5, 0.8, 1, 0);
+    let far = quad(0.0, 1.0, 1, 1);
+    let s = scene(
+        vec![near, far],
+        vec![
+            blend(Vec4::new(1.0, 0.0, 0.0, 1.0)),
+            blend(Vec4::new(0.0, 0.0, 1.0, 1.0)),
+        ],
+        vec![],
+    );
+    off.gpu_scene = off.renderer.upload(&off.ctx, &s).expect("upload");
+    let plain = RenderSettings {
+        light_model: LightModel {
+            ambient: Vec4::ZERO,
+            ..model
+        },
+        ..settings(Shading::Fragment, model)
+    };
+    let (image, report) = off
+        .render_view(&s, &view, &plain, SIZE, SIZE)
+        .expect("render");
+    assert_eq!(report.draws, 2);
+    // Blending happens on the encoded 8-bit values: far over black, then near over it.
+    let centre = image.get_pixel(SIZE / 2, SIZE / 2).0;
+    let far_over_black = (255.0 * 0.5_f64).round();
+    let expected = [255.0 * 0.5, 0.0, far_over_black * 0.5];
+    for k in 0..3 {
+        assert!(
+            (f64::from(centre[k]) - expected[k]).abs() <= 1.5,
+            "centre {centre:?}, expected {expected:?}"
+        );
+    }
+}
+
+/// Vertex colours scale ambient and diffuse (glColorMaterial AMBIENT_AND_DIFFUSE).
+#[test]
+fn vertex_colours_scale_ambient_and_diffuse() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[1];
+    let mut q = quad(0.0, 1.0, 1, 0);
+    let colour = [0.2f32, 0.9, 0.5, 1.0];
+    q.colors = Some(vec![colour; q.positions.len()]);
+    let s = scene(vec![q], vec![material(plastic(), false)], vec![light]);
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let model = LightModel::GL_DEFAULT;
+    for shading in [Shading::Fragment, Shading::Vertex] {
+        let (image, _) = off
+            .render_view(&s, &view, &settings(shading, model), SIZE, SIZE)
+            .expect("render");
+        let c4 = Vec4::from_array(colour);
+        let coloured = Material {
+            ambient: (plastic().ambient.truncate() * c4.truncate()).extend(1.0),
+            diffuse: plastic().diffuse * c4,
+            ..plastic()
+        };
+        let lighting = eye_lighting(&[light], Materials::both(coloured), model, &view);
+        if shading == Shading::Fragment {
+            let c = compare(&image, |i, j| {
+                Some(reference_at(
+                    &lighting,
+                    &view,
+                    pixel_point(&view, i, j, 0.0),
+                    DVec3::Z,
+                    false,
+                ))
+            });
+            assert!(
+                c.over_one == 0,
+                "{} pixels over 1/255 (max {:.2})",
+                c.over_one,
+                c.max_error
+            );
+        } else {
+            // Per vertex on two triangles: the corner pixels match the corner vertices'
+            // colour within the interpolation over half a pixel.
+            let corner = lit_front(&lighting, &view, pixel_point(&view, 0, SIZE - 1, 0.0));
+            let want = encode_linear((corner.primary + corner.secondary).truncate());
+            let got = image.get_pixel(0, SIZE - 1).0;
+            for k in 0..3 {
+                assert!(
+                    (f64::from(got[k]) - want[k]).abs() < 3.0,
+                    "{got:?} vs {want:?}"
+                );
+            }
+        }
+    }
+}
