@@ -21,6 +21,19 @@ fn default_scene() -> String {
         .to_owned()
 }
 
+/// Whether a GPU adapter exists; without one the test skips with a message, except
+/// under CI (where lavapipe is installed and its absence is a failure).
+fn gpu() -> bool {
+    match phong_render::GpuContext::headless() {
+        Ok(_) => true,
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI needs a GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping: {e}");
+            false
+        }
+    }
+}
+
 fn snapshot(out: &Path, extra: &[&str]) -> std::process::Output {
     let scene = default_scene();
     let mut args = vec![
@@ -52,6 +65,9 @@ fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
 
 #[test]
 fn renders_the_default_scene_with_its_shadows() {
+    if !gpu() {
+        return;
+    }
     let dir = temp_dir("snapshot-default");
     let lit = dir.join("lit.png");
     assert_success(&snapshot(&lit, &[]));
@@ -79,6 +95,9 @@ fn renders_the_default_scene_with_its_shadows() {
 
 #[test]
 fn turntable_writes_numbered_frames_that_differ() {
+    if !gpu() {
+        return;
+    }
     let dir = temp_dir("snapshot-turntable");
     let out = dir.join("spin.png");
     assert_success(&snapshot(&out, &["--turntable", "3"]));
@@ -91,6 +110,9 @@ fn turntable_writes_numbered_frames_that_differ() {
 
 #[test]
 fn light_edits_change_the_picture_and_bad_edits_name_the_field() {
+    if !gpu() {
+        return;
+    }
     let dir = temp_dir("snapshot-edits");
     let plain = dir.join("plain.png");
     assert_success(&snapshot(&plain, &[]));
@@ -135,6 +157,9 @@ fn light_edits_change_the_picture_and_bad_edits_name_the_field() {
 
 #[test]
 fn refuses_existing_outputs_and_bad_arguments() {
+    if !gpu() {
+        return;
+    }
     let dir = temp_dir("snapshot-refusals");
     let out = dir.join("keep.png");
     std::fs::write(&out, b"precious").expect("write");
