@@ -14,8 +14,9 @@ mod snapshot;
 #[derive(Parser)]
 #[command(version, about, args_override_self = true)]
 struct Cli {
+    /// Without a command, `phong` opens the viewer on the bundled default scene.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -68,6 +69,25 @@ enum Command {
         args: snapshot::SnapshotArgs,
         #[command(flatten)]
         import: ImportArgs,
+    },
+    /// Open the viewer: the scene lit by the OpenGL model, its lights, light model,
+    /// shadow plane and materials edited live (default: the bundled scene).
+    View {
+        /// A .gltf, .glb or phong scene .json file.
+        file: Option<PathBuf>,
+        /// Render this many frames after the scene has loaded, then exit (for scripts
+        /// and tests).
+        #[arg(long, value_name = "N")]
+        frames: Option<u32>,
+        /// With --frames: save the window's content (scene and panels) to this PNG.
+        #[arg(long, value_name = "OUT.png", requires = "frames")]
+        screenshot: Option<PathBuf>,
+        /// Window width in logical pixels.
+        #[arg(long, default_value_t = 1280)]
+        width: u32,
+        /// Window height in logical pixels.
+        #[arg(long, default_value_t = 720)]
+        height: u32,
     },
 }
 
@@ -196,7 +216,35 @@ fn eval(file: Option<&PathBuf>, unclamped: bool) -> anyhow::Result<String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
+    let command = cli.command.unwrap_or(Command::View {
+        file: None,
+        frames: None,
+        screenshot: None,
+        width: 1280,
+        height: 720,
+    });
+    match command {
+        Command::View {
+            file,
+            frames,
+            screenshot,
+            width,
+            height,
+        } => {
+            let options = phong_viewer::app::ViewerOptions {
+                file,
+                frames,
+                screenshot,
+                size: (width, height),
+            };
+            match phong_viewer::app::run(options) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("phong view: {e:#}");
+                    ExitCode::from(EXIT_LOAD_FAILED)
+                }
+            }
+        }
         Command::Snapshot { args, import } => {
             match load_scene(&args.file, &import).and_then(|scene| snapshot::run(&args, scene)) {
                 Ok(text) => print(&text),

@@ -1,0 +1,660 @@
+//! The winit application: a window, egui through egui-winit and egui-wgpu, and the 3D
+//! view drawn by phong-render into a texture shown inside the layout (the same
+//! `Renderer::render` as `phong snapshot`). Files load off the UI thread.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, channel};
+use std::time::Instant;
+
+use phong_render::camera::{View, orbit_view};
+use phong_render::upload::GpuScene;
+use phong_render::{CameraChoice, GpuContext, Renderer};
+use phong_scene::Scene;
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::window::{Window, WindowId};
+
+use crate::layout::{Action, FrameInfo, UiState};
+use crate::state::{Edits, ViewCamera, ViewerState};
+
+/// What can stop the viewer.
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    /// No window system (no display, no X server).
+    #[error("cannot open a window: {0}")]
+    EventLoop(#[from] winit::error::EventLoopError),
+    /// The window or its GPU surface could not be created.
+    #[error("cannot create the window: {0}")]
+    Window(String),
+    /// A rendering error outside the user's control.
+    #[error(transparent)]
+    Render(#[from] phong_render::RenderError),
+    /// The screenshot could not be written.
+    #[error("cannot write the screenshot {path}: {reason}")]
+    Screenshot {
+        /// Where.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// How `phong view` was started.
+#[derive(Clone, Debug, Default)]
+pub struct ViewerOptions {
+    /// The scene to open (`None`: the bundled default scene).
+    pub file: Option<PathBuf>,
+    /// Render this many frames (after the scene has loaded), then exit.
+    pub frames: Option<u32>,
+    /// With `frames`: save the window's content here before exiting.
+    pub screenshot: Option<PathBuf>,
+    /// Initial window size in logical pixels.
+    pub size: (u32, u32),
+}
+
+/// Opens the viewer and runs until the window closes.
+pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
+    let event_loop = EventLoop::new()?;
+    event_loop.set_control_flow(ControlFlow::Wait);
+    let mut app = App::new(options);
+    event_loop.run_app(&mut app)?;
+    app.result
+}
+
+type LoadResult = Result<(Scene, Vec<String>), String>;
+
+struct ViewTarget {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    id: egui::TextureId,
+    size: (u32, u32),
+}
+
+struct Gpu {
+    ctx: GpuContext,
+    renderer: Renderer,
+    gpu_scene: Option<GpuScene>,
+    target: Option<ViewTarget>,
+    /// The scene as last rendered and the edits it reflects (rebuilt when they change).
+    render_scene: Option<(Scene, Edits)>,
+}
+
+struct App {
+    options: ViewerOptions,
+    egui_ctx: egui::Context,
+    window: Option<Arc<Window>>,
+    painter: Option<egui_wgpu::winit::Painter>,
+    egui_state: Option<egui_winit::State>,
+    gpu: Option<Gpu>,
+    state: ViewerState,
+    ui_state: UiState,
+    loader: Option<(String, Receiver<LoadResult>)>,
+    loaded_once: bool,
+    view_rect: egui::Rect,
+    frames_after_load: u32,
+    screenshot: Option<Receiver<Arc<egui::ColorImage>>>,
+    last_frame: Instant,
+    frame_ms: f32,
+    result: Result<(), ViewerError>,
+}
+
+fn empty_scene() -> Scene {
+    Scene {
+        meshes: Vec::new(),
+        instances: Vec::new(),
+        materials: Vec::new(),
+        images: Vec::new(),
+        cameras: Vec::new(),
+        lights: Vec::new(),
+        shadow_plane: glam::DVec4::new(0.0, 1.0, 0.0, 0.0),
+        bounds: phong_scene::Bounds::EMPTY,
+    }
+}
+
+/// The bundled default scene (`assets/scenes/default.gltf`), built in so that plain
+/// `phong` opens it from any folder.
+pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../assets/scenes/default.gltf");
+
+/// The name the default scene is shown under.
+pub const DEFAULT_SCENE_NAME: &str = "(bundled default scene)";
+
+/// Loads a glTF or phong scene JSON file (on the loader thread).
+fn load(path: &Path) -> LoadResult {
+    if path == Path::new(DEFAULT_SCENE_NAME) {
+        let import =
+            phong_gltf::import_slice(DEFAULT_SCENE, None, &phong_gltf::ImportOptions::default())
+                .map_err(|e| format!("the bundled scene does not load: {e}"))?;
+        return Ok((import.scene, import.report.warnings));
+    }
+    let is_json = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_json {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let scene = Scene::from_json(&text)
+            .map_err(|e| format!("{} is not a phong scene: {e}", path.display()))?;
+        return Ok((scene, Vec::new()));
+    }
+    let import = phong_gltf::import_file(path, &phong_gltf::ImportOptions::default())
+        .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+    Ok((import.scene, import.report.warnings))
+}
+
+impl App {
+    fn new(options: ViewerOptions) -> Self {
+        let mut app = Self {
+            egui_ctx: egui::Context::default(),
+            window: None,
+            painter: None,
+            egui_state: None,
+            gpu: None,
+            state: ViewerState::new(empty_scene(), None),
+            ui_state: UiState::default(),
+            loader: None,
+            loaded_once: false,
+            view_rect: egui::Rect::NOTHING,
+            frames_after_load: 0,
+            screenshot: None,
+            last_frame: Instant::now(),
+            frame_ms: 0.0,
+            result: Ok(()),
+            options,
+        };
+        app.state.messages.clear();
+        let file = app
+            .options
+            .file
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(DEFAULT_SCENE_NAME));
+        app.open(file);
+        app
+    }
+
+    fn open(&mut self, path: PathBuf) {
+        let (sender, receiver) = channel();
+        let name = path.display().to_string();
+        let thread_path = path.clone();
+        std::thread::spawn(move || {
+            let result = std::panic::catch_unwind(|| load(&thread_path)).unwrap_or_else(|_| {
+                Err(format!(
+                    "loading {} failed unexpectedly",
+                    thread_path.display()
+                ))
+            });
+            let _ = sender.send(result);
+        });
+        self.ui_state.open_path = name.clone();
+        self.loader = Some((name, receiver));
+    }
+
+    /// Takes a finished load: a new scene replaces the current one; a failure keeps it
+    /// and says why.
+    fn poll_loader(&mut self) {
+        let Some((name, receiver)) = &self.loader else {
+            return;
+        };
+        let Ok(result) = receiver.try_recv() else {
+            return;
+        };
+        let path = PathBuf::from(name);
+        self.loader = None;
+        self.loaded_once = true;
+        match result {
+            Ok((scene, warnings)) => {
+                let mut state = ViewerState::new(scene, Some(path.clone()));
+                state
+                    .messages
+                    .extend(warnings.into_iter().map(|w| format!("warning: {w}")));
+                state.messages.push(format!("opened {}", path.display()));
+                self.state = state;
+                self.ui_state.recent.retain(|p| p != &path);
+                self.ui_state.recent.insert(0, path.clone());
+                self.ui_state.recent.truncate(10);
+                self.ui_state.save_path = path.with_extension("phong.json").display().to_string();
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.gpu_scene = None;
+                    gpu.render_scene = None;
+                }
+            }
+            Err(e) => self.state.messages.push(e),
+        }
+    }
+
+    fn init_window(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
+        let (w, h) = self.options.size;
+        let attributes = Window::default_attributes()
+            .with_title("phong")
+            .with_inner_size(winit::dpi::LogicalSize::new(w.max(320), h.max(240)));
+        let window = Arc::new(
+            event_loop
+                .create_window(attributes)
+                .map_err(|e| ViewerError::Window(e.to_string()))?,
+        );
+        let mut painter = pollster::block_on(egui_wgpu::winit::Painter::new(
+            self.egui_ctx.clone(),
+            egui_wgpu::WgpuConfiguration::default(),
+            false,
+            egui_wgpu::RendererOptions::default(),
+        ));
+        pollster::block_on(painter.set_window(egui::ViewportId::ROOT, Some(window.clone())))
+            .map_err(|e| ViewerError::Window(e.to_string()))?;
+        let render_state = painter
+            .render_state()
+            .ok_or_else(|| ViewerError::Window("the GPU surface has no device".to_owned()))?;
+        let ctx = GpuContext::new(
+            render_state.device.clone(),
+            render_state.queue.clone(),
+            &render_state.adapter,
+            render_state.device.limits().max_texture_dimension_2d,
+        );
+        let renderer = Renderer::new(&ctx);
+        self.egui_state = Some(egui_winit::State::new(
+            self.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            painter.max_texture_side(),
+        ));
+        self.gpu = Some(Gpu {
+            ctx,
+            renderer,
+            gpu_scene: None,
+            target: None,
+            render_scene: None,
+        });
+        self.painter = Some(painter);
+        self.window = Some(window);
+        Ok(())
+    }
+
+    /// Draws the 3D view into its texture at `size` pixels.
+    fn render_view(&mut self, size: (u32, u32)) {
+        let Some(gpu) = &mut self.gpu else { return };
+        let Some(painter) = &self.painter else { return };
+        let Some(render_state) = painter.render_state() else {
+            return;
+        };
+        let size = (
+            size.0.clamp(1, gpu.ctx.max_texture_side),
+            size.1.clamp(1, gpu.ctx.max_texture_side),
+        );
+        if gpu.target.as_ref().is_none_or(|t| t.size != size) {
+            let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("phong view"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: phong_render::COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let mut egui_renderer = render_state.renderer.write();
+            let id = match &gpu.target {
+                Some(old) => {
+                    egui_renderer.update_egui_texture_from_wgpu_texture(
+                        &gpu.ctx.device,
+                        &view,
+                        wgpu::FilterMode::Linear,
+                        old.id,
+                    );
+                    old.id
+                }
+                None => egui_renderer.register_native_texture(
+                    &gpu.ctx.device,
+                    &view,
+                    wgpu::FilterMode::Linear,
+                ),
+            };
+            gpu.target = Some(ViewTarget {
+                texture,
+                view,
+                id,
+                size,
+            });
+        }
+        if gpu.gpu_scene.is_none() {
+            match gpu.renderer.upload(&gpu.ctx, &self.state.scene) {
+                Ok(s) => gpu.gpu_scene = Some(s),
+                Err(e) => {
+                    self.state
+                        .messages
+                        .push(format!("cannot show this scene: {e}"));
+                    return;
+                }
+            }
+        }
+        if gpu
+            .render_scene
+            .as_ref()
+            .is_none_or(|(_, e)| *e != self.state.edits)
+        {
+            gpu.render_scene = Some((self.state.edited_scene(), self.state.edits.clone()));
+        }
+        let (Some(target), Some(gpu_scene), Some((scene, _))) =
+            (&gpu.target, &gpu.gpu_scene, &gpu.render_scene)
+        else {
+            return;
+        };
+        let view = match view_of(&self.state, scene, size) {
+            Ok(v) => v,
+            Err(e) => {
+                self.state.messages.push(e.to_string());
+                crate::layout::frame_all(&mut self.state);
+                return;
+            }
+        };
+        let settings = self.state.render_settings();
+        match gpu.renderer.render(
+            &gpu.ctx,
+            scene,
+            gpu_scene,
+            &view,
+            &settings,
+            &target.view,
+            size.0,
+            size.1,
+        ) {
+            Ok(report) => self.state.frame_warnings = report.warnings,
+            Err(e) => self.state.messages.push(format!("cannot render: {e}")),
+        }
+        if let Err(e) = gpu.ctx.take_errors() {
+            self.state.messages.push(e.to_string());
+        }
+    }
+
+    fn snapshot(&mut self) {
+        let Some(gpu) = &self.gpu else { return };
+        let Some(target) = &gpu.target else { return };
+        match phong_render::snapshot::read_back(
+            &gpu.ctx,
+            &target.texture,
+            target.size.0,
+            target.size.1,
+        ) {
+            Ok(image) => {
+                let path = (1..)
+                    .map(|k| PathBuf::from(format!("phong-snapshot-{k:03}.png")))
+                    .find(|p| !p.exists())
+                    .unwrap_or_else(|| PathBuf::from("phong-snapshot.png"));
+                let message = match write_png(&image, &path, self.state.path.as_deref(), false) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => e,
+                };
+                self.state.messages.push(message);
+            }
+            Err(e) => self.state.messages.push(format!("snapshot failed: {e}")),
+        }
+    }
+
+    fn save(&mut self, path: &Path, gltf: bool) {
+        let output = if gltf {
+            path.with_extension("gltf")
+        } else {
+            path.to_path_buf()
+        };
+        let scene = self.state.edited_scene();
+        let input = self.state.path.clone().unwrap_or_default();
+        match phong_convert::convert(&scene, &input, &output, self.ui_state.overwrite) {
+            Ok(files) => {
+                self.state.dirty = false;
+                self.state.messages.push(format!(
+                    "saved {}",
+                    files
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            Err(e) => self.state.messages.push(format!("not saved: {e}")),
+        }
+    }
+
+    fn frame(&mut self, event_loop: &ActiveEventLoop) {
+        self.poll_loader();
+        let now = Instant::now();
+        self.frame_ms = (now - self.last_frame).as_secs_f32() * 1000.0;
+        self.last_frame = now;
+        let (Some(window), Some(egui_state)) = (self.window.clone(), self.egui_state.as_mut())
+        else {
+            return;
+        };
+        let raw_input = egui_state.take_egui_input(&window);
+        let ppp = self.egui_ctx.pixels_per_point();
+        let size = (
+            (self.view_rect.width() * ppp).round().max(1.0) as u32,
+            (self.view_rect.height() * ppp).round().max(1.0) as u32,
+        );
+        if self.view_rect.is_positive() {
+            self.render_view(size);
+        }
+        let info = FrameInfo {
+            view_texture: self
+                .gpu
+                .as_ref()
+                .and_then(|g| g.target.as_ref())
+                .map(|t| t.id),
+            frame_ms: self.frame_ms,
+            adapter: self
+                .gpu
+                .as_ref()
+                .map(|g| g.ctx.adapter_description())
+                .unwrap_or_default(),
+            loading: self.loader.as_ref().map(|(name, _)| name.clone()),
+        };
+        let mut actions = Vec::new();
+        let mut rect = self.view_rect;
+        let state = &mut self.state;
+        let ui_state = &mut self.ui_state;
+        let mut full_output = self.egui_ctx.run_ui(raw_input, |ui| {
+            let (a, r) = crate::layout::ui(ui, state, ui_state, &info);
+            actions = a;
+            rect = r;
+        });
+        self.view_rect = rect;
+        if let Some(egui_state) = self.egui_state.as_mut() {
+            egui_state
+                .handle_platform_output(&window, std::mem::take(&mut full_output.platform_output));
+        }
+        for action in actions {
+            match action {
+                Action::Open(path) => self.open(path),
+                Action::SaveJson(path) => self.save(&path, false),
+                Action::ExportGltf(path) => self.save(&path, true),
+                Action::Snapshot => self.snapshot(),
+                Action::QuitDiscarding => event_loop.exit(),
+            }
+        }
+        // --frames N --screenshot: count frames once the scene is there.
+        let mut capture = Vec::new();
+        if self.loaded_once && self.loader.is_none() {
+            self.frames_after_load += 1;
+            if let Some(n) = self.options.frames
+                && self.frames_after_load == n.max(2)
+            {
+                if self.options.screenshot.is_some() {
+                    let (sender, receiver) = channel();
+                    capture.push(egui::ScreenshotCallback::new(move |image| {
+                        let _ = sender.send(image);
+                    }));
+                    self.screenshot = Some(receiver);
+                } else {
+                    event_loop.exit();
+                }
+            }
+        }
+        let clipped = self
+            .egui_ctx
+            .tessellate(full_output.shapes, full_output.pixels_per_point);
+        if let Some(painter) = self.painter.as_mut() {
+            painter.paint_and_update_textures(
+                egui::ViewportId::ROOT,
+                full_output.pixels_per_point,
+                [0.08, 0.08, 0.09, 1.0],
+                &clipped,
+                &mut full_output.textures_delta,
+                capture,
+                &window,
+            );
+        }
+        if let Some(receiver) = &self.screenshot
+            && let Ok(image) = receiver.recv_timeout(std::time::Duration::from_secs(10))
+        {
+            self.screenshot = None;
+            if let Some(path) = self.options.screenshot.clone() {
+                let [w, h] = image.size;
+                let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+                match image::RgbaImage::from_raw(w as u32, h as u32, pixels) {
+                    Some(rgba) => {
+                        if let Err(reason) =
+                            write_png(&rgba, &path, self.options.file.as_deref(), true)
+                        {
+                            self.result = Err(ViewerError::Screenshot { path, reason });
+                        }
+                    }
+                    None => {
+                        self.result = Err(ViewerError::Screenshot {
+                            path,
+                            reason: "the captured image does not match its size".to_owned(),
+                        });
+                    }
+                }
+            }
+            event_loop.exit();
+        }
+        let repaint = self.loader.is_some()
+            || self.options.frames.is_some()
+            || full_output
+                .viewport_output
+                .get(&egui::ViewportId::ROOT)
+                .is_some_and(|v| v.repaint_delay.is_zero());
+        if repaint {
+            window.request_redraw();
+        }
+    }
+}
+
+/// The view of the state's camera on `scene` at `size`.
+fn view_of(
+    state: &ViewerState,
+    scene: &Scene,
+    size: (u32, u32),
+) -> Result<View, phong_render::RenderError> {
+    match state.camera {
+        ViewCamera::Orbit { orbit, pan } => {
+            let mut bounds = if scene.bounds.is_empty() {
+                phong_scene::Bounds {
+                    min: glam::Vec3::splat(-1.0),
+                    max: glam::Vec3::splat(1.0),
+                }
+            } else {
+                scene.bounds
+            };
+            bounds.min += pan;
+            bounds.max += pan;
+            Ok(orbit_view(
+                &bounds,
+                orbit,
+                size.0 as f32 / size.1.max(1) as f32,
+            ))
+        }
+        ViewCamera::Scene(index) => View::new(scene, CameraChoice::Scene(index), size.0, size.1),
+    }
+}
+
+/// Encodes `image` as PNG and writes it atomically; never over `input`.
+fn write_png(
+    image: &image::RgbaImage,
+    path: &Path,
+    input: Option<&Path>,
+    force: bool,
+) -> Result<(), String> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| e.to_string())?;
+    let file = phong_convert::OutputFile {
+        path: path.to_path_buf(),
+        bytes,
+    };
+    phong_convert::write_all(&[file], input.unwrap_or(Path::new("")), force)
+        .map_err(|e| e.to_string())
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            if let Err(e) = self.init_window(event_loop) {
+                self.result = Err(e);
+                event_loop.exit();
+                return;
+            }
+        }
+        if let Some(w) = &self.window {
+            w.request_redraw();
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let (Some(window), Some(egui_state)) = (self.window.clone(), self.egui_state.as_mut())
+        else {
+            return;
+        };
+        let response = egui_state.on_window_event(&window, &event);
+        match event {
+            WindowEvent::CloseRequested => {
+                if self.state.dirty && self.options.frames.is_none() {
+                    self.ui_state.confirm_quit = true;
+                } else {
+                    event_loop.exit();
+                }
+            }
+            WindowEvent::Resized(size) => {
+                // A window resized to zero draws nothing until it has a size again.
+                if let (Some(painter), Some(w), Some(h)) = (
+                    self.painter.as_mut(),
+                    std::num::NonZeroU32::new(size.width),
+                    std::num::NonZeroU32::new(size.height),
+                ) {
+                    painter.on_window_resized(egui::ViewportId::ROOT, w, h);
+                }
+            }
+            WindowEvent::DroppedFile(path) => self.open(path),
+            WindowEvent::RedrawRequested => {
+                let size = window.inner_size();
+                if size.width > 0 && size.height > 0 {
+                    self.frame(event_loop);
+                }
+                return;
+            }
+            _ => {}
+        }
+        if response.repaint {
+            window.request_redraw();
+        }
+    }
+
+    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+        if self.loader.is_some()
+            && let Some(w) = &self.window
+        {
+            w.request_redraw();
+        }
+    }
+}

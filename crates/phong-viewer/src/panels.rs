@@ -1,0 +1,485 @@
+//! The side panels: plain functions from a `Ui` and the state. Each works on a copy of
+//! the edits and hands it back through [`ViewerState::apply`], which refuses values
+//! outside the lighting model's legal ranges (so no NaN or illegal cutoff ever reaches
+//! the renderer) and folds one drag gesture into one undo step.
+
+use egui::Ui;
+use egui_plot::{Line, Plot, PlotPoints, VLine};
+use glam::{DVec4, Vec3, Vec4};
+use phong_core::{Falloff, Light};
+use phong_render::{ColorOutput, Shading};
+
+use crate::state::{Edits, ViewerState};
+
+/// A light's kind, as the panel offers it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightKind {
+    /// `w = 0`.
+    Directional,
+    /// Positional, cutoff 180.
+    Point,
+    /// Positional with a cone.
+    Spot,
+}
+
+/// The kind of a GL light.
+#[must_use]
+pub fn kind_of(light: &Light) -> LightKind {
+    if light.is_directional() {
+        LightKind::Directional
+    } else if light.is_spot() {
+        LightKind::Spot
+    } else {
+        LightKind::Point
+    }
+}
+
+/// Changes a light's kind, keeping what it can: a directional light keeps the direction
+/// towards its old position, a point or spot light sits where the directional one came
+/// from, a new spot gets a 30 degree cone down its old axis.
+pub fn set_kind(light: &mut Light, kind: LightKind) {
+    let p = light.position;
+    match kind {
+        LightKind::Directional => {
+            let towards = if p.w == 0.0 {
+                p.truncate()
+            } else {
+                p.truncate() / p.w
+            };
+            light.position = towards.normalize_or(Vec3::Y).extend(0.0);
+            light.spot_cutoff = 180.0;
+        }
+        LightKind::Point | LightKind::Spot => {
+            if p.w == 0.0 {
+                light.position = (p.truncate().normalize_or(Vec3::Y) * 3.0).extend(1.0);
+            }
+            light.spot_cutoff = if kind == LightKind::Spot { 30.0 } else { 180.0 };
+            if kind == LightKind::Spot && light.spot_direction == Vec3::ZERO {
+                light.spot_direction = Vec3::NEG_Y;
+            }
+        }
+    }
+}
+
+impl ViewerState {
+    /// Takes edited values from a panel: refused (with a message, nothing changes) when a
+    /// light or the light model is outside the model's legal ranges; otherwise recorded
+    /// as an undo step, one per gesture while `dragging` continues.
+    pub fn apply(&mut self, new: Edits, dragging: bool) -> bool {
+        if new == self.edits {
+            return false;
+        }
+        for (i, l) in new.lights.iter().enumerate() {
+            if let Err(e) = l.gl.validate() {
+                self.messages.push(format!("light {i}: {e}: refused"));
+                return false;
+            }
+        }
+        if let Err(e) = new.light_model.validate() {
+            self.messages.push(format!("light model: {e}: refused"));
+            return false;
+        }
+        for (i, m) in new.materials.iter().enumerate() {
+            if let Err(e) = m.validate() {
+                self.messages.push(format!("material {i}: {e}: refused"));
+                return false;
+            }
+        }
+        if crate::state::normalized(new.plane).is_none() {
+            self.messages
+                .push("shadow plane: its normal is zero: refused".to_owned());
+            return false;
+        }
+        if dragging && self.gesture_active {
+            // Same gesture: update in place, the step recorded at its start stays.
+            self.edits = new;
+            self.dirty = true;
+        } else {
+            let before = std::mem::replace(&mut self.edits, new);
+            self.record(before);
+        }
+        self.gesture_active = dragging;
+        true
+    }
+}
+
+fn dragging(ui: &Ui) -> bool {
+    ui.ctx().input(|i| i.pointer.any_down())
+}
+
+/// An RGB colour that may exceed 1 (GL light colours do): a picker for the hue and a
+/// number for the strength.
+fn colour_row(ui: &mut Ui, label: &str, colour: &mut Vec4) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        let rgb = colour.truncate();
+        let strength = rgb.max_element().max(0.0);
+        let mut hue = if strength > 0.0 {
+            (rgb / strength).to_array()
+        } else {
+            [0.0; 3]
+        };
+        let mut s = strength;
+        let picked = egui::color_picker::color_edit_button_rgb(ui, &mut hue).changed();
+        let scaled = ui
+            .add(
+                egui::DragValue::new(&mut s)
+                    .range(0.0..=1.0e6)
+                    .speed(0.01)
+                    .prefix("x "),
+            )
+            .on_hover_text(format!("{label} strength (the largest component)"))
+            .changed();
+        if picked || scaled {
+            let s = if picked && strength == 0.0 { 1.0 } else { s };
+            let h = Vec3::from_array(hue);
+            *colour = (h * s).extend(colour.w);
+        }
+    });
+}
+
+fn vec3_row(ui: &mut Ui, label: &str, v: &mut Vec3, speed: f64) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        for (axis, c) in ["x", "y", "z"].iter().zip([&mut v.x, &mut v.y, &mut v.z]) {
+            ui.add(
+                egui::DragValue::new(c)
+                    .speed(speed)
+                    .range(-1.0e7..=1.0e7)
+                    .prefix(format!("{axis} ")),
+            );
+        }
+    });
+}
+
+/// The attenuation `1 / (a0 + a1 d + a2 d^2)` over `[0, max_distance]`.
+fn attenuation_plot(ui: &mut Ui, light: &Light, max_distance: f64) {
+    let (a0, a1, a2) = (
+        f64::from(light.constant_attenuation),
+        f64::from(light.linear_attenuation),
+        f64::from(light.quadratic_attenuation),
+    );
+    let points: PlotPoints = (0..=200)
+        .map(|k| {
+            let d = max_distance * f64::from(k) / 200.0;
+            let denominator = a0 + a1 * d + a2 * d * d;
+            [
+                d,
+                if denominator > 0.0 {
+                    (1.0 / denominator).min(10.0)
+                } else {
+                    10.0
+                },
+            ]
+        })
+        .collect();
+    Plot::new("attenuation plot")
+        .height(110.0)
+        .allow_scroll(false)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .x_axis_label("distance")
+        .show(ui, |plot| {
+            plot.line(Line::new("1 / (a0 + a1 d + a2 d^2)", points))
+        });
+}
+
+/// The spot factor against the angle from the axis, with the cutoff marked.
+fn spot_plot(ui: &mut Ui, light: &Light) {
+    let cutoff = f64::from(light.spot_cutoff);
+    let exponent = f64::from(light.spot_exponent);
+    let inner = match light.falloff {
+        Falloff::Gltf { inner_cone, .. } => Some(f64::from(inner_cone)),
+        Falloff::Gl => None,
+    };
+    let points: PlotPoints = (0..=180)
+        .map(|k| {
+            let angle = f64::from(k) * 0.5;
+            let factor = if angle > cutoff {
+                0.0
+            } else if let Some(inner) = inner {
+                phong_core::reference::khr_cone(
+                    angle.to_radians(),
+                    inner.to_radians(),
+                    cutoff.to_radians(),
+                )
+            } else {
+                phong_core::reference::pow_limit(angle.to_radians().cos().max(0.0), exponent)
+            };
+            [angle, factor]
+        })
+        .collect();
+    Plot::new("spot plot")
+        .height(110.0)
+        .allow_scroll(false)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .x_axis_label("degrees from the axis")
+        .show(ui, |plot| {
+            plot.line(Line::new("spot factor", points));
+            plot.vline(VLine::new("cutoff", cutoff));
+        });
+}
+
+/// The lights panel: every light, add, remove, duplicate, enable, and the selected
+/// light's parameters with live plots.
+pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
+    ui.horizontal(|ui| {
+        if ui.button("Add light").clicked() {
+            state.add_light();
+        }
+        if let Some(i) = state.selected_light {
+            if ui.button("Duplicate").clicked() {
+                state.duplicate_light(i);
+            }
+            if ui.button("Remove").clicked() {
+                state.remove_light(i);
+            }
+        }
+    });
+    let mut edits = state.edits.clone();
+    for (i, light) in edits.lights.iter_mut().enumerate() {
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut light.enabled, "").on_hover_text("enabled");
+            let name = light.name.clone().unwrap_or_else(|| format!("light {i}"));
+            let kind = format!("{:?}", kind_of(&light.gl)).to_lowercase();
+            if ui
+                .selectable_label(
+                    state.selected_light == Some(i),
+                    format!("{i}: {name} ({kind})"),
+                )
+                .clicked()
+            {
+                state.selected_light = Some(i);
+            }
+        });
+    }
+    if let Some(i) = state.selected_light.filter(|&i| i < edits.lights.len()) {
+        ui.separator();
+        let radius = f64::from(phong_render::camera::bounding_radius(&state.scene.bounds));
+        light_editor(ui, &mut edits.lights[i], radius);
+    }
+    let drag = dragging(ui);
+    state.apply(edits, drag);
+}
+
+fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: f64) {
+    let gl = &mut light.gl;
+    let mut kind = kind_of(gl);
+    egui::ComboBox::from_label("kind")
+        .selected_text(format!("{kind:?}"))
+        .show_ui(ui, |ui| {
+            for k in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
+                ui.selectable_value(&mut kind, k, format!("{k:?}"));
+            }
+        });
+    if kind != kind_of(gl) {
+        set_kind(gl, kind);
+    }
+    if kind == LightKind::Directional {
+        let mut towards = gl.position.truncate();
+        vec3_row(ui, "towards the light", &mut towards, 0.01);
+        if towards != Vec3::ZERO {
+            gl.position = towards.extend(0.0);
+        }
+    } else {
+        let mut position = gl.position.truncate() / gl.position.w;
+        vec3_row(ui, "position", &mut position, 0.01 * scene_radius);
+        gl.position = position.extend(1.0);
+    }
+    colour_row(ui, "ambient", &mut gl.ambient);
+    colour_row(ui, "diffuse", &mut gl.diffuse);
+    colour_row(ui, "specular", &mut gl.specular);
+    if kind != LightKind::Directional {
+        ui.horizontal(|ui| {
+            ui.label("attenuation");
+            for (name, a) in [
+                ("a0", &mut gl.constant_attenuation),
+                ("a1", &mut gl.linear_attenuation),
+                ("a2", &mut gl.quadratic_attenuation),
+            ] {
+                ui.add(
+                    egui::DragValue::new(a)
+                        .range(0.0..=1.0e6)
+                        .speed(0.01)
+                        .prefix(format!("{name} ")),
+                );
+            }
+        });
+        attenuation_plot(ui, gl, scene_radius * 4.0);
+    }
+    if kind == LightKind::Spot {
+        let mut direction = gl.spot_direction;
+        vec3_row(ui, "spot direction", &mut direction, 0.01);
+        if direction != Vec3::ZERO {
+            gl.spot_direction = direction;
+        }
+        ui.add(egui::Slider::new(&mut gl.spot_cutoff, 0.0..=90.0).text("spot cutoff (degrees)"));
+        ui.add(egui::Slider::new(&mut gl.spot_exponent, 0.0..=128.0).text("spot exponent"));
+        spot_plot(ui, gl);
+    }
+    if let Some(source) = &light.source {
+        let mut exact = !gl.falloff.is_gl();
+        if ui
+            .checkbox(&mut exact, "exact glTF falloff (KHR range window and cone)")
+            .changed()
+        {
+            gl.falloff = if exact {
+                let inner = match source.kind {
+                    phong_scene::PunctualKind::Spot {
+                        inner_cone_angle, ..
+                    } => inner_cone_angle.to_degrees().min(gl.spot_cutoff),
+                    _ => 0.0,
+                };
+                Falloff::Gltf {
+                    range: source.range,
+                    inner_cone: inner,
+                }
+            } else {
+                Falloff::Gl
+            };
+        }
+        ui.label(format!(
+            "imported: {:?}, colour {:?}, intensity {}, range {:?}",
+            source.kind, source.color, source.intensity, source.range
+        ));
+    }
+}
+
+/// The light-model panel, shading and colour output.
+pub fn light_model_panel(ui: &mut Ui, state: &mut ViewerState) {
+    let mut edits = state.edits.clone();
+    colour_row(ui, "global ambient", &mut edits.light_model.ambient);
+    ui.checkbox(&mut edits.light_model.local_viewer, "local viewer");
+    ui.checkbox(&mut edits.light_model.two_side, "two-sided lighting");
+    ui.checkbox(
+        &mut edits.light_model.separate_specular,
+        "separate specular colour",
+    );
+    ui.horizontal(|ui| {
+        ui.label("shading");
+        ui.radio_value(&mut edits.shading, Shading::Vertex, "per vertex");
+        ui.radio_value(&mut edits.shading, Shading::Fragment, "per fragment");
+    });
+    let mut legacy = edits.color == ColorOutput::LegacyGl;
+    ui.checkbox(&mut legacy, "legacy GL colour (no sRGB encoding)");
+    edits.color = if legacy {
+        ColorOutput::LegacyGl
+    } else {
+        ColorOutput::Srgb
+    };
+    let drag = dragging(ui);
+    state.apply(edits, drag);
+}
+
+/// The shadow panel: shadows and ground on or off, the plane as A, B, C, D and as normal
+/// and offset (kept consistent and normalised), presets, and the frame's warnings.
+pub fn shadow_panel(ui: &mut Ui, state: &mut ViewerState) {
+    let mut edits = state.edits.clone();
+    ui.checkbox(&mut edits.shadows, "shadows");
+    ui.checkbox(&mut edits.show_ground, "ground");
+    let mut p = edits.plane.to_array();
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label("plane");
+        for (name, c) in ["A", "B", "C", "D"].iter().zip(p.iter_mut()) {
+            changed |= ui
+                .add(
+                    egui::DragValue::new(c)
+                        .speed(0.01)
+                        .range(-1.0e7..=1.0e7)
+                        .prefix(format!("{name} ")),
+                )
+                .changed();
+        }
+    });
+    let mut normal = glam::DVec3::new(p[0], p[1], p[2]);
+    let mut offset = -p[3];
+    ui.horizontal(|ui| {
+        ui.label("normal");
+        for c in [&mut normal.x, &mut normal.y, &mut normal.z] {
+            changed |= ui
+                .add(egui::DragValue::new(c).speed(0.01).range(-1.0..=1.0))
+                .changed();
+        }
+        ui.label("offset along it");
+        changed |= ui
+            .add(
+                egui::DragValue::new(&mut offset)
+                    .speed(0.01)
+                    .range(-1.0e7..=1.0e7),
+            )
+            .changed();
+    });
+    if changed {
+        // The normal + offset row wins where both moved: it is applied last.
+        let from_abcd = DVec4::from_array(p);
+        let from_normal = normal.extend(-offset);
+        let candidate = if from_normal != edits.plane {
+            from_normal
+        } else {
+            from_abcd
+        };
+        match crate::state::normalized(candidate) {
+            Some(plane) => edits.plane = plane,
+            None => state
+                .messages
+                .push("shadow plane: its normal is zero: refused".to_owned()),
+        }
+    }
+    ui.horizontal(|ui| {
+        if ui.button("Floor under the scene").clicked() {
+            if let Some(p) = crate::state::normalized(state.scene.bounds.ground_plane()) {
+                edits.plane = p;
+            }
+        }
+        if ui.button("Wall behind it").clicked() {
+            let z = if state.scene.bounds.is_empty() {
+                0.0
+            } else {
+                f64::from(state.scene.bounds.min.z)
+            };
+            edits.plane = DVec4::new(0.0, 0.0, 1.0, -z);
+        }
+    });
+    for w in &state.frame_warnings {
+        ui.colored_label(egui::Color32::YELLOW, w);
+    }
+    let drag = dragging(ui);
+    state.apply(edits, drag);
+}
+
+/// The materials panel: per material its glTF values, its mapped Phong values (editable)
+/// and the mapping error.
+pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
+    let mut edits = state.edits.clone();
+    for (i, (material, phong)) in state
+        .scene
+        .materials
+        .iter()
+        .zip(edits.materials.iter_mut())
+        .enumerate()
+    {
+        let name = material
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("material {i}"));
+        egui::CollapsingHeader::new(format!("{i}: {name}"))
+            .id_salt(("material", i))
+            .show(ui, |ui| {
+                ui.label(format!("glTF: {:?}", material.source));
+                if let Some(e) = &material.mapping_error {
+                    ui.label(format!("mapping error against the glTF BRDF: {e:?}"));
+                }
+                let m = &mut phong.front;
+                colour_row(ui, "emission", &mut m.emission);
+                colour_row(ui, "ambient", &mut m.ambient);
+                colour_row(ui, "diffuse", &mut m.diffuse);
+                colour_row(ui, "specular", &mut m.specular);
+                ui.add(egui::Slider::new(&mut m.shininess, 0.0..=128.0).text("shininess"));
+                phong.back = phong.front;
+            });
+    }
+    let drag = dragging(ui);
+    state.apply(edits, drag);
+}

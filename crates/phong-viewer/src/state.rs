@@ -1,0 +1,347 @@
+//! The viewer's plain state: the scene, what the user edits (lights, light model, shadow
+//! plane, materials, display switches), undo and redo, and the camera. No GPU, no window:
+//! the panels and the tests work on this.
+
+use glam::{DVec4, Vec3};
+use phong_core::{Light, LightModel};
+use phong_render::{ColorOutput, Orbit, RenderSettings, Shading};
+use phong_scene::{Scene, SceneLight};
+
+/// Everything an edit can change; undo and redo swap whole copies of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Edits {
+    /// The scene's lights (imported and added).
+    pub lights: Vec<SceneLight>,
+    /// The light model.
+    pub light_model: LightModel,
+    /// Per-vertex or per-fragment.
+    pub shading: Shading,
+    /// sRGB or the legacy GL look.
+    pub color: ColorOutput,
+    /// Draw shadows.
+    pub shadows: bool,
+    /// Draw the ground.
+    pub show_ground: bool,
+    /// The shadow plane, normalised (unit normal).
+    pub plane: DVec4,
+    /// The GL materials, per scene material.
+    pub materials: Vec<phong_core::Materials>,
+}
+
+/// How the 3D view is seen.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ViewCamera {
+    /// The orbit camera, with a pan offset of its target from the scene's centre.
+    Orbit {
+        /// Angles and distance.
+        orbit: Orbit,
+        /// Pan offset of the target, world units.
+        pan: Vec3,
+    },
+    /// A glTF camera by index.
+    Scene(usize),
+}
+
+/// The viewer's state.
+pub struct ViewerState {
+    /// The scene as loaded (its lights, materials and plane are overridden by `edits`).
+    pub scene: Scene,
+    /// Where it came from.
+    pub path: Option<std::path::PathBuf>,
+    /// The current edits.
+    pub edits: Edits,
+    undo: Vec<Edits>,
+    redo: Vec<Edits>,
+    /// The camera.
+    pub camera: ViewCamera,
+    /// The selected light.
+    pub selected_light: Option<usize>,
+    /// Messages for the user (load errors, saved files), newest last.
+    pub messages: Vec<String>,
+    /// Warnings of the last frame (a light in the plane, ...).
+    pub frame_warnings: Vec<String>,
+    /// Whether there are edits not yet saved.
+    pub dirty: bool,
+    /// A drag gesture's first change was recorded (later ones update in place).
+    pub(crate) gesture_active: bool,
+}
+
+/// Most undo steps kept.
+pub const UNDO_LIMIT: usize = 200;
+
+impl ViewerState {
+    /// The state for a freshly loaded scene (a scene without lights gets phong's default
+    /// key and fill lights).
+    #[must_use]
+    pub fn new(mut scene: Scene, path: Option<std::path::PathBuf>) -> Self {
+        let mut messages = Vec::new();
+        if scene.add_default_lights() {
+            messages.push(
+                "the scene has no lights: added phong's default key and fill lights".to_owned(),
+            );
+        }
+        let defaults = RenderSettings::for_scene(&scene);
+        let plane = normalized(scene.shadow_plane).unwrap_or(DVec4::new(0.0, 1.0, 0.0, 0.0));
+        let edits = Edits {
+            lights: scene.lights.clone(),
+            light_model: defaults.light_model,
+            shading: defaults.shading,
+            color: defaults.color,
+            shadows: defaults.shadows,
+            show_ground: defaults.show_ground,
+            plane,
+            materials: scene.materials.iter().map(|m| m.phong).collect(),
+        };
+        Self {
+            scene,
+            path,
+            edits,
+            undo: Vec::new(),
+            redo: Vec::new(),
+            camera: ViewCamera::Orbit {
+                orbit: Orbit::default(),
+                pan: Vec3::ZERO,
+            },
+            selected_light: None,
+            messages,
+            frame_warnings: Vec::new(),
+            dirty: false,
+            gesture_active: false,
+        }
+    }
+
+    /// Applies `change` to the edits as one undoable step; a change that leaves the edits
+    /// as they were records nothing. Returns whether anything changed.
+    pub fn edit(&mut self, change: impl FnOnce(&mut Edits)) -> bool {
+        let before = self.edits.clone();
+        change(&mut self.edits);
+        if self.edits == before {
+            return false;
+        }
+        self.record(before);
+        true
+    }
+
+    /// Records `before` as the state to return to on undo (for edits made in place, such
+    /// as a widget dragging a value over several frames: call once per gesture).
+    pub fn record(&mut self, before: Edits) {
+        if self.edits == before {
+            return;
+        }
+        self.undo.push(before);
+        if self.undo.len() > UNDO_LIMIT {
+            self.undo.remove(0);
+        }
+        self.redo.clear();
+        self.dirty = true;
+        self.gesture_active = false;
+    }
+
+    /// Undoes the last edit; returns whether there was one.
+    pub fn undo(&mut self) -> bool {
+        match self.undo.pop() {
+            Some(previous) => {
+                self.redo.push(std::mem::replace(&mut self.edits, previous));
+                self.dirty = true;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Redoes the last undone edit; returns whether there was one.
+    pub fn redo(&mut self) -> bool {
+        match self.redo.pop() {
+            Some(next) => {
+                self.undo.push(std::mem::replace(&mut self.edits, next));
+                self.dirty = true;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Whether undo / redo have something to do.
+    #[must_use]
+    pub fn can_undo(&self) -> bool {
+        !self.undo.is_empty()
+    }
+
+    /// See [`ViewerState::can_undo`].
+    #[must_use]
+    pub fn can_redo(&self) -> bool {
+        !self.redo.is_empty()
+    }
+
+    /// The scene with the edits applied: what is rendered and saved.
+    #[must_use]
+    pub fn edited_scene(&self) -> Scene {
+        let mut scene = self.scene.clone();
+        scene.lights.clone_from(&self.edits.lights);
+        scene.shadow_plane = self.edits.plane;
+        for (m, phong) in scene.materials.iter_mut().zip(&self.edits.materials) {
+            if m.phong != *phong {
+                m.phong = *phong;
+                // Edited GL values no longer come from the texture's per-texel mapping.
+                m.textures.metallic_roughness = None;
+            }
+        }
+        scene
+    }
+
+    /// Render settings for the edits.
+    #[must_use]
+    pub fn render_settings(&self) -> RenderSettings {
+        RenderSettings {
+            shading: self.edits.shading,
+            light_model: self.edits.light_model,
+            shadows: self.edits.shadows,
+            show_ground: self.edits.show_ground,
+            shadow_plane: Some(self.edits.plane),
+            color: self.edits.color,
+            ..RenderSettings::for_scene(&self.scene)
+        }
+    }
+
+    /// Adds a light (a white point light above the scene) and selects it.
+    pub fn add_light(&mut self) {
+        let bounds = self.scene.bounds;
+        let top = if bounds.is_empty() {
+            Vec3::new(0.0, 2.0, 0.0)
+        } else {
+            bounds.center() + Vec3::Y * (bounds.max.y - bounds.center().y + 1.0)
+        };
+        let index = self.edits.lights.len();
+        let light = Light {
+            position: top.extend(1.0),
+            diffuse: glam::Vec4::new(0.8, 0.8, 0.8, 1.0),
+            specular: glam::Vec4::new(0.8, 0.8, 0.8, 1.0),
+            ..Light::gl_default(1)
+        };
+        self.edit(|e| {
+            e.lights.push(SceneLight {
+                name: Some(format!("light {index}")),
+                gl: light,
+                range: None,
+                source: None,
+                enabled: true,
+            });
+        });
+        self.selected_light = Some(index);
+    }
+
+    /// Removes light `index`.
+    pub fn remove_light(&mut self, index: usize) {
+        if index < self.edits.lights.len() {
+            self.edit(|e| {
+                e.lights.remove(index);
+            });
+            self.selected_light = None;
+        }
+    }
+
+    /// Duplicates light `index` and selects the copy.
+    pub fn duplicate_light(&mut self, index: usize) {
+        if let Some(light) = self.edits.lights.get(index).cloned() {
+            let copy = self.edits.lights.len();
+            self.edit(|e| {
+                let mut l = light;
+                l.name = Some(format!("{} copy", l.name.as_deref().unwrap_or("light")));
+                e.lights.push(l);
+            });
+            self.selected_light = Some(copy);
+        }
+    }
+
+    /// The shadow plane `(A, B, C, D)` as given, normalised; a zero or non-finite normal
+    /// is refused with a message and changes nothing.
+    pub fn set_plane(&mut self, plane: DVec4) -> bool {
+        match normalized(plane) {
+            Some(p) => self.edit(|e| e.plane = p),
+            None => {
+                self.messages.push(format!(
+                    "shadow plane {plane:?} refused: its normal is zero or not finite"
+                ));
+                false
+            }
+        }
+    }
+
+    /// Preset: the ground under the scene's bounds, facing up.
+    pub fn plane_floor(&mut self) -> bool {
+        self.set_plane(self.scene.bounds.ground_plane())
+    }
+
+    /// Preset: the wall behind the scene (its far side along -z), facing +z.
+    pub fn plane_wall(&mut self) -> bool {
+        let z = if self.scene.bounds.is_empty() {
+            0.0
+        } else {
+            f64::from(self.scene.bounds.min.z)
+        };
+        self.set_plane(DVec4::new(0.0, 0.0, 1.0, -z))
+    }
+}
+
+/// `plane` scaled to a unit normal, or `None` when the normal is zero or not finite.
+#[must_use]
+pub fn normalized(plane: DVec4) -> Option<DVec4> {
+    let length = plane.truncate().length();
+    (plane.is_finite() && length.is_normal()).then(|| plane / length)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state() -> ViewerState {
+        let scene: Scene = Scene::from_json(
+            r#"{"meshes":[],"instances":[],"materials":[],"images":[],"cameras":[],
+                "lights":[],"shadow_plane":[0,2,0,0],
+                "bounds":{"min":[-1,0,-1],"max":[1,1,1]}}"#,
+        )
+        .expect("scene JSON");
+        ViewerState::new(scene, None)
+    }
+
+    #[test]
+    fn edits_undo_and_redo() {
+        let mut s = state();
+        assert_eq!(s.edits.lights.len(), 2, "default key and fill lights");
+        assert!(!s.can_undo());
+        s.add_light();
+        assert_eq!(s.edits.lights.len(), 3);
+        assert!(s.edit(|e| e.light_model.local_viewer = true));
+        assert!(
+            !s.edit(|e| e.light_model.local_viewer = true),
+            "no change, no step"
+        );
+        assert!(s.undo());
+        assert!(!s.edits.light_model.local_viewer);
+        assert!(s.undo());
+        assert_eq!(s.edits.lights.len(), 2);
+        assert!(!s.undo());
+        assert!(s.redo());
+        assert_eq!(s.edits.lights.len(), 3);
+        s.duplicate_light(2);
+        assert_eq!(s.edits.lights.len(), 4);
+        assert!(!s.can_redo(), "a new edit clears redo");
+        s.remove_light(0);
+        assert_eq!(s.edits.lights.len(), 3);
+    }
+
+    #[test]
+    fn the_plane_stays_normalised_and_zero_normals_are_refused() {
+        let mut s = state();
+        assert_eq!(s.edits.plane, DVec4::new(0.0, 1.0, 0.0, 0.0));
+        assert!(s.set_plane(DVec4::new(0.0, 0.0, 2.0, -4.0)));
+        assert_eq!(s.edits.plane, DVec4::new(0.0, 0.0, 1.0, -2.0));
+        assert!(!s.set_plane(DVec4::new(0.0, 0.0, 0.0, 1.0)));
+        assert!(!s.set_plane(DVec4::new(f64::NAN, 1.0, 0.0, 1.0)));
+        assert_eq!(s.edits.plane, DVec4::new(0.0, 0.0, 1.0, -2.0));
+        assert!(s.plane_floor());
+        assert_eq!(s.edits.plane, DVec4::new(0.0, 1.0, 0.0, 0.0));
+        assert!(s.plane_wall());
+        assert_eq!(s.edits.plane, DVec4::new(0.0, 0.0, 1.0, 1.0));
+    }
+}
