@@ -103,6 +103,13 @@ impl ViewerState {
     }
 }
 
+/// A number field that refuses text which is not a finite number (egui would read
+/// "NaN" or "inf" and clamp them to a range end), so typing them changes nothing.
+fn number<Num: egui::emath::Numeric>(value: &mut Num) -> egui::DragValue<'_> {
+    egui::DragValue::new(value)
+        .custom_parser(|text| text.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+}
+
 fn dragging(ui: &Ui) -> bool {
     ui.ctx().input(|i| i.pointer.any_down())
 }
@@ -122,12 +129,7 @@ fn colour_row(ui: &mut Ui, label: &str, colour: &mut Vec4) {
         let mut s = strength;
         let picked = egui::color_picker::color_edit_button_rgb(ui, &mut hue).changed();
         let scaled = ui
-            .add(
-                egui::DragValue::new(&mut s)
-                    .range(0.0..=1.0e6)
-                    .speed(0.01)
-                    .prefix("x "),
-            )
+            .add(number(&mut s).range(0.0..=1.0e6).speed(0.01).prefix("× "))
             .on_hover_text(format!("{label} strength (the largest component)"))
             .changed();
         if picked || scaled {
@@ -143,7 +145,7 @@ fn vec3_row(ui: &mut Ui, label: &str, v: &mut Vec3, speed: f64) {
         ui.label(label);
         for (axis, c) in ["x", "y", "z"].iter().zip([&mut v.x, &mut v.y, &mut v.z]) {
             ui.add(
-                egui::DragValue::new(c)
+                number(c)
                     .speed(speed)
                     .range(-1.0e7..=1.0e7)
                     .prefix(format!("{axis} ")),
@@ -299,7 +301,7 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
                 ("a2", &mut gl.quadratic_attenuation),
             ] {
                 ui.add(
-                    egui::DragValue::new(a)
+                    number(a)
                         .range(0.0..=1.0e6)
                         .speed(0.01)
                         .prefix(format!("{name} ")),
@@ -385,7 +387,7 @@ pub fn shadow_panel(ui: &mut Ui, state: &mut ViewerState) {
         for (name, c) in ["A", "B", "C", "D"].iter().zip(p.iter_mut()) {
             changed |= ui
                 .add(
-                    egui::DragValue::new(c)
+                    number(c)
                         .speed(0.01)
                         .range(-1.0e7..=1.0e7)
                         .prefix(format!("{name} ")),
@@ -397,19 +399,19 @@ pub fn shadow_panel(ui: &mut Ui, state: &mut ViewerState) {
     let mut offset = -p[3];
     ui.horizontal(|ui| {
         ui.label("normal");
-        for c in [&mut normal.x, &mut normal.y, &mut normal.z] {
-            changed |= ui
-                .add(egui::DragValue::new(c).speed(0.01).range(-1.0..=1.0))
-                .changed();
+        let axes = [&mut normal.x, &mut normal.y, &mut normal.z];
+        for (name, c) in ["nx", "ny", "nz"].into_iter().zip(axes) {
+            let field = number(c)
+                .speed(0.01)
+                .range(-1.0..=1.0)
+                .prefix(format!("{name} "));
+            changed |= ui.add(field).changed();
         }
-        ui.label("offset along it");
-        changed |= ui
-            .add(
-                egui::DragValue::new(&mut offset)
-                    .speed(0.01)
-                    .range(-1.0e7..=1.0e7),
-            )
-            .changed();
+        let field = number(&mut offset)
+            .speed(0.01)
+            .range(-1.0e7..=1.0e7)
+            .prefix("offset ");
+        changed |= ui.add(field).changed();
     });
     if changed {
         // The normal + offset row wins where both moved: it is applied last.

@@ -1,0 +1,154 @@
+//! The panels driven through real egui widgets with egui_kittest (no GPU): dragging the
+//! spot cutoff slider, typing an attenuation, toggling two-sided lighting, moving the
+//! shadow plane, refusing illegal values; and what each does to the state the renderer
+//! reads.
+
+use egui::accesskit::Role;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use phong_viewer::ViewerState;
+use phong_viewer::panels::{light_model_panel, lights_panel, shadow_panel};
+
+fn default_state() -> ViewerState {
+    let import = phong_gltf::import_slice(
+        phong_viewer::app::DEFAULT_SCENE,
+        None,
+        &phong_gltf::ImportOptions::default(),
+    )
+    .expect("the bundled scene loads");
+    ViewerState::new(import.scene, None)
+}
+
+fn harness(
+    state: ViewerState,
+    panel: fn(&mut egui::Ui, &mut ViewerState),
+) -> Harness<'static, ViewerState> {
+    Harness::builder()
+        .with_size(egui::vec2(520.0, 1000.0))
+        .build_ui_state(
+            move |ui, state: &mut ViewerState| {
+                egui::ScrollArea::vertical().show(ui, |ui| panel(ui, state));
+            },
+            state,
+        )
+}
+
+#[test]
+fn dragging_the_spot_cutoff_slider_narrows_the_cone() {
+    let mut h = harness(default_state(), lights_panel);
+    h.get_by_label("2: spot (spot)").click();
+    h.run();
+    let before = h.state().edits.lights[2].gl.spot_cutoff;
+    assert!(
+        (before - 24.0).abs() < 1e-3,
+        "imported outer cone 24 degrees, got {before}"
+    );
+    let slider = h.get_by_role_and_label(Role::Slider, "spot cutoff (degrees)");
+    let rect = slider.rect();
+    // Drag from the handle's place to the left end of the track.
+    let start = egui::pos2(rect.left() + rect.width() * 24.0 / 90.0, rect.center().y);
+    h.hover_at(start);
+    h.drag_at(start);
+    h.run();
+    h.hover_at(egui::pos2(rect.left() + 2.0, rect.center().y));
+    h.run();
+    h.drop_at(egui::pos2(rect.left() + 2.0, rect.center().y));
+    h.run();
+    let after = h.state().edits.lights[2].gl.spot_cutoff;
+    assert!(after < 5.0, "cutoff after the drag: {after}");
+    assert!(after >= 0.0);
+    // One drag gesture is one undo step.
+    let state = h.state_mut();
+    assert!(state.undo());
+    assert!((state.edits.lights[2].gl.spot_cutoff - before).abs() < 1e-6);
+    assert!(!state.can_undo());
+}
+
+#[test]
+fn typing_an_attenuation_changes_the_light_and_illegal_text_is_refused() {
+    let mut h = harness(default_state(), lights_panel);
+    h.get_by_label("1: lamp (point)").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "a1").click();
+    h.run();
+    // The clicked field edits its text, all of it selected.
+    h.get_by_role_and_label(Role::SpinButton, "a1")
+        .type_text("0.25");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert!((h.state().edits.lights[1].gl.linear_attenuation - 0.25).abs() < 1e-6);
+
+    // A negative number is outside a1 >= 0: the field clamps it to 0.
+    h.get_by_role_and_label(Role::SpinButton, "a1").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "a1")
+        .type_text("-3");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    assert_eq!(h.state().edits.lights[1].gl.linear_attenuation, 0.0);
+
+    // Text that is no number leaves the value as it was.
+    h.get_by_role_and_label(Role::SpinButton, "a1").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "a1")
+        .type_text("NaN");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let a = h.state().edits.lights[1].gl.linear_attenuation;
+    assert!(a.is_finite() && a == 0.0, "a1 after typing NaN: {a}");
+    for light in &h.state().edits.lights {
+        light.gl.validate().expect("every light stays legal");
+    }
+}
+
+#[test]
+fn toggling_two_sided_lighting_reaches_the_render_settings() {
+    let mut h = harness(default_state(), light_model_panel);
+    assert!(!h.state().render_settings().light_model.two_side);
+    h.get_by_label("two-sided lighting").click();
+    h.run();
+    assert!(h.state().render_settings().light_model.two_side);
+    h.get_by_label("per vertex").click();
+    h.run();
+    assert_eq!(
+        h.state().render_settings().shading,
+        phong_render::Shading::Vertex
+    );
+    let state = h.state_mut();
+    assert!(state.undo());
+    assert!(state.undo());
+    assert!(!state.render_settings().light_model.two_side);
+}
+
+#[test]
+fn moving_the_plane_keeps_it_normalised() {
+    let mut h = harness(default_state(), shadow_panel);
+    h.get_by_label("Wall behind it").click();
+    h.run();
+    let plane = h.state().edits.plane;
+    assert_eq!(plane.truncate(), glam::DVec3::Z);
+    h.get_by_label("Floor under the scene").click();
+    h.run();
+    assert_eq!(h.state().edits.plane, glam::DVec4::new(0.0, 1.0, 0.0, 0.0));
+    // Type D = -0.5: the plane y = 0.5 (kept normalised, offset shown as 0.5).
+    h.get_by_role_and_label(Role::SpinButton, "D").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "D")
+        .type_text("-0.5");
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let plane = h.state().edits.plane;
+    assert!(
+        (plane - glam::DVec4::new(0.0, 1.0, 0.0, -0.5)).length() < 1e-9,
+        "{plane}"
+    );
+    assert_eq!(h.state().render_settings().shadow_plane, Some(plane));
+    // Switching shadows off.
+    h.get_by_label("shadows").click();
+    h.run();
+    assert!(!h.state().render_settings().shadows);
+}
