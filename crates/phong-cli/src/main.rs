@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 
+mod light_edits;
 mod snapshot;
 
 /// phong: glTF scenes lit by the OpenGL fixed-function lighting model.
@@ -57,6 +58,9 @@ enum Command {
         /// Replace existing output files.
         #[arg(long)]
         force: bool,
+        /// Light edits (JSON, `phong eval` field names) applied before writing.
+        #[arg(long, value_name = "EDITS.json")]
+        lights: Option<PathBuf>,
         #[command(flatten)]
         import: ImportArgs,
     },
@@ -144,11 +148,17 @@ fn convert(
     input: &Path,
     output: &Path,
     force: bool,
+    lights: Option<&Path>,
     import: &ImportArgs,
 ) -> anyhow::Result<String> {
     // Checked before loading, so a bad output name costs nothing.
     phong_convert::Format::of(output)?;
-    let scene = load_scene(input, import)?;
+    let mut scene = load_scene(input, import)?;
+    if let Some(edits) = lights {
+        // The light model of the edits has no place in a scene file; lights do.
+        let mut model = phong_core::LightModel::GL_DEFAULT;
+        light_edits::apply(edits, &mut scene, &mut model)?;
+    }
     let written = phong_convert::convert(&scene, input, output, force)?;
     Ok(written
         .iter()
@@ -272,8 +282,9 @@ fn main() -> ExitCode {
             input,
             output,
             force,
+            lights,
             import,
-        } => match convert(&input, &output, force, &import) {
+        } => match convert(&input, &output, force, lights.as_deref(), &import) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong convert: {e:#}");

@@ -112,45 +112,6 @@ fn parse_plane(text: &str) -> Result<glam::DVec4, String> {
     Ok(p)
 }
 
-/// Applies a light-edit file to the scene's lights and the settings' light model.
-fn apply_light_edits(
-    path: &Path,
-    scene: &mut Scene,
-    settings: &mut RenderSettings,
-) -> anyhow::Result<()> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let edits = phong_eval::LightEdits::parse(&text)
-        .with_context(|| format!("invalid light edits in {}", path.display()))?;
-    let mut lights: Vec<phong_eval::EditableLight> = scene
-        .lights
-        .iter()
-        .map(|l| phong_eval::EditableLight {
-            light: l.gl,
-            enabled: l.enabled,
-        })
-        .collect();
-    edits
-        .apply(&mut lights, &mut settings.light_model)
-        .with_context(|| format!("invalid light edits in {}", path.display()))?;
-    for (k, edited) in lights.into_iter().enumerate() {
-        match scene.lights.get_mut(k) {
-            Some(l) => {
-                l.gl = edited.light;
-                l.enabled = edited.enabled;
-            }
-            None => scene.lights.push(phong_scene::SceneLight {
-                name: Some(format!("added light {k}")),
-                gl: edited.light,
-                range: None,
-                source: None,
-                enabled: edited.enabled,
-            }),
-        }
-    }
-    Ok(())
-}
-
 fn png_bytes(image: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
     let mut bytes = Vec::new();
     image
@@ -213,7 +174,7 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene) -> anyhow::Result<String> {
         );
     }
     if let Some(path) = &args.lights {
-        apply_light_edits(path, &mut scene, &mut settings)?;
+        crate::light_edits::apply(path, &mut scene, &mut settings.light_model)?;
     }
     if let Some(index) = args.camera {
         anyhow::ensure!(

@@ -60,6 +60,17 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App::new(options);
     event_loop.run_app(&mut app)?;
+    if app.options.frames.is_some() && !app.frame_times.is_empty() {
+        let mut times = app.frame_times.clone();
+        times.sort_by(f32::total_cmp);
+        eprintln!(
+            "rendered {} frames: median {:.1} ms, fastest {:.1} ms, slowest {:.1} ms",
+            times.len(),
+            times[times.len() / 2],
+            times[0],
+            times[times.len() - 1]
+        );
+    }
     app.result
 }
 
@@ -79,6 +90,8 @@ struct Gpu {
     target: Option<ViewTarget>,
     /// The scene as last rendered and the edits it reflects (rebuilt when they change).
     render_scene: Option<(Scene, Edits)>,
+    /// What the view texture shows: it is redrawn only when this changes.
+    drawn: Option<(Edits, ViewCamera, (u32, u32))>,
 }
 
 struct App {
@@ -95,8 +108,9 @@ struct App {
     view_rect: egui::Rect,
     frames_after_load: u32,
     screenshot: Option<Receiver<Arc<egui::ColorImage>>>,
-    last_frame: Instant,
     frame_ms: f32,
+    /// Frame times since the scene loaded (reported on exit with --frames).
+    frame_times: Vec<f32>,
     result: Result<(), ViewerError>,
 }
 
@@ -159,8 +173,8 @@ impl App {
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
             screenshot: None,
-            last_frame: Instant::now(),
             frame_ms: 0.0,
+            frame_times: Vec::new(),
             result: Ok(()),
             options,
         };
@@ -218,6 +232,7 @@ impl App {
                 if let Some(gpu) = &mut self.gpu {
                     gpu.gpu_scene = None;
                     gpu.render_scene = None;
+                    gpu.drawn = None;
                 }
             }
             Err(e) => self.state.messages.push(e),
@@ -266,6 +281,7 @@ impl App {
             gpu_scene: None,
             target: None,
             render_scene: None,
+            drawn: None,
         });
         self.painter = Some(painter);
         self.window = Some(window);
@@ -356,6 +372,12 @@ impl App {
                 return;
             }
         };
+        let key = (self.state.edits.clone(), self.state.camera, size);
+        if gpu.drawn.as_ref() == Some(&key) {
+            // Nothing the view shows has changed: keep the texture.
+            return;
+        }
+        gpu.drawn = Some(key);
         let settings = self.state.render_settings();
         match gpu.renderer.render(
             &gpu.ctx,
@@ -425,9 +447,7 @@ impl App {
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
-        let now = Instant::now();
-        self.frame_ms = (now - self.last_frame).as_secs_f32() * 1000.0;
-        self.last_frame = now;
+        let started = Instant::now();
         let (Some(window), Some(egui_state)) = (self.window.clone(), self.egui_state.as_mut())
         else {
             return;
@@ -509,6 +529,12 @@ impl App {
                 capture,
                 &window,
             );
+        }
+        // Frame time: from the start of the frame to its presentation (lavapipe finishes
+        // the GPU work before presenting).
+        self.frame_ms = started.elapsed().as_secs_f32() * 1000.0;
+        if self.loaded_once && self.loader.is_none() {
+            self.frame_times.push(self.frame_ms);
         }
         if let Some(receiver) = &self.screenshot
             && let Ok(image) = receiver.recv_timeout(std::time::Duration::from_secs(10))

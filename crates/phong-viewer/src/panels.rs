@@ -341,9 +341,23 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
                 Falloff::Gl
             };
         }
+        let kind = match source.kind {
+            phong_scene::PunctualKind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => format!(
+                "spot, cone {:.2} to {:.2} degrees",
+                inner_cone_angle.to_degrees(),
+                outer_cone_angle.to_degrees()
+            ),
+            other => format!("{other:?}").to_lowercase(),
+        };
+        let range = source
+            .range
+            .map_or_else(|| "infinite".to_owned(), |r| format!("{r}"));
         ui.label(format!(
-            "imported: {:?}, colour {:?}, intensity {}, range {:?}",
-            source.kind, source.color, source.intensity, source.range
+            "imported KHR_lights_punctual: {kind}, colour {:?}, intensity {}, range {range}",
+            source.color, source.intensity
         ));
     }
 }
