@@ -120,23 +120,13 @@ impl ImportArgs {
             gltf_falloff: self.gltf_falloff,
             ..phong_gltf::ImportOptions::default()
         };
-        phong_gltf::import_file(path, &options)
+        phong_gltf::open_scene(path, &options)
             .with_context(|| format!("cannot load {}", path.display()))
     }
 }
 
-/// Loads a scene from glTF/GLB or phong scene JSON.
+/// Loads a scene from glTF/GLB or phong scene JSON, printing import warnings.
 fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<phong_scene::Scene> {
-    let is_json = input
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if is_json {
-        let text = std::fs::read_to_string(input)
-            .with_context(|| format!("cannot read {}", input.display()))?;
-        return phong_scene::Scene::from_json(&text)
-            .with_context(|| format!("{} is not a phong scene", input.display()));
-    }
     let import = import.import(input)?;
     for warning in &import.report.warnings {
         eprintln!("warning: {warning}");

@@ -28,6 +28,6 @@ pub use batch::{
     BatchEvaluator, BatchOptions, BatchOutput, LightVariant, VertexArrays, VertexBatch,
 };
 pub use error::{LegalRange, ValidationError};
-pub use params::{Falloff, Light, LightModel, Lighting, Material, Materials};
+pub use params::{Falloff, Light, LightKind, LightModel, Lighting, Material, Materials};
 pub use reference::{SideColor, VertexColor, evaluate_vertex};
 pub use shadow::{PlanarShadow, ShadowError, ShadowLight, shadow_matrix};

@@ -113,6 +113,17 @@ pub struct Light {
     pub falloff: Falloff,
 }
 
+/// The three kinds of GL light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightKind {
+    /// `w = 0`: parallel light from a direction, no distance terms.
+    Directional,
+    /// A positional light without a cone (cutoff 180).
+    Point,
+    /// A positional light with a cone.
+    Spot,
+}
+
 /// Which distance and cone terms a light uses.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -179,6 +190,18 @@ impl Light {
     #[must_use]
     pub fn is_directional(&self) -> bool {
         self.position.w == 0.0
+    }
+
+    /// Directional, point or spot.
+    #[must_use]
+    pub fn kind(&self) -> LightKind {
+        if self.is_directional() {
+            LightKind::Directional
+        } else if self.is_spot() {
+            LightKind::Spot
+        } else {
+            LightKind::Point
+        }
     }
 
     /// A spot light: cutoff other than 180 degrees.

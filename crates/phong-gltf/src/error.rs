@@ -17,6 +17,14 @@ pub enum ImportError {
     /// The glTF JSON or GLB container is malformed or fails glTF's validation rules.
     #[error("not a valid glTF file: {0}")]
     Parse(String),
+    /// A `.json` file that is not a phong scene.
+    #[error("{path} is not a phong scene: {reason}")]
+    SceneJson {
+        /// The file.
+        path: PathBuf,
+        /// What serde said.
+        reason: String,
+    },
     /// `extensionsRequired` names an extension phong does not implement.
     #[error("the file requires extension {0}, which phong does not implement")]
     UnsupportedExtension(String),

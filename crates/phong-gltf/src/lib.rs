@@ -129,6 +129,30 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
     import_slice(&bytes, Some(&base), options)
 }
 
+/// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
+/// or else glTF / GLB through [`import_file`]. A scene JSON has no import report.
+pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
+    let is_json = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if !is_json {
+        return import_file(path, options);
+    }
+    let text = std::fs::read_to_string(path).map_err(|source| ImportError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let scene = Scene::from_json(&text).map_err(|e| ImportError::SceneJson {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    Ok(Import {
+        scene,
+        report: ImportReport::default(),
+    })
+}
+
 /// Imports glTF or GLB bytes; `base` is the folder relative URIs resolve against
 /// (`None` refuses every external URI).
 pub fn import_slice(

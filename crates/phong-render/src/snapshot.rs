@@ -61,18 +61,7 @@ impl Offscreen {
         width: u32,
         height: u32,
     ) -> Result<FrameReport, RenderError> {
-        let texture = self.target(width, height)?;
-        let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let report = self.renderer.render(
-            &self.ctx,
-            scene,
-            &self.gpu_scene,
-            view,
-            settings,
-            &target,
-            width,
-            height,
-        )?;
+        let (_, report) = self.render_into_texture(scene, view, settings, width, height)?;
         self.ctx
             .device
             .poll(wgpu::PollType::wait_indefinitely())
@@ -81,13 +70,48 @@ impl Offscreen {
         Ok(report)
     }
 
-    /// An output texture of this size.
-    fn target(&self, width: u32, height: u32) -> Result<wgpu::Texture, RenderError> {
+    /// Renders one frame from an explicit view and reads it back.
+    pub fn render_view(
+        &mut self,
+        scene: &Scene,
+        view: &View,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
+        let scope = self
+            .ctx
+            .device
+            .push_error_scope(wgpu::ErrorFilter::Validation);
+        let rendered = self.render_into_texture(scene, view, settings, width, height);
+        let image = rendered
+            .as_ref()
+            .ok()
+            .map(|(texture, _)| read_back(&self.ctx, texture, width, height));
+        if let Some(error) = pollster::block_on(scope.pop()) {
+            return Err(RenderError::Gpu(error.to_string()));
+        }
+        self.ctx.take_errors()?;
+        let (_, report) = rendered?;
+        let image =
+            image.ok_or_else(|| RenderError::Readback("nothing was rendered".to_owned()))??;
+        Ok((image, report))
+    }
+
+    /// Renders into a new output texture of this size.
+    fn render_into_texture(
+        &mut self,
+        scene: &Scene,
+        view: &View,
+        settings: &RenderSettings,
+        width: u32,
+        height: u32,
+    ) -> Result<(wgpu::Texture, FrameReport), RenderError> {
         let max = self.ctx.max_texture_side;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::Size { width, height, max });
         }
-        Ok(self.ctx.device.create_texture(&wgpu::TextureDescriptor {
+        let texture = self.ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("phong snapshot"),
             size: wgpu::Extent3d {
                 width,
@@ -100,22 +124,8 @@ impl Offscreen {
             format: COLOR_FORMAT,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
-        }))
-    }
-
-    /// Renders one frame from an explicit view.
-    pub fn render_view(
-        &mut self,
-        scene: &Scene,
-        view: &View,
-        settings: &RenderSettings,
-        width: u32,
-        height: u32,
-    ) -> Result<(image::RgbaImage, FrameReport), RenderError> {
-        let texture = self.target(width, height)?;
-        let device = &self.ctx.device;
+        });
         let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let report = self.renderer.render(
             &self.ctx,
             scene,
@@ -125,13 +135,8 @@ impl Offscreen {
             &target,
             width,
             height,
-        );
-        let image = read_back(&self.ctx, &texture, width, height);
-        if let Some(error) = pollster::block_on(scope.pop()) {
-            return Err(RenderError::Gpu(error.to_string()));
-        }
-        self.ctx.take_errors()?;
-        Ok((image?, report?))
+        )?;
+        Ok((texture, report))
     }
 }
 

@@ -2,22 +2,12 @@
 //! number of lights of one kind.
 
 use glam::{DVec4, Mat3, Mat4, Vec3, Vec4};
+pub use phong_core::LightKind;
 use phong_core::{Light, Material, Materials};
 use phong_scene::{
     AlphaMode, Bounds, Instance, MaterialSource, MaterialTextures, Mesh, Primitive, Scene,
     SceneLight, SceneMaterial,
 };
-
-/// The kind of the benchmark's lights.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightKind {
-    /// Directional lights (no distance, attenuation or cone work).
-    Directional,
-    /// Attenuated point lights.
-    Point,
-    /// Attenuated spot lights.
-    Spot,
-}
 
 /// A UV sphere of radius 1 with `rings` x `segments` quads (2 triangles each).
 #[must_use]
@@ -56,7 +46,8 @@ pub fn uv_sphere(rings: u32, segments: u32) -> Primitive {
 }
 
 /// `grid` x `grid` unit spheres of `rings` x `segments` on the plane y = 0 (spacing 2.5),
-/// lit by `lights` lights of `kind` spread over the grid.
+/// lit by `lights` lights of `kind` spread over the grid (point and spot lights
+/// attenuated, spots pointing down with a 40 degree cone).
 #[must_use]
 pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: LightKind) -> Scene {
     let grid = grid.max(1);

@@ -177,18 +177,22 @@ fn eye_lighting(
     }
 }
 
+/// Expected 8-bit sRGB value of a linear colour.
+fn encode_linear(c: DVec3) -> [f64; 3] {
+    c.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
+        255.0
+            * if x <= 0.003_130_8 {
+                x * 12.92
+            } else {
+                1.055 * x.powf(1.0 / 2.4) - 0.055
+            }
+    })
+}
+
 /// The reference's pixel value: clamp, colour sum, sRGB encoding, 8 bits.
 fn encode(c: phong_core::SideColor) -> [f64; 3] {
     let c = c.clamped();
-    let sum = (c.primary.truncate() + c.secondary.truncate()).clamp(DVec3::ZERO, DVec3::ONE);
-    sum.to_array().map(|x| {
-        let e = if x <= 0.003_130_8 {
-            x * 12.92
-        } else {
-            1.055 * x.powf(1.0 / 2.4) - 0.055
-        };
-        e * 255.0
-    })
+    encode_linear(c.primary.truncate() + c.secondary.truncate())
 }
 
 fn reference_at(lighting: &Lighting, view: &View, p: DVec3, n: DVec3, back: bool) -> [f64; 3] {
@@ -449,14 +453,7 @@ fn per_vertex_quad_interpolates_the_reference_at_the_vertices() {
         } else {
             c00 * (1.0 - v) + c01 * (v - u) + c11 * u
         };
-        let e = linear.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
-            if x <= 0.003_130_8 {
-                x * 12.92 * 255.0
-            } else {
-                (1.055 * x.powf(1.0 / 2.4) - 0.055) * 255.0
-            }
-        });
-        Some(e)
+        Some(encode_linear(linear))
     });
     assert!(
         c.over_one == 0,
@@ -513,39 +510,11 @@ fn specialised_and_generic_pipelines_agree_exactly() {
 fn per_fragment_sphere_matches_the_reference() {
     let Some(ctx) = context() else { return };
     let (rings, segments) = (12u32, 24u32);
-    let mut positions = Vec::new();
-    for r in 0..=rings {
-        let theta = std::f32::consts::PI * r as f32 / rings as f32;
-        for k in 0..=segments {
-            let phi = std::f32::consts::TAU * k as f32 / segments as f32;
-            positions.push([
-                theta.sin() * phi.cos() * 0.9,
-                theta.sin() * phi.sin() * 0.9,
-                theta.cos() * 0.9,
-            ]);
-        }
+    let mut sphere = phong_render::workload::uv_sphere(rings, segments);
+    for p in &mut sphere.positions {
+        *p = p.map(|c| c * 0.9);
     }
-    let mut indices = Vec::new();
-    for r in 0..rings {
-        for k in 0..segments {
-            let a = r * (segments + 1) + k;
-            let b = a + segments + 1;
-            indices.extend([a, b, a + 1, a + 1, b, b + 1]);
-        }
-    }
-    let normals = positions
-        .iter()
-        .map(|p| Vec3::from_array(*p).normalize().to_array())
-        .collect();
-    let sphere = Primitive {
-        positions: positions.clone(),
-        normals,
-        tex_coords: Vec::new(),
-        colors: None,
-        indices: indices.clone(),
-        material: Some(0),
-        generated_normals: false,
-    };
+    let (positions, indices) = (sphere.positions.clone(), sphere.indices.clone());
     for (name, light) in light_kinds() {
         let s = scene(
             vec![sphere.clone()],
@@ -876,16 +845,9 @@ fn textured_quad_modulates_the_lit_colour_texel_by_texel() {
             )
             .front
             .clamped();
-            let colour = (lit.primary.truncate() * texel + lit.secondary.truncate())
-                .clamp(DVec3::ZERO, DVec3::ONE);
-            Some(colour.to_array().map(|x| {
-                255.0
-                    * if x <= 0.003_130_8 {
-                        x * 12.92
-                    } else {
-                        1.055 * x.powf(1.0 / 2.4) - 0.055
-                    }
-            }))
+            Some(encode_linear(
+                lit.primary.truncate() * texel + lit.secondary.truncate(),
+            ))
         });
         assert!(
             c.over_one == 0,
@@ -957,18 +919,6 @@ fn metallic_roughness_texels_use_the_importers_mapping() {
         c.over_one,
         c.max_error
     );
-}
-
-/// Expected 8-bit sRGB value of a linear colour.
-fn encode_linear(c: DVec3) -> [f64; 3] {
-    c.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
-        255.0
-            * if x <= 0.003_130_8 {
-                x * 12.92
-            } else {
-                1.055 * x.powf(1.0 / 2.4) - 0.055
-            }
-    })
 }
 
 fn lit_front(lighting: &Lighting, view: &View, p: DVec3) -> phong_core::SideColor {

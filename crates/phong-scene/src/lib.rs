@@ -36,6 +36,21 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// A scene with nothing in it (shadow plane y = 0).
+    #[must_use]
+    pub fn empty() -> Self {
+        Self {
+            meshes: Vec::new(),
+            instances: Vec::new(),
+            materials: Vec::new(),
+            images: Vec::new(),
+            cameras: Vec::new(),
+            lights: Vec::new(),
+            shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
+            bounds: Bounds::EMPTY,
+        }
+    }
+
     /// Gives a scene without lights phong's default rig and returns whether it did: a
     /// white directional key light from the upper left of the default view (it casts
     /// shadows and highlights) and a dimmer fill from the right with no specular.

@@ -114,19 +114,6 @@ struct App {
     result: Result<(), ViewerError>,
 }
 
-fn empty_scene() -> Scene {
-    Scene {
-        meshes: Vec::new(),
-        instances: Vec::new(),
-        materials: Vec::new(),
-        images: Vec::new(),
-        cameras: Vec::new(),
-        lights: Vec::new(),
-        shadow_plane: glam::DVec4::new(0.0, 1.0, 0.0, 0.0),
-        bounds: phong_scene::Bounds::EMPTY,
-    }
-}
-
 /// The bundled default scene (`assets/scenes/default.gltf`), built in so that plain
 /// `phong` opens it from any folder.
 pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../assets/scenes/default.gltf");
@@ -142,18 +129,7 @@ fn load(path: &Path) -> LoadResult {
                 .map_err(|e| format!("the bundled scene does not load: {e}"))?;
         return Ok((import.scene, import.report.warnings));
     }
-    let is_json = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if is_json {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let scene = Scene::from_json(&text)
-            .map_err(|e| format!("{} is not a phong scene: {e}", path.display()))?;
-        return Ok((scene, Vec::new()));
-    }
-    let import = phong_gltf::import_file(path, &phong_gltf::ImportOptions::default())
+    let import = phong_gltf::open_scene(path, &phong_gltf::ImportOptions::default())
         .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
     Ok((import.scene, import.report.warnings))
 }
@@ -166,7 +142,7 @@ impl App {
             painter: None,
             egui_state: None,
             gpu: None,
-            state: ViewerState::new(empty_scene(), None),
+            state: ViewerState::new(Scene::empty(), None),
             ui_state: UiState::default(),
             loader: None,
             loaded_once: false,

@@ -6,33 +6,10 @@
 use egui::Ui;
 use egui_plot::{Line, Plot, PlotPoints, VLine};
 use glam::{DVec4, Vec3, Vec4};
-use phong_core::{Falloff, Light};
+use phong_core::{Falloff, Light, LightKind};
 use phong_render::{ColorOutput, Shading};
 
 use crate::state::{Edits, ViewerState};
-
-/// A light's kind, as the panel offers it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LightKind {
-    /// `w = 0`.
-    Directional,
-    /// Positional, cutoff 180.
-    Point,
-    /// Positional with a cone.
-    Spot,
-}
-
-/// The kind of a GL light.
-#[must_use]
-pub fn kind_of(light: &Light) -> LightKind {
-    if light.is_directional() {
-        LightKind::Directional
-    } else if light.is_spot() {
-        LightKind::Spot
-    } else {
-        LightKind::Point
-    }
-}
 
 /// Changes a light's kind, keeping what it can: a directional light keeps the direction
 /// towards its old position, a point or spot light sits where the directional one came
@@ -244,7 +221,7 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
         ui.horizontal(|ui| {
             ui.checkbox(&mut light.enabled, "").on_hover_text("enabled");
             let name = light.name.clone().unwrap_or_else(|| format!("light {i}"));
-            let kind = format!("{:?}", kind_of(&light.gl)).to_lowercase();
+            let kind = format!("{:?}", light.gl.kind()).to_lowercase();
             if ui
                 .selectable_label(
                     state.selected_light == Some(i),
@@ -267,7 +244,7 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
 
 fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: f64) {
     let gl = &mut light.gl;
-    let mut kind = kind_of(gl);
+    let mut kind = gl.kind();
     egui::ComboBox::from_label("kind")
         .selected_text(format!("{kind:?}"))
         .show_ui(ui, |ui| {
@@ -275,7 +252,7 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
                 ui.selectable_value(&mut kind, k, format!("{k:?}"));
             }
         });
-    if kind != kind_of(gl) {
+    if kind != gl.kind() {
         set_kind(gl, kind);
     }
     if kind == LightKind::Directional {
