@@ -852,15 +852,19 @@ mod tests {
         }
     }
 
-    fn plan(scene: &Scene) -> FramePlan {
-        let view = crate::camera::orbit_view(
+    fn test_view() -> View {
+        crate::camera::orbit_view(
             &phong_scene::Bounds {
                 min: Vec3::splat(-1.0),
                 max: Vec3::splat(1.0),
             },
             crate::camera::Orbit::default(),
             1.0,
-        );
+        )
+    }
+
+    fn plan(scene: &Scene) -> FramePlan {
+        let view = test_view();
         plan_frame(
             scene,
             &SceneSummary::new(scene),
@@ -920,14 +924,7 @@ mod tests {
         scene.lights[0].enabled = false;
         assert_eq!(plan(&scene).lights.len(), 1);
         scene.lights[1].gl.spot_cutoff = 100.0;
-        let view = crate::camera::orbit_view(
-            &phong_scene::Bounds {
-                min: Vec3::splat(-1.0),
-                max: Vec3::splat(1.0),
-            },
-            crate::camera::Orbit::default(),
-            1.0,
-        );
+        let view = test_view();
         let error = plan_frame(
             &scene,
             &SceneSummary::new(&scene),

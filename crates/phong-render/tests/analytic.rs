@@ -207,6 +207,25 @@ fn reference_at(lighting: &Lighting, view: &View, p: DVec3, n: DVec3, back: bool
     })
 }
 
+/// Every pixel of the quad z = 0 (normal +z, seen from `view`) against the reference;
+/// `back` compares with the back side.
+fn compare_quad(
+    image: &image::RgbaImage,
+    lighting: &Lighting,
+    view: &View,
+    back: bool,
+) -> Comparison {
+    compare(image, |i, j| {
+        Some(reference_at(
+            lighting,
+            view,
+            pixel_point(view, i, j, 0.0),
+            DVec3::Z,
+            back,
+        ))
+    })
+}
+
 struct Comparison {
     covered: usize,
     max_error: f64,
@@ -329,15 +348,7 @@ fn per_fragment_quad_matches_the_reference_under_each_light_kind() {
                 .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
                 .expect("render");
             let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
-            let c = compare(&image, |i, j| {
-                Some(reference_at(
-                    &lighting,
-                    &view,
-                    pixel_point(&view, i, j, 0.0),
-                    DVec3::Z,
-                    false,
-                ))
-            });
+            let c = compare_quad(&image, &lighting, &view, false);
             assert_eq!(c.covered, (SIZE * SIZE) as usize);
             assert!(
                 c.over_one == 0,
@@ -389,15 +400,7 @@ fn back_faces_use_the_back_material_and_the_flipped_normal() {
             model,
             &view,
         );
-        let c = compare(&image, |i, j| {
-            Some(reference_at(
-                &lighting,
-                &view,
-                pixel_point(&view, i, j, 0.0),
-                DVec3::Z,
-                two_side,
-            ))
-        });
+        let c = compare_quad(&image, &lighting, &view, two_side);
         assert!(
             c.over_one == 0,
             "two_side {two_side}: {} pixels over 1/255 (max {:.2})",
@@ -1094,15 +1097,7 @@ fn vertex_colours_scale_ambient_and_diffuse() {
         };
         let lighting = eye_lighting(&[light], Materials::both(coloured), model, &view);
         if shading == Shading::Fragment {
-            let c = compare(&image, |i, j| {
-                Some(reference_at(
-                    &lighting,
-                    &view,
-                    pixel_point(&view, i, j, 0.0),
-                    DVec3::Z,
-                    false,
-                ))
-            });
+            let c = compare_quad(&image, &lighting, &view, false);
             assert!(
                 c.over_one == 0,
                 "{} pixels over 1/255 (max {:.2})",
