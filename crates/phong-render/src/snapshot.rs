@@ -107,37 +107,53 @@ impl Offscreen {
         width: u32,
         height: u32,
     ) -> Result<(wgpu::Texture, FrameReport), RenderError> {
-        let max = self.ctx.max_texture_side;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(RenderError::Size { width, height, max });
-        }
-        let texture = self.ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("phong snapshot"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let report = self.renderer.render(
+        render_to_texture(
             &self.ctx,
-            scene,
+            &mut self.renderer,
             &self.gpu_scene,
+            scene,
             view,
             settings,
-            &target,
+            (width, height),
+        )
+    }
+}
+
+/// Renders `scene` into a new [`COLOR_FORMAT`] texture of `size` pixels (readable with
+/// [`read_back`]): the offscreen path of `phong snapshot` and of the viewer's snapshots
+/// at a chosen size.
+pub fn render_to_texture(
+    ctx: &GpuContext,
+    renderer: &mut Renderer,
+    gpu_scene: &GpuScene,
+    scene: &Scene,
+    view: &View,
+    settings: &RenderSettings,
+    (width, height): (u32, u32),
+) -> Result<(wgpu::Texture, FrameReport), RenderError> {
+    let max = ctx.max_texture_side;
+    if width == 0 || height == 0 || width > max || height > max {
+        return Err(RenderError::Size { width, height, max });
+    }
+    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("phong snapshot"),
+        size: wgpu::Extent3d {
             width,
             height,
-        )?;
-        Ok((texture, report))
-    }
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let report = renderer.render(
+        ctx, scene, gpu_scene, view, settings, &target, width, height,
+    )?;
+    Ok((texture, report))
 }
 
 /// Copies a [`COLOR_FORMAT`] texture into an image.

@@ -373,15 +373,39 @@ impl App {
         }
     }
 
-    fn snapshot(&mut self) {
-        let Some(gpu) = &self.gpu else { return };
-        let Some(target) = &gpu.target else { return };
-        match phong_render::snapshot::read_back(
-            &gpu.ctx,
-            &target.texture,
-            target.size.0,
-            target.size.1,
-        ) {
+    /// Saves a PNG of the view: at the view's size from its texture, or at `size` through
+    /// the same offscreen path as `phong snapshot`.
+    fn snapshot(&mut self, size: Option<(u32, u32)>) {
+        let Some(gpu) = &mut self.gpu else { return };
+        let rendered = match size {
+            None => gpu.target.as_ref().map(|t| {
+                phong_render::snapshot::read_back(&gpu.ctx, &t.texture, t.size.0, t.size.1)
+            }),
+            Some(size) => match (&gpu.gpu_scene, &gpu.render_scene) {
+                (Some(gpu_scene), Some((scene, _))) => Some(
+                    view_of(&self.state, scene, size)
+                        .and_then(|view| {
+                            phong_render::snapshot::render_to_texture(
+                                &gpu.ctx,
+                                &mut gpu.renderer,
+                                gpu_scene,
+                                scene,
+                                &view,
+                                &self.state.render_settings(),
+                                size,
+                            )
+                        })
+                        .and_then(|(texture, _)| {
+                            phong_render::snapshot::read_back(&gpu.ctx, &texture, size.0, size.1)
+                        }),
+                ),
+                _ => None,
+            },
+        };
+        // The renderer's targets may have been resized: redraw the view next frame.
+        gpu.drawn = None;
+        let Some(rendered) = rendered else { return };
+        match rendered {
             Ok(image) => {
                 let path = (1..)
                     .map(|k| PathBuf::from(format!("phong-snapshot-{k:03}.png")))
@@ -470,7 +494,8 @@ impl App {
                 Action::Open(path) => self.open(path),
                 Action::SaveJson(path) => self.save(&path, false),
                 Action::ExportGltf(path) => self.save(&path, true),
-                Action::Snapshot => self.snapshot(),
+                Action::Snapshot => self.snapshot(None),
+                Action::SnapshotAt(w, h) => self.snapshot(Some((w, h))),
                 Action::QuitDiscarding => event_loop.exit(),
             }
         }

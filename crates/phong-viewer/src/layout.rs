@@ -18,8 +18,10 @@ pub enum Action {
     SaveJson(PathBuf),
     /// Write the edited scene as glTF (GL values kept in extras).
     ExportGltf(PathBuf),
-    /// Save a PNG of the current view.
+    /// Save a PNG of the current view at its size.
     Snapshot,
+    /// Save a PNG of the current view at this size (pixels).
+    SnapshotAt(u32, u32),
     /// Quit even with unsaved edits.
     QuitDiscarding,
 }
@@ -37,6 +39,8 @@ pub struct UiState {
     pub confirm_quit: bool,
     /// Replace existing files when saving (asked for explicitly).
     pub overwrite: bool,
+    /// The size of "Snapshot at this size".
+    pub snapshot_size: (u32, u32),
 }
 
 /// What the application tells the UI about the frame.
@@ -93,9 +97,20 @@ pub fn ui(
                     }
                 });
                 ui.separator();
-                if ui.button("Snapshot (F12)").clicked() {
+                if ui.button("Snapshot of the view (F12)").clicked() {
                     actions.push(Action::Snapshot);
                 }
+                ui.horizontal(|ui| {
+                    let (w, h) = &mut ui_state.snapshot_size;
+                    if *w == 0 {
+                        (*w, *h) = (1920, 1080);
+                    }
+                    ui.add(egui::DragValue::new(w).range(1..=8192).prefix("width "));
+                    ui.add(egui::DragValue::new(h).range(1..=8192).prefix("height "));
+                    if ui.button("Snapshot at this size").clicked() {
+                        actions.push(Action::SnapshotAt(*w, *h));
+                    }
+                });
             });
             ui.menu_button("Edit", |ui| {
                 if ui
