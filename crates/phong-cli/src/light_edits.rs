@@ -30,11 +30,8 @@ pub fn apply(path: &Path, scene: &mut Scene, light_model: &mut LightModel) -> an
                 l.enabled = edited.enabled;
             }
             None => scene.lights.push(phong_scene::SceneLight {
-                name: Some(format!("added light {k}")),
-                gl: edited.light,
-                range: None,
-                source: None,
                 enabled: edited.enabled,
+                ..phong_scene::SceneLight::added(Some(format!("added light {k}")), edited.light)
             }),
         }
     }

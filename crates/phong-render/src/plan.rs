@@ -839,13 +839,7 @@ mod tests {
             cameras: Vec::new(),
             lights: lights
                 .into_iter()
-                .map(|gl| phong_scene::SceneLight {
-                    name: None,
-                    gl,
-                    range: None,
-                    source: None,
-                    enabled: true,
-                })
+                .map(|gl| phong_scene::SceneLight::added(None, gl))
                 .collect(),
             shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
             bounds: phong_scene::Bounds::EMPTY,

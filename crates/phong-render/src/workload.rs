@@ -110,13 +110,7 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
                     }
                 }
             }
-            SceneLight {
-                name: None,
-                gl: light,
-                range: None,
-                source: None,
-                enabled: true,
-            }
+            SceneLight::added(None, light)
         })
         .collect();
     Scene {

@@ -72,13 +72,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         cameras: Vec::new(),
         lights: lights
             .into_iter()
-            .map(|gl| SceneLight {
-                name: None,
-                gl,
-                range: None,
-                source: None,
-                enabled: true,
-            })
+            .map(|gl| SceneLight::added(None, gl))
             .collect(),
         shadow_plane: DVec4::new(0.0, 0.0, 1.0, 0.0),
         bounds,

@@ -81,13 +81,8 @@ impl Scene {
             ..Light::gl_default(1)
         };
         for (name, gl) in [("default key light", key), ("default fill light", fill)] {
-            self.lights.push(SceneLight {
-                name: Some(name.to_owned()),
-                gl,
-                range: None,
-                source: None,
-                enabled: true,
-            });
+            self.lights
+                .push(SceneLight::added(Some(name.to_owned()), gl));
         }
         true
     }
@@ -306,6 +301,20 @@ pub struct SceneLight {
     pub source: Option<PunctualSource>,
     /// Whether the light is on.
     pub enabled: bool,
+}
+
+impl SceneLight {
+    /// A light added by phong (not imported): on, no range, no source values.
+    #[must_use]
+    pub fn added(name: Option<String>, gl: Light) -> Self {
+        Self {
+            name,
+            gl,
+            range: None,
+            source: None,
+            enabled: true,
+        }
+    }
 }
 
 /// glTF alpha modes.

@@ -219,13 +219,8 @@ impl ViewerState {
             ..Light::gl_default(1)
         };
         self.edit(|e| {
-            e.lights.push(SceneLight {
-                name: Some(format!("light {index}")),
-                gl: light,
-                range: None,
-                source: None,
-                enabled: true,
-            });
+            e.lights
+                .push(SceneLight::added(Some(format!("light {index}")), light));
         });
         self.selected_light = Some(index);
     }
