@@ -673,6 +673,7 @@ fn shadows_match_the_cpu_projection() {
         "{wrong} pixels away from the outline disagree ({edge} on it)"
     );
     // Differences only along the outline: at most its length in pixels.
+    eprintln!("shadow: {shadowed} pixels in the projected square, {edge} outline pixels differ");
     assert!(edge <= 40, "{edge} outline pixels differ");
 
     // Above the light: no shadow at all.
