@@ -422,17 +422,10 @@ pub fn shadow_panel(ui: &mut Ui, state: &mut ViewerState) {
     }
     ui.horizontal(|ui| {
         if ui.button("Floor under the scene").clicked() {
-            if let Some(p) = crate::state::normalized(state.scene.bounds.ground_plane()) {
-                edits.plane = p;
-            }
+            edits.plane = crate::state::floor_plane(&state.scene.bounds);
         }
         if ui.button("Wall behind it").clicked() {
-            let z = if state.scene.bounds.is_empty() {
-                0.0
-            } else {
-                f64::from(state.scene.bounds.min.z)
-            };
-            edits.plane = DVec4::new(0.0, 0.0, 1.0, -z);
+            edits.plane = crate::state::wall_plane(&state.scene.bounds);
         }
     });
     for w in &state.frame_warnings {

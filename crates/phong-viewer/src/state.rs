@@ -264,18 +264,30 @@ impl ViewerState {
 
     /// Preset: the ground under the scene's bounds, facing up.
     pub fn plane_floor(&mut self) -> bool {
-        self.set_plane(self.scene.bounds.ground_plane())
+        self.set_plane(floor_plane(&self.scene.bounds))
     }
 
     /// Preset: the wall behind the scene (its far side along -z), facing +z.
     pub fn plane_wall(&mut self) -> bool {
-        let z = if self.scene.bounds.is_empty() {
-            0.0
-        } else {
-            f64::from(self.scene.bounds.min.z)
-        };
-        self.set_plane(DVec4::new(0.0, 0.0, 1.0, -z))
+        self.set_plane(wall_plane(&self.scene.bounds))
     }
+}
+
+/// The floor preset: the ground under `bounds`, facing up (unit normal).
+#[must_use]
+pub fn floor_plane(bounds: &phong_scene::Bounds) -> DVec4 {
+    bounds.ground_plane()
+}
+
+/// The wall preset: the plane behind `bounds` (its far side along -z), facing +z.
+#[must_use]
+pub fn wall_plane(bounds: &phong_scene::Bounds) -> DVec4 {
+    let z = if bounds.is_empty() {
+        0.0
+    } else {
+        f64::from(bounds.min.z)
+    };
+    DVec4::new(0.0, 0.0, 1.0, -z)
 }
 
 /// `plane` scaled to a unit normal, or `None` when the normal is zero or not finite.
