@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod light_edits;
 mod snapshot;
 
@@ -73,6 +74,15 @@ enum Command {
         args: snapshot::SnapshotArgs,
         #[command(flatten)]
         import: ImportArgs,
+    },
+    /// Measure time against error for the choices phong makes or offers (CPU and GPU
+    /// lighting, shading modes, pipelines, culling, falloff, material mappings) and the
+    /// numerical stability studies; write ACCURACY.md, a CSV and SVG plots.
+    ///
+    /// Refuses an existing report unless --force; writes atomically.
+    Bench {
+        #[command(flatten)]
+        args: bench::BenchArgs,
     },
     /// Open the viewer: the scene lit by the OpenGL model, its lights, light model,
     /// shadow plane and materials edited live (default: the bundled scene).
@@ -254,6 +264,13 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Command::Bench { args } => match bench::run(&args) {
+            Ok(text) => print(&text),
+            Err(e) => {
+                eprintln!("phong bench: {e:#}");
+                ExitCode::from(EXIT_LOAD_FAILED)
+            }
+        },
         Command::Eval { file, unclamped } => match eval(file.as_ref(), unclamped) {
             Ok(json) => print(&json),
             Err(e) => {

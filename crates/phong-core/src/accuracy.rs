@@ -4,6 +4,7 @@
 use rayon::prelude::*;
 
 use crate::batch::{BatchEvaluator, BatchOutput, VertexArrays};
+use crate::params::Lighting;
 use crate::reference::evaluate_vertex;
 
 /// Absolute colour error statistics over every component of every colour stream.
@@ -15,6 +16,8 @@ pub struct ErrorStats {
     pub rms: f64,
     /// Number of components compared.
     pub count: usize,
+    /// Number of components whose error exceeds one 8-bit step (1/255).
+    pub over_one_step: usize,
 }
 
 /// Compares `output` (from `evaluator` over `vertices`) with the f64 reference,
@@ -26,9 +29,22 @@ pub fn error_against_reference(
     output: &BatchOutput,
     clamped: bool,
 ) -> ErrorStats {
-    let lighting = evaluator.lighting();
+    error_against(evaluator.lighting(), vertices, output, clamped)
+}
+
+/// Compares `output` over `vertices` with the f64 reference of `lighting` (which may
+/// differ from what produced it: e.g. fitted against exact falloff), clamped or not.
+/// `lighting` must have the output's colour streams (same two-sided and separate
+/// specular switches).
+#[must_use]
+pub fn error_against(
+    lighting: &Lighting,
+    vertices: &VertexArrays,
+    output: &BatchOutput,
+    clamped: bool,
+) -> ErrorStats {
     let separate = lighting.model.separate_specular;
-    let (max, sum_sq, count) = (0..vertices.len())
+    let (max, sum_sq, count, over) = (0..vertices.len())
         .into_par_iter()
         .map(|i| {
             let (p, n) = vertices.vertex(i);
@@ -45,18 +61,20 @@ pub fn error_against_reference(
             }
             let mut max: f64 = 0.0;
             let mut sum_sq = 0.0;
+            let mut over = 0;
             for (got, want) in output.vertex(i).iter().zip(&expected) {
                 for k in 0..4 {
                     let d = (f64::from(got[k]) - want[k]).abs();
                     max = max.max(d);
                     sum_sq += d * d;
+                    over += usize::from(d > 1.0 / 255.0);
                 }
             }
-            (max, sum_sq, expected.len() * 4)
+            (max, sum_sq, expected.len() * 4, over)
         })
         .reduce(
-            || (0.0, 0.0, 0),
-            |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2),
+            || (0.0, 0.0, 0, 0),
+            |a, b| (a.0.max(b.0), a.1 + b.1, a.2 + b.2, a.3 + b.3),
         );
     ErrorStats {
         max,
@@ -66,5 +84,6 @@ pub fn error_against_reference(
             0.0
         },
         count,
+        over_one_step: over,
     }
 }

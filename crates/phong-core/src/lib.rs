@@ -8,6 +8,7 @@
 //!   [`ValidationError`]s that name the parameter.
 //! - [`reference`]: the f64 reference evaluation, written for clarity, including every
 //!   hard case of the model (0^0, cone edge, d = 0, undefined halfway vector, ...).
+//! - [`scalar`]: the same equation in f32, one vertex at a time (for comparison).
 //! - [`batch`]: the fast f32 evaluator over many vertices (structure of arrays,
 //!   vectorised, multi-threaded), specialised to what each light uses.
 //! - [`shadow`]: the shadow matrix and a numerically careful point projection.
@@ -17,10 +18,12 @@
 
 pub mod accuracy;
 pub mod batch;
+pub mod equation;
 pub mod error;
 pub mod fastmath;
 pub mod params;
 pub mod reference;
+pub mod scalar;
 pub mod shadow;
 pub mod workload;
 

@@ -2,6 +2,7 @@
 //! The aspect ratio always comes from the output size.
 
 use glam::{Mat4, Vec3};
+use phong_core::{Light, LightModel, Lighting, Materials};
 use phong_scene::{Bounds, Projection, Scene};
 
 use crate::error::RenderError;
@@ -87,6 +88,34 @@ impl View {
             .inverse()
             .transform_vector3(Vec3::Z)
             .normalize_or(Vec3::Z)
+    }
+
+    /// `lights` moved into eye space (positions and spot directions through the view
+    /// transform, as OpenGL's modelview puts them), with `materials` and `model`: the
+    /// [`Lighting`] whose f64 reference evaluation at eye-space points is what this view's
+    /// pixels should show.
+    #[must_use]
+    pub fn eye_lighting(
+        &self,
+        lights: &[Light],
+        materials: Materials,
+        model: LightModel,
+    ) -> Lighting {
+        let m = self.view_from_world;
+        let lights = lights
+            .iter()
+            .map(|l| Light {
+                position: m * l.position,
+                spot_direction: m.transform_vector3(l.spot_direction),
+                ..*l
+            })
+            .collect();
+        Lighting {
+            model,
+            materials,
+            lights,
+            normalize: true,
+        }
     }
 
     /// Resolves `choice` for `scene` at an output of `width` x `height` pixels.

@@ -60,8 +60,23 @@ pub struct GpuLight {
     pub spot_cos_inner: f32,
     /// Shadow mask slot, or -1.
     pub shadow_slot: i32,
+    /// `sin^2(cutoff)` of the glTF falloff (its cone test without cancellation).
+    pub spot_sin2_cutoff: f32,
+    /// `sin^2(inner cone)` of the glTF falloff.
+    pub spot_sin2_inner: f32,
+    /// Padding to the WGSL struct's 16-byte alignment.
+    pub _pad: [f32; 2],
 }
-const _: () = assert!(size_of::<GpuLight>() == 112);
+const _: () = assert!(size_of::<GpuLight>() == 128);
+
+/// `sin^2` of an angle in degrees, computed in f64 (exactly 1 at 90 degrees).
+fn sin2_deg(degrees: f32) -> f32 {
+    if degrees == 90.0 {
+        1.0
+    } else {
+        f64::from(degrees).to_radians().sin().powi(2) as f32
+    }
+}
 
 impl GpuLight {
     /// The GPU form of a world-space light.
@@ -90,7 +105,7 @@ impl GpuLight {
         if light.specular.truncate() != Vec3::ZERO {
             flags |= LIGHT_SPECULAR;
         }
-        let (mut range, mut spot_cos_inner) = (0.0, 1.0);
+        let (mut range, mut spot_cos_inner, mut spot_sin2_inner) = (0.0, 1.0, 0.0);
         if let Falloff::Gltf {
             range: r,
             inner_cone,
@@ -102,6 +117,7 @@ impl GpuLight {
                 range = r;
             }
             spot_cos_inner = cos_cutoff(f64::from(inner_cone)) as f32;
+            spot_sin2_inner = sin2_deg(inner_cone);
         }
         Self {
             position: position.to_array(),
@@ -120,6 +136,9 @@ impl GpuLight {
             range,
             spot_cos_inner,
             shadow_slot: shadow_slot.map_or(-1, |s| s as i32),
+            spot_sin2_cutoff: sin2_deg(light.spot_cutoff),
+            spot_sin2_inner,
+            _pad: [0.0; 2],
         }
     }
 }

@@ -716,7 +716,7 @@ impl Renderer {
                 glam::Vec3::from_array(
                     bg.truncate()
                         .to_array()
-                        .map(|c| srgb_encode(c.clamp(0.0, 1.0))),
+                        .map(|c| srgb_encode(f64::from(c.clamp(0.0, 1.0))) as f32),
                 )
                 .extend(bg.w)
             } else {
@@ -840,10 +840,20 @@ fn draw_uniform_bytes(plan: &FramePlan) -> Vec<u8> {
 
 /// The sRGB transfer function (IEC 61966-2-1), as the shader applies it.
 #[must_use]
-pub fn srgb_encode(linear: f32) -> f32 {
+pub fn srgb_encode(linear: f64) -> f64 {
     if linear <= 0.003_130_8 {
         linear * 12.92
     } else {
         1.055 * linear.powf(1.0 / 2.4) - 0.055
     }
+}
+
+/// The 8-bit sRGB value (unrounded, in [0, 255]) a linear colour should show as: clamped
+/// to [0, 1], then encoded. What the analytic tests and the report compare pixels with.
+#[must_use]
+pub fn expected_srgb8(linear: glam::DVec3) -> [f64; 3] {
+    linear
+        .clamp(glam::DVec3::ZERO, glam::DVec3::ONE)
+        .to_array()
+        .map(|x| 255.0 * srgb_encode(x))
 }

@@ -145,42 +145,18 @@ fn settings(shading: Shading, model: LightModel) -> RenderSettings {
     }
 }
 
-/// The reference's lighting in eye space: positions and directions through the rigid
-/// view transform, as OpenGL's modelview puts them.
 fn eye_lighting(
     lights: &[Light],
     materials: Materials,
     model: LightModel,
     view: &View,
 ) -> Lighting {
-    let m = view.view_from_world;
-    let lights = lights
-        .iter()
-        .map(|l| {
-            let mut e = *l;
-            e.position = m * l.position;
-            e.spot_direction = m.transform_vector3(l.spot_direction);
-            e
-        })
-        .collect();
-    Lighting {
-        model,
-        materials,
-        lights,
-        normalize: true,
-    }
+    view.eye_lighting(lights, materials, model)
 }
 
 /// Expected 8-bit sRGB value of a linear colour.
 fn encode_linear(c: DVec3) -> [f64; 3] {
-    c.clamp(DVec3::ZERO, DVec3::ONE).to_array().map(|x| {
-        255.0
-            * if x <= 0.003_130_8 {
-                x * 12.92
-            } else {
-                1.055 * x.powf(1.0 / 2.4) - 0.055
-            }
-    })
+    phong_render::renderer::expected_srgb8(c)
 }
 
 /// The reference's pixel value: clamp, colour sum, sRGB encoding, 8 bits.
@@ -299,11 +275,26 @@ fn light_kinds() -> Vec<(&'static str, Light)> {
         },
         ..spot
     };
+    // A 0.05 degree KHR cone from 1000 above: its edge crosses the quad. Subtracting
+    // cosines within f32 rounding of 1 would lose the whole cone here.
+    let narrow_gltf_spot = Light {
+        position: Vec4::new(0.1, 0.0, 1000.0, 1.0),
+        diffuse: Vec4::new(8e5, 8e5, 8e5, 1.0),
+        specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        spot_direction: Vec3::new(0.0002, 0.0001, -1.0),
+        spot_cutoff: 0.05,
+        falloff: Falloff::Gltf {
+            range: None,
+            inner_cone: 0.02,
+        },
+        ..spot
+    };
     vec![
         ("directional", directional),
         ("point with attenuation", point),
         ("spot (cone edge)", spot),
         ("spot with glTF falloff", gltf_spot),
+        ("narrow glTF spot (0.05 degrees)", narrow_gltf_spot),
     ]
 }
 

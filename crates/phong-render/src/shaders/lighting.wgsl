@@ -50,6 +50,9 @@ struct Light {
     spot_cos_inner: f32,
     // Shadow mask slot (layer * 4 + channel), or -1 when the light casts no shadow.
     shadow_slot: i32,
+    // sin^2 of the outer (cutoff) and inner cone angles of the glTF falloff.
+    spot_sin2_cutoff: f32,
+    spot_sin2_inner: f32,
 }
 
 struct Material {
@@ -121,21 +124,31 @@ fn distance_factor(light: Light, d: f32) -> f32 {
     return 1.0;
 }
 
-// The spot factor at cosine c from the axis (1 without a cone).
-fn spot_factor(light: Light, c: f32) -> f32 {
+// The spot factor of a vertex in the unit direction `to_vertex` from the light (1
+// without a cone).
+fn spot_factor(light: Light, to_vertex: vec3f) -> f32 {
     if !HAS_SPOT || (light.flags & LIGHT_SPOT) == 0u {
         return 1.0;
     }
-    if c < light.spot_cos_cutoff {
-        return 0.0;
-    }
+    let c = dot(to_vertex, light.spot_direction);
     if HAS_GLTF_FALLOFF && (light.flags & LIGHT_GLTF_FALLOFF) != 0u {
-        let width = light.spot_cos_inner - light.spot_cos_cutoff;
+        // KHR's t = (c - cos o) / (cos i - cos o) without subtracting cosines near 1
+        // (narrow cones lose every digit that way in f32): with s2 = sin^2 of the angle,
+        // c - cos o = (sin^2 o - s2) / (c + cos o). Outer angles are at most 90 degrees.
+        let side = cross(to_vertex, light.spot_direction);
+        let s2 = dot(side, side);
+        if c <= 0.0 || s2 >= light.spot_sin2_cutoff {
+            return 0.0;
+        }
+        let width = (light.spot_sin2_cutoff - light.spot_sin2_inner) / (light.spot_cos_inner + light.spot_cos_cutoff);
         if width <= 0.0 {
             return 1.0;
         }
-        let t = clamp((c - light.spot_cos_cutoff) / width, 0.0, 1.0);
+        let t = clamp((light.spot_sin2_cutoff - s2) / (c + light.spot_cos_cutoff) / width, 0.0, 1.0);
         return t * t;
+    }
+    if c < light.spot_cos_cutoff {
+        return 0.0;
     }
     return pow_limit(max(c, 0.0), light.spot_exponent);
 }
@@ -156,7 +169,7 @@ fn light_side(light: Light, material: Material, p: vec3f, n: vec3f, to_eye: vec3
         factor = distance_factor(light, distance);
         // At the apex the direction is undefined: inside the cone with factor 1.
         if distance > 0.0 {
-            factor *= spot_factor(light, dot(-l, light.spot_direction));
+            factor *= spot_factor(light, -l);
         }
     }
     if factor == 0.0 {

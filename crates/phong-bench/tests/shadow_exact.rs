@@ -1,91 +1,12 @@
 //! Shadow matrix invariants (section 4 of `lighting-model.md`), the course notes' matrix,
 //! the no-shadow rules of section 5, and the projection's error against exact rational
-//! line-plane intersection on hard cases.
+//! line-plane intersection on hard cases (phong-core's shadow module, tested here beside
+//! the exact oracle of `phong_bench::exact`).
 
 use glam::{DMat4, DVec3, DVec4};
-use num_bigint::BigInt;
-use num_rational::BigRational;
-use num_traits::{Signed, ToPrimitive, Zero};
+use phong_bench::exact::{distance, exact_shadow, stated_bound};
 use phong_core::{PlanarShadow, ShadowError, ShadowLight, shadow_matrix};
 use proptest::prelude::*;
-
-const EPS: f64 = f64::EPSILON / 2.0;
-
-fn rational(x: f64) -> BigRational {
-    BigRational::from_float(x).expect("finite")
-}
-
-/// Exact Cartesian shadow of `x` for the plane and homogeneous light as given, or `None`
-/// where there is none (the rules of section 5), computed in rational arithmetic.
-fn exact_shadow(plane: DVec4, light: DVec4, x: DVec3) -> Option<[BigRational; 3]> {
-    let p: Vec<BigRational> = plane.to_array().iter().map(|&v| rational(v)).collect();
-    let l: Vec<BigRational> = light.to_array().iter().map(|&v| rational(v)).collect();
-    let xs: Vec<BigRational> = x.to_array().iter().map(|&v| rational(v)).collect();
-    let dot_px = &p[0] * &xs[0] + &p[1] * &xs[1] + &p[2] * &xs[2] + &p[3];
-    let dot_pl = &p[0] * &l[0] + &p[1] * &l[1] + &p[2] * &l[2] + &p[3] * &l[3];
-    if dot_pl.is_zero() {
-        return None;
-    }
-    // Heights relative to the light's side: X casts when 0 <= h_X < h_L (point) or h_X >= 0.
-    let zero = BigRational::zero();
-    let oriented_x = if dot_pl.is_negative() {
-        -dot_px.clone()
-    } else {
-        dot_px.clone()
-    };
-    if l[3].is_zero() {
-        if oriented_x < zero {
-            return None;
-        }
-    } else {
-        // Height of the Cartesian light: dot_pl / w.
-        let h_l = &dot_pl / &l[3];
-        let h_l_oriented = if dot_pl.is_negative() {
-            -h_l.clone()
-        } else {
-            h_l.clone()
-        };
-        let h_l_oriented = h_l_oriented.abs();
-        if oriented_x < zero || oriented_x >= h_l_oriented {
-            return None;
-        }
-    }
-    // M X = dot(P, L) X - dot(P, X) L, with X = (x, 1).
-    let hom: Vec<BigRational> = (0..4)
-        .map(|i| {
-            let xi = if i < 3 {
-                xs[i].clone()
-            } else {
-                BigRational::from_integer(BigInt::from(1))
-            };
-            &dot_pl * xi - &dot_px * &l[i]
-        })
-        .collect();
-    Some([&hom[0] / &hom[3], &hom[1] / &hom[3], &hom[2] / &hom[3]])
-}
-
-fn distance(a: DVec3, exact: &[BigRational; 3]) -> f64 {
-    let mut sum = 0.0;
-    for (k, e) in exact.iter().enumerate() {
-        let diff = rational(a[k]) - e;
-        let d = diff.to_f64().expect("representable");
-        sum += d * d;
-    }
-    sum.sqrt()
-}
-
-/// The bound stated in the module documentation of `phong_core::shadow`:
-/// `16 eps kappa (|X| + |L| + |D| + |S|)` with `kappa = 1 + |X - L| / n.(L - X)` for a
-/// point light and `1 + 1 / n.l` for a directional one (`|L|` is 0 for a directional light).
-fn stated_bound(shadow: &PlanarShadow, x: DVec3, s: DVec3) -> f64 {
-    let plane = shadow.plane();
-    let n = plane.truncate();
-    let (light_size, kappa) = match shadow.light() {
-        ShadowLight::Point(l) => (l.length(), 1.0 + (x - l).length() / n.dot(l - x)),
-        ShadowLight::Directional(_) => (0.0, 1.0 + 1.0 / shadow.light_height()),
-    };
-    16.0 * EPS * kappa * (x.length() + light_size + plane.w.abs() + s.length())
-}
 
 fn check_against_exact(plane: DVec4, light: DVec4, x: DVec3) -> Result<(), String> {
     let shadow = PlanarShadow::new(plane, light).map_err(|e| e.to_string())?;
