@@ -462,7 +462,11 @@ pub fn khr_cone_narrow(points: usize) -> Study {
                loses every digit below about 0.1 degree; phong's shader uses `sin^2 = \
                |l x axis|^2`, which has no cancellation. The third curve is the GL fit's \
                own error (cos^e cannot follow a cone narrower than the exponent cap of \
-               128 allows)."
+               128 allows). The fourth is the f32 batch evaluator on that fitted GL spot \
+               against the f64 reference (clamped colour, vertices from the axis to 1.2 x \
+               the cutoff): its cone test compares sin^2 of the angle for cutoffs below 60 \
+               degrees (the cosine of a 0.01 degree cutoff rounds to 1 in f32, which lost \
+               the whole cone before), and the GPU shader does the same."
             .to_owned(),
         x_label: "outer cone angle (degrees)".to_owned(),
         y_label: "max |factor - exact| (1 = full light)".to_owned(),

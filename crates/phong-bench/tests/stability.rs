@@ -81,6 +81,12 @@ fn narrow_khr_cones_stay_exact_in_f32_with_the_sine_formulation() {
         "{}",
         max_of(&s, cone_names::STABLE)
     );
+    // The batch evaluator's sin^2 cone test keeps fitted GL spots of every width.
+    assert!(
+        max_of(&s, cone_names::BATCH_GL) < 1e-4,
+        "{}",
+        max_of(&s, cone_names::BATCH_GL)
+    );
     // The naive form loses the cone entirely at 0.01 degree.
     assert!(curve(&s, cone_names::NAIVE).points[0].1 > 0.5);
 }

@@ -259,6 +259,12 @@ struct PreparedLight {
     /// Negated unit spot axis: `c = dot(L, neg_axis)`.
     neg_axis: [f32; 3],
     cos_cutoff: f32,
+    /// `sin^2(cutoff)`, for the cone test of narrow cones.
+    sin2_cutoff: f32,
+    /// Cutoff below [`NARROW_CONE_DEG`]: the cone test compares `sin^2` of the angle
+    /// (`|L x axis|^2`, no cancellation) instead of its cosine, which rounds to 1 in f32
+    /// for cones narrower than about 0.014 degrees.
+    narrow_cone: bool,
     /// How the spot exponent is applied.
     spot_power: PowerPlan,
     sides: [SideProducts; 2],
@@ -596,8 +602,24 @@ fn prepare_light(
         } else {
             -2.0
         },
+        sin2_cutoff: sin2_deg(light.spot_cutoff),
+        narrow_cone: spot && light.spot_cutoff < NARROW_CONE_DEG,
         spot_power: PowerPlan::new(if spot { light.spot_exponent } else { 0.0 }),
         sides,
+    }
+}
+
+/// Spot cutoffs below this many degrees are tested by `sin^2` (well conditioned near the
+/// axis), the others by the cosine (well conditioned near 90 degrees).
+pub const NARROW_CONE_DEG: f32 = 60.0;
+
+/// `sin^2` of an angle in degrees, computed in f64.
+#[must_use]
+pub fn sin2_deg(degrees: f32) -> f32 {
+    if degrees == 90.0 {
+        1.0
+    } else {
+        f64::from(degrees).to_radians().sin().powi(2) as f32
     }
 }
 
@@ -983,10 +1005,20 @@ fn light_loop<
             *v = v.max(0.0);
         }
         pow_block::<FMA>(&mut spot, light.spot_power);
+        let (narrow, sin2_cut) = (light.narrow_cone, light.sin2_cutoff);
         for i in 0..BLOCK {
+            let inside = if narrow {
+                // sin^2 of the angle to the axis: |L x axis|^2.
+                let cx = l[1][i] * sz - l[2][i] * sy;
+                let cy = l[2][i] * sx - l[0][i] * sz;
+                let cz = l[0][i] * sy - l[1][i] * sx;
+                cosine[i] > 0.0 && dot3::<FMA>(cx, cy, cz, cx, cy, cz) <= sin2_cut
+            } else {
+                cosine[i] >= cos_cut
+            };
             factor[i] *= if dist2[i] == 0.0 {
                 1.0
-            } else if cosine[i] >= cos_cut {
+            } else if inside {
                 spot[i]
             } else {
                 0.0

@@ -3,6 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec4, Mat3, Mat4, Vec3, Vec4};
+use phong_core::batch::sin2_deg;
 use phong_core::reference::cos_cutoff;
 use phong_core::{Falloff, Light, Material};
 
@@ -68,15 +69,6 @@ pub struct GpuLight {
     pub _pad: [f32; 2],
 }
 const _: () = assert!(size_of::<GpuLight>() == 128);
-
-/// `sin^2` of an angle in degrees, computed in f64 (exactly 1 at 90 degrees).
-fn sin2_deg(degrees: f32) -> f32 {
-    if degrees == 90.0 {
-        1.0
-    } else {
-        f64::from(degrees).to_radians().sin().powi(2) as f32
-    }
-}
 
 impl GpuLight {
     /// The GPU form of a world-space light.

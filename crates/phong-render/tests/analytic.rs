@@ -289,8 +289,23 @@ fn light_kinds() -> Vec<(&'static str, Light)> {
         },
         ..spot
     };
+    // A 0.01 degree GL cone from 1000 above: cos(cutoff) rounds to 1 in f32, so only a
+    // sin^2 test of the angle keeps the cone.
+    let narrow_gl_spot = Light {
+        position: Vec4::new(-0.1, 0.05, 1000.0, 1.0),
+        diffuse: Vec4::ONE,
+        specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        spot_direction: Vec3::new(0.0001, -0.0001, -1.0),
+        spot_cutoff: 0.01,
+        spot_exponent: 128.0,
+        constant_attenuation: 1.0,
+        linear_attenuation: 0.0,
+        quadratic_attenuation: 0.0,
+        ..spot
+    };
     vec![
         ("directional", directional),
+        ("narrow GL spot (0.01 degrees)", narrow_gl_spot),
         ("point with attenuation", point),
         ("spot (cone edge)", spot),
         ("spot with glTF falloff", gltf_spot),

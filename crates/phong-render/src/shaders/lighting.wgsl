@@ -147,7 +147,14 @@ fn spot_factor(light: Light, to_vertex: vec3f) -> f32 {
         let t = clamp((light.spot_sin2_cutoff - s2) / (c + light.spot_cos_cutoff) / width, 0.0, 1.0);
         return t * t;
     }
-    if c < light.spot_cos_cutoff {
+    // Narrow cones (cos(cutoff) > 0.5, below 60 degrees) are tested by sin^2 of the angle,
+    // whose f32 rounding is relative; the cosine rounds to 1 near the axis.
+    if light.spot_cos_cutoff > 0.5 {
+        let side = cross(to_vertex, light.spot_direction);
+        if c <= 0.0 || dot(side, side) > light.spot_sin2_cutoff {
+            return 0.0;
+        }
+    } else if c < light.spot_cos_cutoff {
         return 0.0;
     }
     return pow_limit(max(c, 0.0), light.spot_exponent);
