@@ -241,6 +241,29 @@ pub fn section(
         rows,
         ..Section::default()
     };
+    let mut findings = String::from("Measured in this run:\n\n");
+    for case in crate::cases(&section) {
+        let row = |v: &str| crate::find_row(&section, &case, v);
+        let simd2 = row("f32 SIMD batch, 2 threads");
+        let rate = |r: Option<&Row>| r.and_then(|r| r.rate);
+        if let (Some(fast), Some(reference), Some(scalar)) = (
+            rate(simd2),
+            rate(row("f64 reference, 1 thread")),
+            rate(row("f32 scalar, 1 thread")),
+        ) {
+            let one = rate(row("f32 SIMD batch, 1 thread")).unwrap_or(fast);
+            findings.push_str(&format!(
+                "- {case}: the SIMD batch on 2 threads evaluates {:.1}x as fast as the f64 \
+                 reference and {:.1}x as fast as the f32 scalar code ({:.2}x from the \
+                 second thread), with a max error of {:.2e}/255.\n",
+                fast / reference,
+                fast / scalar,
+                fast / one,
+                simd2.and_then(|r| r.error).map_or(0.0, |e| e.max * 255.0)
+            ));
+        }
+    }
+    section.findings = findings;
     section.plots.push(crate::pareto_plot(
         &section,
         "cpu_time_vs_error",

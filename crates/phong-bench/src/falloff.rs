@@ -224,6 +224,33 @@ pub fn section(
         rows,
         ..Section::default()
     };
+    let mut findings = String::from("Measured in this run:\n\n");
+    for case in crate::cases(&section)
+        .iter()
+        .filter(|c| c.contains("CPU") || c.contains("GPU"))
+    {
+        let fit = section
+            .rows
+            .iter()
+            .find(|r| &r.case == case && r.variant.starts_with("GL fit"));
+        let exact = section
+            .rows
+            .iter()
+            .find(|r| &r.case == case && r.variant.starts_with("exact"));
+        if let (Some(ratio), Some(f), Some(e)) = (
+            crate::time_ratio(exact, fit),
+            fit.and_then(|r| r.error),
+            exact.and_then(|r| r.error),
+        ) {
+            findings.push_str(&format!(
+                "- {case}: the exact terms take {ratio:.2}x the fit's time; max error {:.1}/255 \
+                 with the fit, {:.2}/255 exact.\n",
+                f.max * 255.0,
+                e.max * 255.0
+            ));
+        }
+    }
+    section.findings = findings;
     let cone_points: Vec<(f64, f64)> = section
         .rows
         .iter()
@@ -318,7 +345,7 @@ fn cpu_cost(
             over_one_step: stats.over_one_step as f64 / stats.count.max(1) as f64,
             count: stats.count,
         });
-        row.note = "error in colour units".to_owned();
+        row.note = "error in colour units; the CPU batch does not cull at the range".to_owned();
         rows.push(row);
     }
     Ok(rows)

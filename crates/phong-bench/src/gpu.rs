@@ -335,7 +335,30 @@ pub fn shading_section(
             guides: vec![(crate::stats::ONE_STEP, "1/255".to_owned())],
         });
     }
+    let mut findings = String::from("Measured in this run:\n\n");
+    for plot in plots
+        .iter()
+        .filter(|p| p.file_stem.starts_with("shading_error"))
+    {
+        let first = |k: usize| {
+            plot.series[k]
+                .points
+                .iter()
+                .find(|p| p.1 <= crate::stats::ONE_STEP)
+                .map_or_else(
+                    || "no tessellation measured".to_owned(),
+                    |p| format!("{:.0} triangles", p.0),
+                )
+        };
+        findings.push_str(&format!(
+            "- {}: the max error first falls to 1/255 at {} per vertex and at {} per fragment.\n",
+            plot.file_stem.trim_start_matches("shading_error_"),
+            first(0),
+            first(1)
+        ));
+    }
     Ok(Section {
+        findings,
         id: "gpu-shading",
         title: "GPU shading: per vertex against per fragment".to_owned(),
         text: "One unit sphere (UV-tessellated, 2 x rings x segments triangles), one \
@@ -465,6 +488,16 @@ pub fn pipeline_section(
         rows: spec_rows,
         ..Section::default()
     };
+    let mut findings = String::from("Measured in this run:\n\n");
+    for case in crate::cases(&specialisation) {
+        let row = |v: &str| crate::find_row(&specialisation, &case, v);
+        if let Some(ratio) = crate::time_ratio(row("generic"), row("specialised")) {
+            findings.push_str(&format!(
+                "- {case}: the generic pipeline takes {ratio:.2}x the specialised one's frame time.\n"
+            ));
+        }
+    }
+    specialisation.findings = findings;
     specialisation.plots.push(crate::pareto_plot(
         &specialisation,
         "specialisation_time_vs_error",
@@ -525,6 +558,29 @@ pub fn pipeline_section(
         rows: cull_rows,
         ..Section::default()
     };
+    let exact = culling.rows.first().and_then(|r| r.time);
+    let best = culling
+        .rows
+        .iter()
+        .filter(|r| r.error.is_some_and(|e| e.max <= crate::stats::ONE_STEP))
+        .filter_map(|r| Some((r, r.time?)))
+        .min_by(|a, b| a.1.median_s.total_cmp(&b.1.median_s));
+    if let (Some(exact), Some((row, time))) = (exact, best) {
+        // Overlapping run ranges: the saving is not told apart from the machine's noise.
+        let distinct = time.max_s < exact.min_s;
+        culling.findings = format!(
+            "Measured in this run: the fastest threshold whose max error stays within 1/255 \
+             is {} at {:.0}% of the exact frame time ({}). Each culled light may add up to \
+             the threshold, so with many lights the error grows well past it.",
+            row.variant.trim_start_matches("threshold "),
+            100.0 * time.median_s / exact.median_s,
+            if distinct {
+                "every run faster than every exact run"
+            } else {
+                "the runs' ranges overlap: not told apart from the noise of this machine"
+            }
+        );
+    }
     culling.plots.push(crate::pareto_plot(
         &culling,
         "culling_time_vs_error",

@@ -337,6 +337,33 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     front
 }
 
+/// The row of `section` with this case and variant.
+#[must_use]
+pub fn find_row<'a>(section: &'a Section, case: &str, variant: &str) -> Option<&'a Row> {
+    section
+        .rows
+        .iter()
+        .find(|r| r.case == case && r.variant == variant)
+}
+
+/// The distinct cases of `section`, in order.
+#[must_use]
+pub fn cases(section: &Section) -> Vec<String> {
+    let mut cases: Vec<String> = Vec::new();
+    for r in &section.rows {
+        if !cases.contains(&r.case) {
+            cases.push(r.case.clone());
+        }
+    }
+    cases
+}
+
+/// Median time of `a` over median time of `b`, where both are timed.
+#[must_use]
+pub fn time_ratio(a: Option<&Row>, b: Option<&Row>) -> Option<f64> {
+    Some(a?.time?.median_s / b?.time?.median_s)
+}
+
 /// How [`pareto_plot`] groups a section's rows into series.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum GroupBy {
@@ -347,7 +374,9 @@ pub enum GroupBy {
 }
 
 /// A time-against-error plot of `section`: x from `x_of`, y the max error, series
-/// grouped by `group`, and the Pareto front of all points.
+/// grouped by `group`. Each case's Pareto front (the variants no other variant of the
+/// case beats on both time and error) is drawn as a thin line: in its series' colour
+/// when grouped by case, in grey when grouped by variant.
 pub fn pareto_plot(
     section: &Section,
     file_stem: &str,
@@ -356,6 +385,7 @@ pub fn pareto_plot(
     x_label: &str,
     group: GroupBy,
 ) -> Plot {
+    let point = |r: &Row| Some((x_of(r)?, r.error?.max));
     let key = |r: &Row| match group {
         GroupBy::Case => r.case.clone(),
         GroupBy::Variant => r.variant.clone(),
@@ -366,30 +396,49 @@ pub fn pareto_plot(
             keys.push(key(r));
         }
     }
-    let mut all = Vec::new();
+    let front_of = |case: &str| {
+        let points: Vec<(f64, f64)> = section
+            .rows
+            .iter()
+            .filter(|r| r.case == case)
+            .filter_map(point)
+            .collect();
+        pareto_front(&points)
+    };
     let mut series = Vec::new();
     for k in keys {
         let (mut points, mut labels) = (Vec::new(), Vec::new());
         for r in section.rows.iter().filter(|r| key(r) == k) {
-            let (Some(x), Some(e)) = (x_of(r), r.error) else {
-                continue;
-            };
-            points.push((x, e.max));
+            let Some(p) = point(r) else { continue };
+            points.push(p);
             if group == GroupBy::Case {
                 labels.push(r.variant.clone());
             }
         }
-        all.extend(points.iter().copied());
         if !points.is_empty() {
-            series.push(Series::markers(k, points, labels));
+            let mut s = Series::markers(k.clone(), points, labels);
+            if group == GroupBy::Case {
+                s.front = front_of(&k);
+            }
+            series.push(s);
         }
     }
-    series.push(Series::line("Pareto front", pareto_front(&all)));
+    if group == GroupBy::Variant {
+        for case in cases(section) {
+            let front = front_of(&case);
+            if front.len() > 1 {
+                series.push(Series {
+                    front,
+                    ..Series::markers(format!("Pareto front: {case}"), Vec::new(), Vec::new())
+                });
+            }
+        }
+    }
     Plot {
         file_stem: file_stem.to_owned(),
         title: title.to_owned(),
         x_label: x_label.to_owned(),
-        y_label: "max error (colour units)".to_owned(),
+        y_label: "max error (colour units; 0 drawn a decade below the smallest)".to_owned(),
         series,
         guides: vec![(stats::ONE_STEP, "1/255".to_owned())],
     }

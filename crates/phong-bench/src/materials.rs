@@ -204,8 +204,7 @@ pub fn section(
                the importer's 33 x 33 grid of light and view directions (polar angles up \
                to 60 degrees), linear RGB, unclamped (the reference's highlight of smooth \
                materials far exceeds 1). Per group: max is the largest difference of \
-               any material, RMS the RMS over materials of each material's RMS error, \
-               'over 1/255' the fraction of materials whose RMS error exceeds 1/255. \
+               any material, RMS the RMS over materials of each material's RMS error. \
                Times are per material. Real models: the materials' factors (their \
                textures modulate these per texel)."
             .to_owned(),
@@ -213,6 +212,19 @@ pub fn section(
         rows,
         ..Section::default()
     };
+    let mut findings = String::from("Measured in this run (lowest RMS error per group):\n\n");
+    for case in crate::cases(&section) {
+        let best = section
+            .rows
+            .iter()
+            .filter(|r| r.case == case && !r.variant.starts_with("phong's choice"))
+            .filter_map(|r| Some((r, r.error?.rms)))
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((row, rms)) = best {
+            findings.push_str(&format!("- {case}: {} (RMS {rms:.3e}).\n", row.variant));
+        }
+    }
+    section.findings = findings;
     section.plots.push(crate::pareto_plot(
         &section,
         "materials_time_vs_error",

@@ -14,6 +14,8 @@ pub struct Series {
     pub labels: Vec<String>,
     /// Join the points with a line (otherwise markers only).
     pub line: bool,
+    /// A thin line in the series' colour through these points (its Pareto front).
+    pub front: Vec<(f64, f64)>,
 }
 
 impl Series {
@@ -25,6 +27,7 @@ impl Series {
             points,
             labels: Vec::new(),
             line: true,
+            front: Vec::new(),
         }
     }
 
@@ -36,6 +39,7 @@ impl Series {
             points,
             labels,
             line: false,
+            front: Vec::new(),
         }
     }
 }
@@ -81,17 +85,24 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-/// The axis range of positive finite values, widened to whole decades; `floor` stands in
-/// for zeros.
+/// The axis range of the positive finite values, widened to whole decades and one
+/// decade below the smallest (where zeros are drawn); `(floor, 10 floor)` without any.
 fn log_range(values: impl Iterator<Item = f64>, floor: f64) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    let mut zeros = false;
     for v in values.filter(|v| v.is_finite()) {
-        let v = v.max(floor);
+        if v <= 0.0 {
+            zeros = true;
+            continue;
+        }
         lo = lo.min(v);
         hi = hi.max(v);
     }
     if !lo.is_finite() || hi <= 0.0 {
         return (floor, floor * 10.0);
+    }
+    if zeros {
+        lo /= 10.0;
     }
     let lo = 10f64.powf(lo.log10().floor());
     let hi = 10f64.powf(hi.log10().ceil()).max(lo * 10.0);
@@ -164,6 +175,19 @@ impl Plot {
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
                 .map(clamp)
                 .collect();
+            if series.front.len() > 1 {
+                chart
+                    .draw_series(LineSeries::new(
+                        series.front.iter().copied().map(clamp),
+                        if series.points.is_empty() {
+                            BLACK.mix(0.35)
+                        } else {
+                            colour.mix(0.6)
+                        }
+                        .stroke_width(1),
+                    ))
+                    .map_err(|e| err(&e))?;
+            }
             if series.line {
                 chart
                     .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
@@ -173,7 +197,7 @@ impl Plot {
                 chart
                     .draw_series(points.iter().map(|&p| Circle::new(p, 3, colour.filled())))
                     .map_err(|e| err(&e))?;
-            } else {
+            } else if !points.is_empty() {
                 chart
                     .draw_series(points.iter().enumerate().map(|(i, &p)| {
                         let label = series.labels.get(i).cloned().unwrap_or_default();
@@ -219,5 +243,7 @@ mod tests {
         assert!(svg.starts_with("<svg"), "{}", &svg[..svg.len().min(200)]);
         assert!(svg.contains("1/255") && svg.contains("zero"));
         assert_eq!(log_range([0.5, 30.0].into_iter(), 1e-9), (0.1, 100.0));
+        assert_eq!(log_range([0.0, 0.5].into_iter(), 1e-9), (0.01, 1.0));
+        assert_eq!(log_range([0.0].into_iter(), 1e-9), (1e-9, 1e-8));
     }
 }
