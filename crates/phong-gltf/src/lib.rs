@@ -27,6 +27,7 @@ pub mod inspect;
 pub mod light;
 mod material;
 mod source;
+pub use source::decode_texture;
 
 use std::collections::HashSet;
 use std::path::Path;
@@ -202,7 +203,7 @@ pub fn import_slice(
     // Every camera and light of the file, placed ones updated by the traversal below.
     scene.cameras = document
         .cameras()
-        .map(|c| convert_camera(&c, Mat4::IDENTITY, false))
+        .map(|c| convert_camera(document, &c, &mut report.warnings))
         .collect();
     let sources: Vec<(Option<String>, PunctualSource, Option<phong_core::Light>)> = document
         .lights()
@@ -681,9 +682,14 @@ fn visit(
                     "camera {}: placed by several nodes; node {index} adds another",
                     camera.index()
                 ));
-                scene.cameras.push(convert_camera(&camera, world, true));
+                let placed = Camera {
+                    world_from_camera: world,
+                    ..slot.clone()
+                };
+                scene.cameras.push(placed);
             } else {
-                *slot = convert_camera(&camera, world, true);
+                slot.world_from_camera = world;
+                slot.placed = true;
             }
         }
     }
@@ -715,26 +721,54 @@ fn visit(
     Ok(())
 }
 
-fn convert_camera(camera: &gltf::Camera<'_>, world: Mat4, placed: bool) -> Camera {
-    let projection = match camera.projection() {
-        gltf::camera::Projection::Perspective(p) => Projection::Perspective {
-            yfov: p.yfov(),
-            aspect_ratio: p.aspect_ratio(),
-            znear: p.znear(),
-            zfar: p.zfar(),
-        },
-        gltf::camera::Projection::Orthographic(o) => Projection::Orthographic {
-            xmag: o.xmag(),
-            ymag: o.ymag(),
-            znear: o.znear(),
-            zfar: o.zfar(),
-        },
+/// The projection a camera gets when its projection object is missing (the `gltf`
+/// crate's accessor would panic): a 45 degree perspective, znear 0.01, no far plane.
+const FALLBACK_PROJECTION: Projection = Projection::Perspective {
+    yfov: std::f32::consts::FRAC_PI_4,
+    aspect_ratio: None,
+    znear: 0.01,
+    zfar: None,
+};
+
+/// The camera from its JSON (read directly: `gltf::Camera::projection` unwraps a missing
+/// `type` or projection object), unplaced. A missing projection gets
+/// [`FALLBACK_PROJECTION`] and a warning.
+fn convert_camera(
+    document: &gltf::Document,
+    camera: &gltf::Camera<'_>,
+    warnings: &mut Vec<String>,
+) -> Camera {
+    use gltf::json::camera::Type;
+    use gltf::json::validation::Checked;
+    let json = &document.as_json().cameras[camera.index()];
+    let projection = match (&json.type_, &json.perspective, &json.orthographic) {
+        (Checked::Valid(Type::Perspective), Some(p), _) => Some(Projection::Perspective {
+            yfov: p.yfov,
+            aspect_ratio: p.aspect_ratio,
+            znear: p.znear,
+            zfar: p.zfar,
+        }),
+        (Checked::Valid(Type::Orthographic), _, Some(o)) => Some(Projection::Orthographic {
+            xmag: o.xmag,
+            ymag: o.ymag,
+            znear: o.znear,
+            zfar: o.zfar,
+        }),
+        _ => None,
     };
+    let projection = projection.unwrap_or_else(|| {
+        warnings.push(format!(
+            "camera {}: its type has no matching perspective or orthographic object; \
+             using a 45 degree perspective",
+            camera.index()
+        ));
+        FALLBACK_PROJECTION
+    });
     Camera {
         name: camera.name().map(str::to_owned),
         projection,
-        world_from_camera: world,
-        placed,
+        world_from_camera: Mat4::IDENTITY,
+        placed: false,
     }
 }
 

@@ -293,7 +293,16 @@ fn decode_image(
     } else {
         return Err("it has neither a uri nor a bufferView".to_owned());
     };
-    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+    decode_texture(&bytes, limits)
+}
+
+/// A reader of encoded image `bytes` (format guessed from the content) whose
+/// allocations are bounded by `limits`.
+fn bounded_reader<'a>(
+    bytes: &'a [u8],
+    limits: &Limits,
+) -> Result<image::ImageReader<std::io::Cursor<&'a [u8]>>, String> {
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| format!("cannot read its format: {e}"))?;
     let mut image_limits = image::Limits::default();
@@ -302,7 +311,15 @@ fn decode_image(
     image_limits.max_image_height = Some(side.min(1 << 16));
     image_limits.max_alloc = Some(limits.max_image_texels.saturating_mul(8));
     reader.limits(image_limits);
-    let (width, height) = reader
+    Ok(reader)
+}
+
+/// Decodes an encoded texture (PNG or JPEG) to RGBA8: width, height, texels. The header's
+/// size is checked against `limits.max_image_texels` before anything is decoded, and the
+/// decoder's allocations are bounded, so a hostile image costs at most about
+/// `8 * max_image_texels` bytes.
+pub fn decode_texture(bytes: &[u8], limits: &Limits) -> Result<(u32, u32, Vec<u8>), String> {
+    let (width, height) = bounded_reader(bytes, limits)?
         .into_dimensions()
         .map_err(|e| format!("cannot decode it: {e}"))?;
     if u64::from(width) * u64::from(height) > limits.max_image_texels {
@@ -311,13 +328,7 @@ fn decode_image(
             limits.max_image_texels
         ));
     }
-    let mut reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
-        .with_guessed_format()
-        .map_err(|e| format!("cannot read its format: {e}"))?;
-    let mut image_limits = image::Limits::default();
-    image_limits.max_alloc = Some(limits.max_image_texels.saturating_mul(8));
-    reader.limits(image_limits);
-    let decoded = reader
+    let decoded = bounded_reader(bytes, limits)?
         .decode()
         .map_err(|e| format!("cannot decode it: {e}"))?;
     let rgba = decoded.into_rgba8();

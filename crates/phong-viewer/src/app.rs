@@ -111,8 +111,15 @@ struct App {
     frame_ms: f32,
     /// Frame times since the scene loaded (reported on exit with --frames).
     frame_times: Vec<f32>,
+    /// Where this scene's unsaved edits are autosaved (`None`: no state folder).
+    autosave_file: Option<PathBuf>,
+    /// The edits last autosaved, and when.
+    autosaved: Option<(Edits, Instant)>,
     result: Result<(), ViewerError>,
 }
+
+/// Least time between two autosaves.
+const AUTOSAVE_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
 
 /// The bundled default scene (`assets/scenes/default.gltf`), built in so that plain
 /// `phong` opens it from any folder.
@@ -151,6 +158,8 @@ impl App {
             screenshot: None,
             frame_ms: 0.0,
             frame_times: Vec::new(),
+            autosave_file: None,
+            autosaved: None,
             result: Ok(()),
             options,
         };
@@ -201,6 +210,14 @@ impl App {
                     .extend(warnings.into_iter().map(|w| format!("warning: {w}")));
                 state.messages.push(format!("opened {}", path.display()));
                 self.state = state;
+                let scene_path = (path != Path::new(DEFAULT_SCENE_NAME)).then_some(path.as_path());
+                self.autosave_file =
+                    crate::autosave::folder().map(|f| crate::autosave::file_in(&f, scene_path));
+                self.autosaved = None;
+                self.ui_state.restore_offer = self
+                    .autosave_file
+                    .clone()
+                    .filter(|f| f.exists() && self.options.frames.is_none());
                 self.ui_state.recent.retain(|p| p != &path);
                 self.ui_state.recent.insert(0, path.clone());
                 self.ui_state.recent.truncate(10);
@@ -432,6 +449,7 @@ impl App {
         match phong_convert::convert(&scene, &input, &output, self.ui_state.overwrite) {
             Ok(files) => {
                 self.state.dirty = false;
+                self.forget_autosave();
                 self.state.messages.push(format!(
                     "saved {}",
                     files
@@ -442,6 +460,73 @@ impl App {
                 ));
             }
             Err(e) => self.state.messages.push(format!("not saved: {e}")),
+        }
+    }
+
+    /// Removes this scene's autosave (its edits were saved or knowingly dropped).
+    fn forget_autosave(&mut self) {
+        if let Some(file) = &self.autosave_file {
+            crate::autosave::remove(file);
+        }
+        self.autosaved = None;
+    }
+
+    /// Writes the unsaved edits to the autosave file when they changed since the last
+    /// autosave, at most once per [`AUTOSAVE_INTERVAL`]; otherwise wakes the event loop
+    /// when the next one is due.
+    fn autosave_tick(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(file) = self.autosave_file.clone() else {
+            return;
+        };
+        let pending = self.state.dirty
+            && self
+                .autosaved
+                .as_ref()
+                .is_none_or(|(edits, _)| edits != &self.state.edits);
+        if !pending {
+            return;
+        }
+        let due = self
+            .autosaved
+            .as_ref()
+            .map_or(Instant::now(), |(_, at)| *at + AUTOSAVE_INTERVAL);
+        if Instant::now() < due {
+            event_loop.set_control_flow(ControlFlow::WaitUntil(due));
+            return;
+        }
+        event_loop.set_control_flow(ControlFlow::Wait);
+        if let Err(e) = crate::autosave::write(&file, &self.state.edits) {
+            self.state.messages.push(format!("autosave failed: {e}"));
+            // Do not retry every frame: the next change tries again.
+        }
+        self.autosaved = Some((self.state.edits.clone(), Instant::now()));
+    }
+
+    fn restore_autosave(&mut self) {
+        let Some(file) = self.autosave_file.clone() else {
+            return;
+        };
+        match crate::autosave::read(&file, &self.state.scene) {
+            Ok(edits) => {
+                self.state.edit(|e| *e = edits);
+                self.state.messages.push(format!(
+                    "restored the edits autosaved in {}",
+                    file.display()
+                ));
+            }
+            Err(e) => self
+                .state
+                .messages
+                .push(format!("the autosaved edits cannot be restored: {e}")),
+        }
+    }
+
+    /// Opens `path`, first asking when that would drop unsaved edits.
+    fn open_asking(&mut self, path: PathBuf) {
+        if self.state.dirty && self.options.frames.is_none() {
+            self.ui_state.confirm_open = Some(path);
+        } else {
+            self.open(path);
         }
     }
 
@@ -491,12 +576,21 @@ impl App {
         }
         for action in actions {
             match action {
-                Action::Open(path) => self.open(path),
+                Action::Open(path) => self.open_asking(path),
+                Action::OpenDiscarding(path) => {
+                    self.forget_autosave();
+                    self.open(path);
+                }
+                Action::RestoreAutosave => self.restore_autosave(),
+                Action::DiscardAutosave => self.forget_autosave(),
                 Action::SaveJson(path) => self.save(&path, false),
                 Action::ExportGltf(path) => self.save(&path, true),
                 Action::Snapshot => self.snapshot(None),
                 Action::SnapshotAt(w, h) => self.snapshot(Some((w, h))),
-                Action::QuitDiscarding => event_loop.exit(),
+                Action::QuitDiscarding => {
+                    self.forget_autosave();
+                    event_loop.exit();
+                }
             }
         }
         // --frames N --screenshot: count frames once the scene is there.
@@ -662,7 +756,14 @@ impl ApplicationHandler for App {
                     painter.on_window_resized(egui::ViewportId::ROOT, w, h);
                 }
             }
-            WindowEvent::DroppedFile(path) => self.open(path),
+            WindowEvent::DroppedFile(path) => self.open_asking(path),
+            // The window was destroyed under us (not closed through the window manager):
+            // nothing more can be drawn or asked; the autosave keeps any unsaved edits.
+            WindowEvent::Destroyed => {
+                self.window = None;
+                event_loop.exit();
+                return;
+            }
             WindowEvent::RedrawRequested => {
                 let size = window.inner_size();
                 if size.width > 0 && size.height > 0 {
@@ -677,7 +778,8 @@ impl ApplicationHandler for App {
         }
     }
 
-    fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        self.autosave_tick(event_loop);
         if self.loader.is_some()
             && let Some(w) = &self.window
         {

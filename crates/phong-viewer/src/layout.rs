@@ -24,6 +24,12 @@ pub enum Action {
     SnapshotAt(u32, u32),
     /// Quit even with unsaved edits.
     QuitDiscarding,
+    /// Open this file, dropping the unsaved edits.
+    OpenDiscarding(PathBuf),
+    /// Take the autosaved edits of an earlier session.
+    RestoreAutosave,
+    /// Delete the autosaved edits of an earlier session.
+    DiscardAutosave,
 }
 
 /// UI-only state: text fields and dialogs.
@@ -37,6 +43,10 @@ pub struct UiState {
     pub recent: Vec<PathBuf>,
     /// The "unsaved edits" question is showing.
     pub confirm_quit: bool,
+    /// The "unsaved edits: open this file anyway?" question is showing.
+    pub confirm_open: Option<PathBuf>,
+    /// An earlier session's autosave of this scene is offered (its file).
+    pub restore_offer: Option<PathBuf>,
     /// Replace existing files when saving (asked for explicitly).
     pub overwrite: bool,
     /// The size of "Snapshot at this size".
@@ -200,6 +210,48 @@ pub fn ui(
                     }
                     if ui.button("Keep editing").clicked() {
                         ui_state.confirm_quit = false;
+                    }
+                });
+            });
+    }
+    if let Some(path) = ui_state.confirm_open.clone() {
+        egui::Window::new("Unsaved edits ")
+            .collapsible(false)
+            .resizable(false)
+            .show(&ctx, |ui| {
+                ui.label(format!(
+                    "The scene has edits that are not saved. Open {} anyway?",
+                    path.display()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Open without saving").clicked() {
+                        ui_state.confirm_open = None;
+                        actions.push(Action::OpenDiscarding(path.clone()));
+                    }
+                    if ui.button("Keep editing").clicked() {
+                        ui_state.confirm_open = None;
+                    }
+                });
+            });
+    }
+    if let Some(file) = ui_state.restore_offer.clone() {
+        egui::Window::new("Autosaved edits")
+            .collapsible(false)
+            .resizable(false)
+            .show(&ctx, |ui| {
+                ui.label(format!(
+                    "Edits of this scene from an earlier session were not saved; phong kept \
+                     them in {}.",
+                    file.display()
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Restore them").clicked() {
+                        ui_state.restore_offer = None;
+                        actions.push(Action::RestoreAutosave);
+                    }
+                    if ui.button("Discard them").clicked() {
+                        ui_state.restore_offer = None;
+                        actions.push(Action::DiscardAutosave);
                     }
                 });
             });

@@ -11,6 +11,7 @@
 //! - [`app`]: the winit + wgpu application.
 
 pub mod app;
+pub mod autosave;
 pub mod layout;
 pub mod panels;
 pub mod state;

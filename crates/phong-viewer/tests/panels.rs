@@ -152,3 +152,80 @@ fn moving_the_plane_keeps_it_normalised() {
     h.run();
     assert!(!h.state().render_settings().shadows);
 }
+
+/// The whole UI with the given dialog state; returns the harness collecting actions.
+fn layout_harness(
+    ui_state: phong_viewer::layout::UiState,
+) -> Harness<
+    'static,
+    (
+        ViewerState,
+        phong_viewer::layout::UiState,
+        Vec<phong_viewer::layout::Action>,
+    ),
+> {
+    Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_ui_state(
+            |ui,
+             (state, ui_state, actions): &mut (
+                ViewerState,
+                phong_viewer::layout::UiState,
+                Vec<phong_viewer::layout::Action>,
+            )| {
+                let info = phong_viewer::layout::FrameInfo {
+                    view_texture: None,
+                    frame_ms: 0.0,
+                    adapter: String::new(),
+                    loading: None,
+                };
+                let (a, _) = phong_viewer::layout::ui(ui, state, ui_state, &info);
+                actions.extend(a);
+            },
+            (default_state(), ui_state, Vec::new()),
+        )
+}
+
+#[test]
+fn opening_another_file_over_unsaved_edits_asks_first() {
+    use phong_viewer::layout::{Action, UiState};
+    let path = std::path::PathBuf::from("other.gltf");
+    let mut h = layout_harness(UiState {
+        confirm_open: Some(path.clone()),
+        ..UiState::default()
+    });
+    h.run();
+    h.get_by_label("Keep editing").click();
+    h.run();
+    assert!(h.state().1.confirm_open.is_none());
+    assert!(h.state().2.is_empty(), "keeping the edits opens nothing");
+
+    let mut h = layout_harness(UiState {
+        confirm_open: Some(path.clone()),
+        ..UiState::default()
+    });
+    h.run();
+    h.get_by_label("Open without saving").click();
+    h.run();
+    assert!(matches!(h.state().2.as_slice(), [Action::OpenDiscarding(p)] if *p == path));
+}
+
+#[test]
+fn an_earlier_sessions_autosave_is_offered_for_restoring_or_discarding() {
+    use phong_viewer::layout::{Action, UiState};
+    for (button, expected) in [
+        ("Restore them", Action::RestoreAutosave),
+        ("Discard them", Action::DiscardAutosave),
+    ] {
+        let mut h = layout_harness(UiState {
+            restore_offer: Some("/state/phong/autosave/x.phong.json".into()),
+            ..UiState::default()
+        });
+        h.run();
+        h.get_by_label(button).click();
+        h.run();
+        assert!(h.state().1.restore_offer.is_none());
+        assert_eq!(h.state().2.len(), 1);
+        assert_eq!(format!("{:?}", h.state().2[0]), format!("{expected:?}"));
+    }
+}
