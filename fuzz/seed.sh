@@ -21,8 +21,13 @@ fi
 while IFS= read -r -d '' f; do copy "$f" gltf_json; done < <(find assets -name '*.gltf' -print0)
 while IFS= read -r -d '' f; do copy "$f" eval_json; done < <(find assets/examples -name '*.json' -print0)
 while IFS= read -r -d '' f; do copy "$f" texture; done < <(find assets -name '*.png' -size -512k -print0)
-# Scene JSON and light edits: made by phong itself from the bundled scene.
-cargo run --release -q --bin phong -- convert assets/scenes/default.gltf "$corpus/scene_json/default.json" --force >/dev/null
+# Scene JSON and light edits: made by phong itself from the bundled scene ($PHONG: a
+# phong binary already built, e.g. target/debug/phong; else cargo builds one).
+if [ -n "${PHONG:-}" ]; then
+    "$PHONG" convert assets/scenes/default.gltf "$corpus/scene_json/default.json" --force >/dev/null
+else
+    cargo run --release -q --bin phong -- convert assets/scenes/default.gltf "$corpus/scene_json/default.json" --force >/dev/null
+fi
 while IFS= read -r -d '' f; do copy "$f" light_edits; done < <(find assets -name '*edits*.json' -print0)
 # Every saved regression input seeds its target too.
 for dir in fuzz/regressions/*/; do

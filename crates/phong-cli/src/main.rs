@@ -102,6 +102,10 @@ enum Command {
         /// Window height in logical pixels.
         #[arg(long, default_value_t = 720)]
         height: u32,
+        /// Testing: destroy the GPU device at frame N after the load (as a driver reset
+        /// would) to exercise the viewer's recovery.
+        #[arg(long, value_name = "N", hide = true)]
+        lose_device_at_frame: Option<u32>,
     },
 }
 
@@ -232,6 +236,7 @@ fn main() -> ExitCode {
         screenshot: None,
         width: 1280,
         height: 720,
+        lose_device_at_frame: None,
     });
     match command {
         Command::View {
@@ -240,12 +245,14 @@ fn main() -> ExitCode {
             screenshot,
             width,
             height,
+            lose_device_at_frame,
         } => {
             let options = phong_viewer::app::ViewerOptions {
                 file,
                 frames,
                 screenshot,
                 size: (width, height),
+                lose_device_at_frame,
             };
             match phong_viewer::app::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

@@ -50,6 +50,9 @@ pub struct Limits {
     pub max_accessor_elements: usize,
     /// Largest image, in texels.
     pub max_image_texels: u64,
+    /// Most texels of all a file's images together (each decoded image costs 4 bytes a
+    /// texel: this bounds the memory and time a file's textures take).
+    pub max_total_image_texels: u64,
     /// Deepest node hierarchy.
     pub max_node_depth: usize,
     /// Most triangles in one primitive after conversion.
@@ -64,6 +67,7 @@ impl Default for Limits {
             max_file_bytes: 2 << 30,
             max_accessor_elements: 1 << 27,
             max_image_texels: 1 << 26,
+            max_total_image_texels: 1 << 27,
             max_node_depth: 512,
             max_primitive_triangles: 1 << 26,
             max_lights: 4096,

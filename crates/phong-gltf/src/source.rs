@@ -219,6 +219,7 @@ pub(crate) fn load_images(
     limits: &Limits,
     warnings: &mut Vec<String>,
 ) -> Vec<Image> {
+    let mut remaining = limits.max_total_image_texels;
     document
         .images()
         .map(|image| {
@@ -228,14 +229,30 @@ pub(crate) fn load_images(
                 .name()
                 .map(str::to_owned)
                 .or_else(|| uri.filter(|u| !u.starts_with("data:")).map(str::to_owned));
-            match decode_image(document, &image, buffers, base, limits) {
-                Ok((width, height, rgba8)) => Image {
-                    name,
-                    width,
-                    height,
-                    rgba8,
-                },
+            // Each image may take what is left of the file's total.
+            let image_limits = Limits {
+                max_image_texels: limits.max_image_texels.min(remaining),
+                ..*limits
+            };
+            match decode_image(document, &image, buffers, base, &image_limits) {
+                Ok((width, height, rgba8)) => {
+                    remaining = remaining.saturating_sub(u64::from(width) * u64::from(height));
+                    Image {
+                        name,
+                        width,
+                        height,
+                        rgba8,
+                    }
+                }
                 Err(reason) => {
+                    let reason = if image_limits.max_image_texels < limits.max_image_texels {
+                        format!(
+                            "{reason} (what is left of the file's total of {} texels)",
+                            limits.max_total_image_texels
+                        )
+                    } else {
+                        reason
+                    };
                     warnings.push(format!(
                         "image {index}: {reason}; a white texel is used instead"
                     ));

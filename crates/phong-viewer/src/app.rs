@@ -52,6 +52,9 @@ pub struct ViewerOptions {
     pub screenshot: Option<PathBuf>,
     /// Initial window size in logical pixels.
     pub size: (u32, u32),
+    /// For tests of the recovery: destroy the GPU device at this frame after the load,
+    /// as a driver reset would.
+    pub lose_device_at_frame: Option<u32>,
 }
 
 /// Opens the viewer and runs until the window closes.
@@ -115,6 +118,8 @@ struct App {
     autosave_file: Option<PathBuf>,
     /// The edits last autosaved, and when.
     autosaved: Option<(Edits, Instant)>,
+    /// Set by wgpu's device-lost callback: why the device was lost.
+    device_lost: Arc<std::sync::Mutex<Option<String>>>,
     result: Result<(), ViewerError>,
 }
 
@@ -160,6 +165,7 @@ impl App {
             frame_times: Vec::new(),
             autosave_file: None,
             autosaved: None,
+            device_lost: Arc::default(),
             result: Ok(()),
             options,
         };
@@ -242,6 +248,26 @@ impl App {
                 .create_window(attributes)
                 .map_err(|e| ViewerError::Window(e.to_string()))?,
         );
+        let painter = self.create_gpu(&window)?;
+        self.egui_state = Some(egui_winit::State::new(
+            self.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            painter.max_texture_side(),
+        ));
+        self.painter = Some(painter);
+        self.window = Some(window);
+        Ok(())
+    }
+
+    /// Creates egui's painter for `window` and phong's renderer on its device (the scene
+    /// is uploaded on the next frame), with a callback that flags the device's loss.
+    fn create_gpu(
+        &mut self,
+        window: &Arc<Window>,
+    ) -> Result<egui_wgpu::winit::Painter, ViewerError> {
         let mut painter = pollster::block_on(egui_wgpu::winit::Painter::new(
             self.egui_ctx.clone(),
             egui_wgpu::WgpuConfiguration::default(),
@@ -253,6 +279,14 @@ impl App {
         let render_state = painter
             .render_state()
             .ok_or_else(|| ViewerError::Window("the GPU surface has no device".to_owned()))?;
+        let lost = self.device_lost.clone();
+        render_state
+            .device
+            .set_device_lost_callback(move |reason, message| {
+                if let Ok(mut slot) = lost.lock() {
+                    *slot = Some(format!("{reason:?}: {message}"));
+                }
+            });
         let ctx = GpuContext::new(
             render_state.device.clone(),
             render_state.queue.clone(),
@@ -260,14 +294,6 @@ impl App {
             render_state.device.limits().max_texture_dimension_2d,
         );
         let renderer = Renderer::new(&ctx);
-        self.egui_state = Some(egui_winit::State::new(
-            self.egui_ctx.clone(),
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            None,
-            painter.max_texture_side(),
-        ));
         self.gpu = Some(Gpu {
             ctx,
             renderer,
@@ -276,9 +302,54 @@ impl App {
             render_scene: None,
             drawn: None,
         });
-        self.painter = Some(painter);
-        self.window = Some(window);
-        Ok(())
+        Ok(painter)
+    }
+
+    /// After the device was lost: drops everything made on it and makes a new device,
+    /// painter and renderer for the same window; the scene and the edits are kept and
+    /// uploaded again. Returns whether it recovered.
+    fn recover_lost_device(&mut self) -> bool {
+        let reason = match self.device_lost.lock() {
+            Ok(mut slot) => slot.take(),
+            Err(_) => None,
+        };
+        let Some(reason) = reason else {
+            return true;
+        };
+        let Some(window) = self.window.clone() else {
+            return false;
+        };
+        self.gpu = None;
+        if let Some(mut old) = self.painter.take() {
+            old.destroy();
+        }
+        // egui's textures (the font atlas) lived on the old device: a new context uploads
+        // them whole. The viewer's own state is outside egui and is kept.
+        self.egui_ctx = egui::Context::default();
+        match self.create_gpu(&window) {
+            Ok(painter) => {
+                self.egui_state = Some(egui_winit::State::new(
+                    self.egui_ctx.clone(),
+                    egui::ViewportId::ROOT,
+                    &window,
+                    Some(window.scale_factor() as f32),
+                    None,
+                    painter.max_texture_side(),
+                ));
+                self.painter = Some(painter);
+                self.state.messages.push(format!(
+                    "the GPU device was lost ({reason}); a new one was made and the scene uploaded again"
+                ));
+                eprintln!("phong view: GPU device lost ({reason}); recreated it");
+                true
+            }
+            Err(e) => {
+                self.state.messages.push(format!(
+                    "the GPU device was lost ({reason}) and cannot be recreated: {e}"
+                ));
+                false
+            }
+        }
     }
 
     /// Draws the 3D view into its texture at `size` pixels.
@@ -532,6 +603,20 @@ impl App {
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
+        if let (Some(n), Some(gpu)) = (self.options.lose_device_at_frame, &self.gpu)
+            && self.frames_after_load == n
+        {
+            // Once: the counter moves on before the next frame.
+            gpu.ctx.device.destroy();
+            let _ = gpu.ctx.device.poll(wgpu::PollType::Poll);
+        }
+        if !self.recover_lost_device() {
+            self.result = Err(ViewerError::Window(
+                "the GPU device was lost and cannot be recreated".to_owned(),
+            ));
+            event_loop.exit();
+            return;
+        }
         let started = Instant::now();
         let (Some(window), Some(egui_state)) = (self.window.clone(), self.egui_state.as_mut())
         else {
@@ -614,7 +699,16 @@ impl App {
         let clipped = self
             .egui_ctx
             .tessellate(full_output.shapes, full_output.pixels_per_point);
-        if let Some(painter) = self.painter.as_mut() {
+        // A device lost during this frame cannot be painted on (egui-wgpu would panic):
+        // skip the paint, recover at the start of the next frame.
+        let lost = self
+            .device_lost
+            .lock()
+            .map(|l| l.is_some())
+            .unwrap_or(false);
+        if lost {
+            window.request_redraw();
+        } else if let Some(painter) = self.painter.as_mut() {
             painter.paint_and_update_textures(
                 egui::ViewportId::ROOT,
                 full_output.pixels_per_point,

@@ -1,0 +1,241 @@
+//! Resource limits on hostile input: each bound of `phong_gltf::Limits` gives one clear
+//! error (or a documented fallback with a warning) naming what was too big, and nothing
+//! is allocated for what a file only claims.
+
+use base64::Engine as _;
+use phong_gltf::{ImportError, ImportOptions, Limits, import_slice};
+
+fn data_uri(bytes: &[u8]) -> String {
+    format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+/// One triangle: positions in a 36-byte buffer, drawn by node 0 of scene 0, with `extra`
+/// JSON members spliced into the document.
+fn triangle(count: u64, byte_length: u64, extra: &str) -> String {
+    let positions: Vec<u8> = [0f32, 0., 0., 1., 0., 0., 0., 1., 0.]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": {count},
+                           "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": {byte_length}}}],
+            "buffers": [{{"byteLength": {byte_length}, "uri": "{}"}}]{extra}}}"#,
+        data_uri(&positions)
+    )
+}
+
+fn import(json: &str, limits: Limits) -> Result<phong_gltf::Import, ImportError> {
+    import_slice(
+        json.as_bytes(),
+        None,
+        &ImportOptions {
+            limits,
+            ..ImportOptions::default()
+        },
+    )
+}
+
+#[test]
+fn the_well_formed_triangle_loads() {
+    let import = import(&triangle(3, 36, ""), Limits::default()).expect("loads");
+    assert_eq!(import.scene.meshes[0].primitives[0].positions.len(), 3);
+}
+
+#[test]
+fn a_buffer_that_claims_a_terabyte_is_refused_without_allocating_it() {
+    let err = import(&triangle(3, 1 << 40, ""), Limits::default()).expect_err("refused");
+    let text = err.to_string();
+    assert!(
+        text.contains("buffer 0") || text.contains("accessor 0"),
+        "{text}"
+    );
+}
+
+#[test]
+fn an_accessor_longer_than_its_buffer_view_is_refused() {
+    let err = import(&triangle(1000, 36, ""), Limits::default()).expect_err("refused");
+    assert!(err.to_string().contains("accessor 0"), "{err}");
+}
+
+#[test]
+fn an_accessor_over_the_element_limit_is_refused() {
+    let limits = Limits {
+        max_accessor_elements: 2,
+        ..Limits::default()
+    };
+    let err = import(&triangle(3, 36, ""), limits).expect_err("refused");
+    let text = err.to_string();
+    assert!(text.contains("over the limit of 2"), "{text}");
+}
+
+#[test]
+fn too_many_triangles_in_one_primitive_are_refused() {
+    let limits = Limits {
+        max_primitive_triangles: 0,
+        ..Limits::default()
+    };
+    let err = import(&triangle(3, 36, ""), limits).expect_err("refused");
+    assert!(err.to_string().contains("over the limit of 0"), "{err}");
+}
+
+#[test]
+fn too_many_lights_are_refused() {
+    let lights: Vec<String> = (0..5).map(|_| r#"{"type": "point"}"#.to_owned()).collect();
+    let extra = format!(
+        r#", "extensionsUsed": ["KHR_lights_punctual"],
+             "extensions": {{"KHR_lights_punctual": {{"lights": [{}]}}}}"#,
+        lights.join(",")
+    );
+    let limits = Limits {
+        max_lights: 4,
+        ..Limits::default()
+    };
+    let err = import(&triangle(3, 36, &extra), limits).expect_err("refused");
+    assert!(err.to_string().contains("over the limit of 4"), "{err}");
+}
+
+/// A chain of `depth` nodes under the scene root.
+fn chain(depth: usize) -> String {
+    let nodes: Vec<String> = (0..depth)
+        .map(|i| {
+            if i + 1 < depth {
+                format!(r#"{{"children": [{}]}}"#, i + 1)
+            } else {
+                "{}".to_owned()
+            }
+        })
+        .collect();
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{}]}}"#,
+        nodes.join(",")
+    )
+}
+
+#[test]
+fn node_hierarchies_deeper_than_the_limit_are_refused() {
+    import(&chain(100), Limits::default()).expect("100 levels load");
+    let err = import(&chain(600), Limits::default()).expect_err("refused");
+    assert!(err.to_string().contains("node"), "{err}");
+}
+
+#[test]
+fn node_cycles_are_refused() {
+    let json = r#"{"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}],
+                   "nodes": [{"children": [1]}, {"children": [0]}]}"#;
+    let err = import(json, Limits::default()).expect_err("refused");
+    let text = err.to_string();
+    assert!(
+        text.contains("node") || text.contains("not a valid glTF"),
+        "{text}"
+    );
+}
+
+/// A PNG whose header claims `width` x `height` (its pixel data is one tiny IDAT).
+fn png_claiming(width: u32, height: u32) -> Vec<u8> {
+    let mut png = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut png);
+    image::ImageEncoder::write_image(encoder, &[255u8; 4], 1, 1, image::ExtendedColorType::Rgba8)
+        .expect("encode");
+    // IHDR's width and height are bytes 16..24; the CRC is left wrong on purpose too.
+    png[16..20].copy_from_slice(&width.to_be_bytes());
+    png[20..24].copy_from_slice(&height.to_be_bytes());
+    png
+}
+
+fn with_images(images: &[Vec<u8>]) -> String {
+    let list: Vec<String> = images
+        .iter()
+        .map(|png| {
+            format!(
+                r#"{{"uri": "data:image/png;base64,{}"}}"#,
+                base64::engine::general_purpose::STANDARD.encode(png)
+            )
+        })
+        .collect();
+    triangle(3, 36, &format!(r#", "images": [{}]"#, list.join(",")))
+}
+
+#[test]
+fn a_texture_header_claiming_four_billion_texels_falls_back_to_white_with_a_warning() {
+    let import = import(
+        &with_images(&[png_claiming(65535, 65535)]),
+        Limits::default(),
+    )
+    .expect("the scene still loads");
+    let image = &import.scene.images[0];
+    assert_eq!(
+        (image.width, image.height),
+        (1, 1),
+        "the documented white texel"
+    );
+    assert!(
+        import
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("image 0")),
+        "{:?}",
+        import.report.warnings
+    );
+}
+
+#[test]
+fn a_files_images_share_one_texel_budget() {
+    let mut png = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut png);
+    image::ImageEncoder::write_image(
+        encoder,
+        &[128u8; 64 * 64 * 4],
+        64,
+        64,
+        image::ExtendedColorType::Rgba8,
+    )
+    .expect("encode");
+    let limits = Limits {
+        max_total_image_texels: 2 * 64 * 64,
+        ..Limits::default()
+    };
+    let import = import(&with_images(&[png.clone(), png.clone(), png]), limits).expect("loads");
+    let sizes: Vec<(u32, u32)> = import
+        .scene
+        .images
+        .iter()
+        .map(|i| (i.width, i.height))
+        .collect();
+    assert_eq!(sizes, vec![(64, 64), (64, 64), (1, 1)]);
+    assert!(
+        import
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("image 2") && w.contains("total of 8192 texels")),
+        "{:?}",
+        import.report.warnings
+    );
+}
+
+#[test]
+fn a_file_over_the_size_limit_is_refused_before_it_is_read() {
+    let dir = std::env::temp_dir().join(format!("phong-limits-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("big.gltf");
+    std::fs::write(&path, triangle(3, 36, "")).expect("write");
+    let options = ImportOptions {
+        limits: Limits {
+            max_file_bytes: 100,
+            ..Limits::default()
+        },
+        ..ImportOptions::default()
+    };
+    let err = phong_gltf::import_file(&path, &options).expect_err("refused");
+    assert!(err.to_string().contains("100"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

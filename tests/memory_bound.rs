@@ -1,0 +1,138 @@
+//! Memory and time stay bounded on hostile input: `phong inspect` runs each hostile file
+//! in a child process limited to 1 GiB of address space (`ulimit -v`), and must end in
+//! under 60 s with a clear message or a load, never by a signal or an allocation abort.
+//! The bound it checks, from `phong_gltf::Limits`' defaults: a file's images decode to at
+//! most 2^27 texels in all (512 MiB of RGBA), each at most 2^26, and nothing is allocated
+//! for what a buffer or accessor only claims.
+
+#[path = "support/cli.rs"]
+mod cli;
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use support::{repo_root, temp_dir};
+
+const ADDRESS_SPACE_KIB: u64 = 1 << 20;
+
+fn data_uri(mime: &str, bytes: &[u8]) -> String {
+    use base64::Engine as _;
+    format!(
+        "data:{mime};base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(bytes)
+    )
+}
+
+/// A document with one image per entry of `images`, a buffer claiming `claimed` bytes
+/// (it holds 48) and a drawn accessor claiming `count` positions.
+fn hostile(images: &[(&str, Vec<u8>)], claimed: u64, count: u64) -> String {
+    let images: Vec<String> = images
+        .iter()
+        .map(|(mime, bytes)| format!(r#"{{"uri": "{}"}}"#, data_uri(mime, bytes)))
+        .collect();
+    let materials: Vec<String> = (0..images.len())
+        .map(|k| format!(r#"{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": {k}}}}}}}"#))
+        .collect();
+    let textures: Vec<String> = (0..images.len())
+        .map(|k| format!(r#"{{"source": {k}}}"#))
+        .collect();
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "images": [{}], "textures": [{}], "materials": [{}],
+            "buffers": [{{"byteLength": {claimed}, "uri": "{}"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": {claimed}}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": {count},
+                           "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#,
+        images.join(","),
+        textures.join(","),
+        materials.join(","),
+        data_uri("application/octet-stream", &[0; 48]),
+    )
+}
+
+/// The progressive JPEG the GLB fuzzer found slow: 876 bytes declaring 65282 x 771 texels.
+fn jpeg_bomb() -> Vec<u8> {
+    let input =
+        std::fs::read(repo_root().join("fuzz/regressions/glb/slow-progressive-jpeg-65282x771.bin"))
+            .expect("regression input");
+    let start = input
+        .windows(2)
+        .position(|w| w == [0xff, 0xd8])
+        .expect("SOI");
+    let end = input
+        .windows(2)
+        .rposition(|w| w == [0xff, 0xd9])
+        .expect("EOI")
+        + 2;
+    input[start..end].to_vec()
+}
+
+/// A PNG header claiming `side` x `side` texels.
+fn png_claiming(side: u32) -> Vec<u8> {
+    let mut png = Vec::new();
+    let encoder = image::codecs::png::PngEncoder::new(&mut png);
+    image::ImageEncoder::write_image(encoder, &[255u8; 4], 1, 1, image::ExtendedColorType::Rgba8)
+        .expect("encode");
+    png[16..20].copy_from_slice(&side.to_be_bytes());
+    png[20..24].copy_from_slice(&side.to_be_bytes());
+    png
+}
+
+fn inspect_bounded(file: &Path) -> (std::process::ExitStatus, String, Duration) {
+    let start = Instant::now();
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v {ADDRESS_SPACE_KIB} && exec \"$0\" inspect \"$1\""
+        ))
+        .arg(env!("CARGO_BIN_EXE_phong"))
+        .arg(file)
+        .output()
+        .expect("run phong under ulimit");
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        start.elapsed(),
+    )
+}
+
+#[test]
+fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
+    let dir = temp_dir("memory-bound");
+    let cases: Vec<(&str, String)> = vec![
+        (
+            "buffer-and-accessor-claims",
+            hostile(&[], 1 << 40, 4_000_000_000),
+        ),
+        (
+            "png-claims-4-gigatexels",
+            hostile(&[("image/png", png_claiming(65535))], 48, 3),
+        ),
+        (
+            "jpeg-bomb-x4",
+            hostile(&vec![("image/jpeg", jpeg_bomb()); 4], 48, 3),
+        ),
+    ];
+    for (name, json) in cases {
+        let file: PathBuf = dir.join(format!("{name}.gltf"));
+        std::fs::write(&file, json).expect("write");
+        let (status, stderr, took) = inspect_bounded(&file);
+        assert!(
+            status.code().is_some(),
+            "{name}: killed by a signal (out of memory?): {stderr}"
+        );
+        assert!(
+            !stderr.contains("memory allocation") && !stderr.contains("panicked"),
+            "{name}: {stderr}"
+        );
+        assert!(took < Duration::from_secs(60), "{name}: took {took:?}");
+        eprintln!(
+            "{name}: exit {:?} in {took:?}: {}",
+            status.code(),
+            stderr.trim()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
