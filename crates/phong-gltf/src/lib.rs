@@ -144,9 +144,10 @@ pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, Import
     if !is_json {
         return import_file(path, options);
     }
-    let text = std::fs::read_to_string(path).map_err(|source| ImportError::Io {
+    let bytes = source::read_file_bounded(path, options.limits.max_file_bytes)?;
+    let text = String::from_utf8(bytes).map_err(|e| ImportError::SceneJson {
         path: path.to_path_buf(),
-        source,
+        reason: format!("not UTF-8 text: {e}"),
     })?;
     let scene = Scene::from_json(&text).map_err(|e| ImportError::SceneJson {
         path: path.to_path_buf(),
