@@ -113,6 +113,22 @@ pub fn fitted_and_exact(source: &PunctualSource, position: Vec3) -> (SceneLight,
     (scene_light(fitted), scene_light(exact))
 }
 
+/// The row of a range window's fit error (`d^2` times the falloff, over [0, range]).
+fn range_row(name: &str, fit: &phong_gltf::LightFit) -> Row {
+    let mut row = Row::new(
+        format!("range: {name}"),
+        "inverse square + a0, culled at the range",
+    );
+    row.error = Some(ErrorSummary {
+        max: fit.range_max,
+        rms: fit.range_rms,
+        over_one_step: 0.0,
+        count: 256,
+    });
+    row.note = "error of d^2 x falloff over [0, range]".to_owned();
+    row
+}
+
 /// The falloff section.
 pub fn section(
     ctx: Option<&GpuContext>,
@@ -139,18 +155,7 @@ pub fn section(
         );
         rows.push(row);
         if cone.range.is_some() {
-            let mut row = Row::new(
-                format!("range: {}", cone.name),
-                "inverse square + a0, culled at the range",
-            );
-            row.error = Some(ErrorSummary {
-                max: fit.range_max,
-                rms: fit.range_rms,
-                over_one_step: 0.0,
-                count: 256,
-            });
-            row.note = "error of d^2 x falloff over [0, range]".to_owned();
-            rows.push(row);
+            rows.push(range_row(&cone.name, &fit));
         }
     }
     for range in [1.0f32, 10.0, 100.0] {
@@ -166,18 +171,8 @@ pub fn section(
             ..khr_spot(&cone, 1.0)
         };
         let (_, fit) = gl_light(&source, Mat4::IDENTITY, 1.0);
-        let mut row = Row::new(
-            format!("range: {}", cone.name),
-            "inverse square + a0, culled at the range",
-        );
-        row.error = Some(ErrorSummary {
-            max: fit.range_max,
-            rms: fit.range_rms,
-            over_one_step: 0.0,
-            count: 256,
-        });
+        let mut row = range_row(&cone.name, &fit);
         row.parameter = Some(f64::from(range));
-        row.note = "error of d^2 x falloff over [0, range]: the window's shape".to_owned();
         rows.push(row);
     }
 

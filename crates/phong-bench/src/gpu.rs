@@ -210,26 +210,61 @@ pub struct GridMeasurement {
     pub error: ErrorSummary,
 }
 
-/// Renders a sphere-grid `scene` (tessellated `rings` x `segments`) and compares it with
-/// `reference`.
-#[allow(clippy::too_many_arguments)]
-pub fn measure_grid(
-    ctx: &GpuContext,
-    scene: &Scene,
-    grid: u32,
-    (rings, segments): (u32, u32),
-    settings: &RenderSettings,
+impl GridMeasurement {
+    /// The measurement as a report row.
+    #[must_use]
+    pub fn row(&self, case: impl Into<String>, variant: impl Into<String>) -> Row {
+        let mut row = Row::new(case, variant);
+        row.time = Some(self.timing);
+        row.error = Some(self.error);
+        row
+    }
+}
+
+/// A `grid` x `grid` sphere grid seen from above at `size` pixels, with the analytic
+/// reference of the lighting that is right for it.
+pub struct GridStudy {
     size: (u32, u32),
-    reference: &ReferenceImage,
-    runs: usize,
-) -> Result<GridMeasurement, BenchError> {
-    let mut off = Offscreen::with_context(ctx.clone(), scene)?;
-    let view = top_view(grid, size.0, size.1);
-    let (timing, image) = timed_render(&mut off, scene, &view, settings, size, runs)?;
-    Ok(GridMeasurement {
-        timing,
-        error: reference.compare(&image, rings, segments),
-    })
+    view: View,
+    reference: ReferenceImage,
+}
+
+impl GridStudy {
+    /// The study whose reference is `lit`'s lights and first material (GL's default
+    /// light model).
+    #[must_use]
+    pub fn new(lit: &Scene, grid: u32, size: (u32, u32)) -> Self {
+        let view = top_view(grid, size.0, size.1);
+        let reference = ReferenceImage::new(
+            &view,
+            &scene_lighting(lit, &view, LightModel::GL_DEFAULT),
+            grid,
+            size,
+        );
+        Self {
+            size,
+            view,
+            reference,
+        }
+    }
+
+    /// Renders `scene` (spheres tessellated `rings` x `segments`) with `settings`,
+    /// timed over `runs`, and compares it with the reference.
+    pub fn measure(
+        &self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        (rings, segments): (u32, u32),
+        settings: &RenderSettings,
+        runs: usize,
+    ) -> Result<GridMeasurement, BenchError> {
+        let mut off = Offscreen::with_context(ctx.clone(), scene)?;
+        let (timing, image) = timed_render(&mut off, scene, &self.view, settings, self.size, runs)?;
+        Ok(GridMeasurement {
+            timing,
+            error: self.reference.compare(&image, rings, segments),
+        })
+    }
 }
 
 fn triangles(level: (u32, u32)) -> u64 {
@@ -246,14 +281,7 @@ pub fn shading_section(
     let mut rows = Vec::new();
     let mut plots = Vec::new();
     for &size in &sizes.resolutions {
-        let base = sphere_grid(1, 4, 8, 1, LightKind::Point);
-        let view = top_view(1, size.0, size.1);
-        let reference = ReferenceImage::new(
-            &view,
-            &scene_lighting(&base, &view, LightModel::GL_DEFAULT),
-            1,
-            size,
-        );
+        let study = GridStudy::new(&sphere_grid(1, 4, 8, 1, LightKind::Point), 1, size);
         let mut curves: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
         let mut times: [Vec<(f64, f64)>; 2] = [Vec::new(), Vec::new()];
         for &level in &sizes.sphere_levels {
@@ -270,23 +298,13 @@ pub fn shading_section(
                     size.0,
                     size.1
                 ));
-                let m = measure_grid(
-                    ctx,
-                    &scene,
-                    1,
-                    level,
-                    &study_settings(shading),
-                    size,
-                    &reference,
-                    sizes.gpu_runs,
-                )?;
-                let mut row = Row::new(
+                let m =
+                    study.measure(ctx, &scene, level, &study_settings(shading), sizes.gpu_runs)?;
+                let mut row = m.row(
                     format!("sphere at {}x{}", size.0, size.1),
                     format!("{name}, {} triangles", triangles(level)),
                 );
                 row.parameter = Some(triangles(level) as f64);
-                row.time = Some(m.timing);
-                row.error = Some(m.error);
                 curves[k].push((triangles(level) as f64, m.error.max));
                 times[k].push((m.timing.median_s, m.error.max));
                 rows.push(row);
@@ -393,13 +411,7 @@ pub fn pipeline_section(
         (LightKind::Directional, 64),
     ] {
         let scene = sphere_grid(grid, level.0, level.1, lights, kind);
-        let view = top_view(grid, size.0, size.1);
-        let reference = ReferenceImage::new(
-            &view,
-            &scene_lighting(&scene, &view, LightModel::GL_DEFAULT),
-            grid,
-            size,
-        );
+        let study = GridStudy::new(&scene, grid, size);
         for specialize in [true, false] {
             let variant = if specialize { "specialised" } else { "generic" };
             progress.step(&format!(
@@ -409,26 +421,14 @@ pub fn pipeline_section(
                 specialize,
                 ..study_settings(Shading::Fragment)
             };
-            let m = measure_grid(
-                ctx,
-                &scene,
-                grid,
-                level,
-                &settings,
-                size,
-                &reference,
-                sizes.gpu_runs,
-            )?;
-            let mut row = Row::new(
+            let m = study.measure(ctx, &scene, level, &settings, sizes.gpu_runs)?;
+            spec_rows.push(m.row(
                 format!(
                     "6x6 spheres, {lights} {kind:?} lights, {}x{}",
                     size.0, size.1
                 ),
                 variant,
-            );
-            row.time = Some(m.timing);
-            row.error = Some(m.error);
-            spec_rows.push(row);
+            ));
         }
     }
     for (name, scene) in real {
@@ -511,13 +511,7 @@ pub fn pipeline_section(
     let mut cull_rows = Vec::new();
     let lights = 64;
     let scene = sphere_grid(grid, level.0, level.1, lights, LightKind::Point);
-    let view = top_view(grid, size.0, size.1);
-    let reference = ReferenceImage::new(
-        &view,
-        &scene_lighting(&scene, &view, LightModel::GL_DEFAULT),
-        grid,
-        size,
-    );
+    let study = GridStudy::new(&scene, grid, size);
     let mut points = Vec::new();
     for steps in [0.0f32, 0.05, 0.25, 1.0, 4.0, 16.0] {
         progress.step(&format!("GPU light culling: threshold {steps}/255"));
@@ -525,23 +519,12 @@ pub fn pipeline_section(
             cull_threshold: steps / 255.0,
             ..study_settings(Shading::Fragment)
         };
-        let m = measure_grid(
-            ctx,
-            &scene,
-            grid,
-            level,
-            &settings,
-            size,
-            &reference,
-            sizes.gpu_runs,
-        )?;
-        let mut row = Row::new(
+        let m = study.measure(ctx, &scene, level, &settings, sizes.gpu_runs)?;
+        let mut row = m.row(
             format!("6x6 spheres, {lights} point lights, {}x{}", size.0, size.1),
             format!("threshold {steps}/255"),
         );
         row.parameter = Some(f64::from(steps));
-        row.time = Some(m.timing);
-        row.error = Some(m.error);
         points.push((m.timing.median_s, m.error.max));
         cull_rows.push(row);
     }
@@ -618,13 +601,7 @@ pub fn falloff_rows(
     let size = sizes.frame;
     let (grid, level) = (4, (32, 64));
     let exact_scene = grid_with_lights(grid, level, exact);
-    let view = top_view(grid, size.0, size.1);
-    let reference = ReferenceImage::new(
-        &view,
-        &scene_lighting(&exact_scene, &view, LightModel::GL_DEFAULT),
-        grid,
-        size,
-    );
+    let study = GridStudy::new(&exact_scene, grid, size);
     let mut rows = Vec::new();
     for (variant, scene) in [
         (
@@ -634,20 +611,14 @@ pub fn falloff_rows(
         ("exact KHR falloff in the shader", exact_scene.clone()),
     ] {
         progress.step(&format!("GPU falloff: {case}, {variant}"));
-        let m = measure_grid(
+        let m = study.measure(
             ctx,
             &scene,
-            grid,
             level,
             &study_settings(Shading::Fragment),
-            size,
-            &reference,
             sizes.gpu_runs,
         )?;
-        let mut row = Row::new(format!("{case}, GPU {}x{}", size.0, size.1), variant);
-        row.time = Some(m.timing);
-        row.error = Some(m.error);
-        rows.push(row);
+        rows.push(m.row(format!("{case}, GPU {}x{}", size.0, size.1), variant));
     }
     Ok(rows)
 }

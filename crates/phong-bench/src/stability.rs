@@ -433,23 +433,10 @@ pub fn khr_cone_narrow(points: usize) -> Study {
             quadratic_attenuation: 0.0,
             ..gl
         };
-        let material = Material {
-            ambient: BLACK,
-            diffuse: Vec4::ONE,
-            specular: BLACK,
-            ..Material::GL_DEFAULT
-        };
         let vertices: Vec<(Vec3, Vec3)> = (0..=200)
-            .map(|k| {
-                let theta = outer * 1.2 * f64::from(k) / 200.0;
-                let p = DVec3::new(theta.sin(), 0.0, -theta.cos()).as_vec3();
-                (p, -p)
-            })
+            .map(|k| facing_origin(outer * 1.2 * f64::from(k) / 200.0))
             .collect();
-        let worst = batch_and_reference(&single_light(light, material), &vertices)
-            .into_iter()
-            .map(|(g, w)| (g.clamp(0.0, 1.0) - w.clamp(0.0, 1.0)).abs())
-            .fold(0.0, f64::max);
+        let worst = max_clamped_error(&single_light(light, DIFFUSE_ONLY), &vertices);
         batch.push((outer_deg, worst));
     }
     Study {
@@ -493,6 +480,29 @@ fn single_light(light: Light, material: Material) -> Lighting {
 
 const BLACK: Vec4 = Vec4::new(0.0, 0.0, 0.0, 1.0);
 
+/// A white material with only a diffuse term.
+const DIFFUSE_ONLY: Material = Material {
+    ambient: BLACK,
+    diffuse: Vec4::ONE,
+    specular: BLACK,
+    ..Material::GL_DEFAULT
+};
+
+/// The vertex at angle `theta` (radians) from the -z axis on the unit sphere around the
+/// origin, its normal facing the origin (in f32).
+fn facing_origin(theta: f64) -> (Vec3, Vec3) {
+    let p = DVec3::new(theta.sin(), 0.0, -theta.cos()).as_vec3();
+    (p, -p)
+}
+
+/// The largest clamped colour difference between the batch evaluator and the reference.
+fn max_clamped_error(lighting: &Lighting, vertices: &[(Vec3, Vec3)]) -> f64 {
+    batch_and_reference(lighting, vertices)
+        .into_iter()
+        .map(|(g, w)| (g.clamp(0.0, 1.0) - w.clamp(0.0, 1.0)).abs())
+        .fold(0.0, f64::max)
+}
+
 /// Evaluates `lighting` at `(p, n)` with the batch evaluator (unclamped) and the f64
 /// reference; returns both front primary colours' red channels.
 fn batch_and_reference(lighting: &Lighting, vertices: &[(Vec3, Vec3)]) -> Vec<(f64, f64)> {
@@ -533,26 +543,13 @@ pub fn spot_cutoff_near_90(points: usize) -> Study {
             diffuse: Vec4::ONE,
             ..Light::GL_LIGHT_OTHER
         };
-        let material = Material {
-            ambient: BLACK,
-            diffuse: Vec4::ONE,
-            specular: BLACK,
-            ..Material::GL_DEFAULT
-        };
-        let lighting = single_light(light, material);
+        let lighting = single_light(light, DIFFUSE_ONLY);
         let actual = f64::from(light.spot_cutoff);
         let vertices: Vec<(Vec3, Vec3)> = [-1e-3, -1e-2, 1e-2, 1e-3]
             .iter()
-            .map(|d: &f64| {
-                let theta = (actual + d).to_radians();
-                let p = DVec3::new(theta.sin(), 0.0, -theta.cos()).as_vec3();
-                (p, -p)
-            })
+            .map(|d: &f64| facing_origin((actual + d).to_radians()))
             .collect();
-        let worst = batch_and_reference(&lighting, &vertices)
-            .into_iter()
-            .map(|(g, w)| (g.clamp(0.0, 1.0) - w.clamp(0.0, 1.0)).abs())
-            .fold(0.0, f64::max);
+        let worst = max_clamped_error(&lighting, &vertices);
         curve.push((delta, worst));
     }
     Study {
@@ -599,13 +596,7 @@ pub fn attenuation_extremes(points: usize) -> Study {
             quadratic_attenuation: att[2],
             ..Light::GL_LIGHT_OTHER
         };
-        let material = Material {
-            ambient: BLACK,
-            diffuse: Vec4::ONE,
-            specular: BLACK,
-            ..Material::GL_DEFAULT
-        };
-        let lighting = single_light(light, material);
+        let lighting = single_light(light, DIFFUSE_ONLY);
         let vertices: Vec<(Vec3, Vec3)> = params
             .iter()
             .map(|&d| (Vec3::new(0.0, 0.0, -(d as f32)), Vec3::Z))

@@ -249,17 +249,26 @@ impl App {
                 .map_err(|e| ViewerError::Window(e.to_string()))?,
         );
         let painter = self.create_gpu(&window)?;
-        self.egui_state = Some(egui_winit::State::new(
-            self.egui_ctx.clone(),
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            None,
-            painter.max_texture_side(),
-        ));
+        self.egui_state = Some(self.egui_input(&window, &painter));
         self.painter = Some(painter);
         self.window = Some(window);
         Ok(())
+    }
+
+    /// egui's winit input state for `window`, on the current egui context.
+    fn egui_input(
+        &self,
+        window: &Window,
+        painter: &egui_wgpu::winit::Painter,
+    ) -> egui_winit::State {
+        egui_winit::State::new(
+            self.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            painter.max_texture_side(),
+        )
     }
 
     /// Creates egui's painter for `window` and phong's renderer on its device (the scene
@@ -328,14 +337,7 @@ impl App {
         self.egui_ctx = egui::Context::default();
         match self.create_gpu(&window) {
             Ok(painter) => {
-                self.egui_state = Some(egui_winit::State::new(
-                    self.egui_ctx.clone(),
-                    egui::ViewportId::ROOT,
-                    &window,
-                    Some(window.scale_factor() as f32),
-                    None,
-                    painter.max_texture_side(),
-                ));
+                self.egui_state = Some(self.egui_input(&window, &painter));
                 self.painter = Some(painter);
                 self.state.messages.push(format!(
                     "the GPU device was lost ({reason}); a new one was made and the scene uploaded again"
