@@ -69,7 +69,7 @@ pub fn cones(real_light_scenes: &[(String, Scene)]) -> Vec<Cone> {
     cones
 }
 
-/// A KHR spot light of `cone` at `position`, pointing straight down.
+/// The KHR source values of a spot light with `cone` and `intensity` (candela).
 #[must_use]
 pub fn khr_spot(cone: &Cone, intensity: f32) -> PunctualSource {
     PunctualSource {
@@ -139,8 +139,7 @@ pub fn section(
     progress.step("Falloff: fit errors");
     let mut rows = Vec::new();
     for cone in cones(real_light_scenes) {
-        let (_, fit) = gl_light(&khr_spot(&cone, 1.0), Mat4::IDENTITY, 1.0);
-        let (fitted, _) = gl_light(&khr_spot(&cone, 1.0), Mat4::IDENTITY, 1.0);
+        let (fitted, fit) = gl_light(&khr_spot(&cone, 1.0), Mat4::IDENTITY, 1.0);
         let mut row = Row::new(format!("cone: {}", cone.name), "GL cos^e fit of the cone");
         row.error = Some(ErrorSummary {
             max: fit.cone_max,

@@ -174,7 +174,8 @@ pub fn study_settings(shading: Shading) -> RenderSettings {
     }
 }
 
-/// The lighting of `scene` (its enabled lights and first material) in `view`'s eye space.
+/// The lighting of `scene` (its enabled lights and first material, GL's default without
+/// one) in `view`'s eye space.
 #[must_use]
 pub fn scene_lighting(scene: &Scene, view: &View, model: LightModel) -> Lighting {
     let lights: Vec<Light> = scene
@@ -183,7 +184,11 @@ pub fn scene_lighting(scene: &Scene, view: &View, model: LightModel) -> Lighting
         .filter(|l| l.enabled)
         .map(|l| l.gl)
         .collect();
-    view.eye_lighting(&lights, scene.materials[0].phong, model)
+    let materials = scene.materials.first().map_or(
+        phong_core::Materials::both(phong_core::Material::GL_DEFAULT),
+        |m| m.phong,
+    );
+    view.eye_lighting(&lights, materials, model)
 }
 
 /// Renders `scene` from `view` `runs` times (after a warm-up) and once more read back.
