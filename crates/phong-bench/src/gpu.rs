@@ -604,7 +604,9 @@ pub fn falloff_rows(
     progress: &mut dyn Progress,
 ) -> Result<Vec<Row>, BenchError> {
     let size = sizes.frame;
-    let (grid, level) = (4, (32, 64));
+    // 16,384 triangles a sphere: per fragment, the tessellation alone then stays near
+    // 1/255 (the shading section), so the falloff's own error shows.
+    let (grid, level) = (4, (64, 128));
     let exact_scene = grid_with_lights(grid, level, exact);
     let study = GridStudy::new(&exact_scene, grid, size);
     let mut rows = Vec::new();
