@@ -8,7 +8,7 @@ mod cli;
 mod support;
 
 use cli::{assert_success, run_phong};
-use support::{shared_dir, temp_dir};
+use support::{repo_root, shared_dir, temp_dir};
 
 #[test]
 fn quick_report_has_every_section_its_csv_and_plots_and_keeps_an_old_report() {
@@ -18,7 +18,11 @@ fn quick_report_has_every_section_its_csv_and_plots_and_keeps_an_old_report() {
     let out = temp_dir("bench");
     let out_str = out.to_str().expect("utf-8 path");
     let shared_str = shared.to_str().expect("utf-8 path");
-    let run = run_phong(&["bench", "--quick", "--out", out_str, "--shared", shared_str]);
+    let scene = repo_root().join("assets/scenes/default.gltf");
+    let scene_str = scene.to_str().expect("utf-8 path");
+    let run = run_phong(&[
+        "bench", "--quick", "--out", out_str, "--shared", shared_str, "--scene", scene_str,
+    ]);
     assert_success(&run);
     let md = std::fs::read_to_string(out.join("ACCURACY.md")).expect("ACCURACY.md");
     // Without an adapter the report leaves the GPU sections out and says so; CI has
@@ -46,6 +50,10 @@ fn quick_report_has_every_section_its_csv_and_plots_and_keeps_an_old_report() {
         assert!(md.contains(heading), "missing {heading}");
     }
     assert!(md.contains("FlightHelmet"), "the real models are measured");
+    assert!(
+        md.contains("bundled default scene"),
+        "the bundled scene is measured"
+    );
     // Every plot the report links exists and is an SVG document.
     let mut plots = 0;
     for link in md.split("](accuracy/").skip(1) {

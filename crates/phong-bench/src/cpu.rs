@@ -232,8 +232,9 @@ pub fn section(
                (every component of every colour stream) against the f64 reference, \
                evaluated at the same f32 inputs. The Mesa benchmark workload is the one \
                `../shared/tools/mesa_bench.py` draws (local viewer, positional lights \
-               attenuated (1, 0.1, 0.02), every other one a spot); the real models' \
-               vertices are scaled into the same eye-space box. The reference and the \
+               attenuated (1, 0.1, 0.02), every other one a spot); the vertices of the \
+               bundled default scene and of real models are scaled into the same eye-space \
+               box. The reference and the \
                scalar evaluator are timed on a prefix of the vertices."
             .to_owned(),
         rate_unit: "vertex-lights/s",

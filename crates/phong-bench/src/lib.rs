@@ -75,14 +75,17 @@ pub struct RunOptions {
     /// `gltf/real/` of the shared folder; `None` leaves the real models out (said in
     /// the report).
     pub real_dir: Option<PathBuf>,
+    /// The bundled default scene (`assets/scenes/default.gltf`), measured beside the real
+    /// models; `None` leaves it out.
+    pub bundled_scene: Option<PathBuf>,
     /// The command line, for the report's provenance.
     pub command: String,
     /// UTC date and time, for the report's provenance.
     pub date: String,
 }
 
-/// Progress steps [`run`] reports for these options and this many real models and
-/// light models (for a progress bar's length).
+/// Progress steps [`run`] reports for these options and this many models (real ones and
+/// the bundled scene; for a progress bar's length).
 #[must_use]
 pub fn step_count(sizes: &Sizes, real_models: usize, gpu: bool) -> u64 {
     let cpu = 3 + real_models;
@@ -121,6 +124,14 @@ pub fn run(options: &RunOptions, progress: &mut dyn Progress) -> Result<Report, 
     let mut real = Vec::new();
     let mut light_models = Vec::new();
     let mut notes = Vec::new();
+    if let Some(path) = &options.bundled_scene {
+        let scene =
+            phong_gltf::open_scene(path, &Default::default()).map_err(|e| BenchError::Import {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
+        real.push(("bundled default scene".to_owned(), scene.scene));
+    }
     match &options.real_dir {
         Some(dir) => {
             for model in REAL_MODELS {

@@ -17,6 +17,9 @@ pub struct BenchArgs {
     /// The shared folder with gltf/real/ (the real models); left out when absent.
     #[arg(long, default_value = "../shared")]
     shared: PathBuf,
+    /// The bundled scene measured beside the real models (left out when absent).
+    #[arg(long, default_value = "assets/scenes/default.gltf")]
+    scene: PathBuf,
     /// Replace an existing report in --out.
     #[arg(long)]
     force: bool,
@@ -43,20 +46,29 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<String> {
     } else {
         phong_bench::Sizes::full()
     };
-    let real_models = if real_dir.is_some() {
-        phong_bench::REAL_MODELS.len()
-    } else {
-        0
-    };
+    let bundled_scene = Some(args.scene.clone()).filter(|p| p.is_file());
+    if bundled_scene.is_none() {
+        eprintln!(
+            "warning: {} not found: the bundled scene is left out",
+            args.scene.display()
+        );
+    }
+    let models = usize::from(bundled_scene.is_some())
+        + if real_dir.is_some() {
+            phong_bench::REAL_MODELS.len()
+        } else {
+            0
+        };
     let options = phong_bench::RunOptions {
         sizes,
         real_dir,
+        bundled_scene,
         command: std::env::args()
             .skip(1)
             .fold("phong".to_owned(), |cmd, a| format!("{cmd} {a}")),
         date: humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string(),
     };
-    let bar = ProgressBar::new(phong_bench::step_count(&options.sizes, real_models, true));
+    let bar = ProgressBar::new(phong_bench::step_count(&options.sizes, models, true));
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
             .context("progress bar template")?
