@@ -196,7 +196,10 @@ const SHADOW_GUARD: &str = "Guard: phong normalises the plane, makes the light C
     + |D|)`) and directional lights with `n.l <= 8 eps`. Stated bound of the f64 projection: \
     `|S - S_exact| <= 16 eps64 kappa (|X| + |L| + |D| + |S|)`, kappa `= 1 + |X - L| / n.(L - \
     X)` (point) or `1 + 1 / n.l` (directional); the f32 GPU path keeps the same form with \
-    64 eps32 for coordinates relative to the scene centre.";
+    64 eps32 for coordinates relative to the scene centre. Both kappa bounds hold but are \
+    loose by orders of magnitude in these sweeps (the heights are computed without \
+    cancellation, so kappa's amplification does not occur); the measured errors are what \
+    the tests pin down.";
 
 /// Point lights from 1e-1 down to 1e-7 above the plane z = 0, casters at 0, 50% and
 /// 90% of the light's height.
@@ -539,7 +542,10 @@ pub fn spot_cutoff_near_90(points: usize) -> Study {
             position: Vec4::new(0.0, 0.0, 0.0, 1.0),
             spot_direction: Vec3::NEG_Z,
             spot_cutoff: cutoff as f32,
-            spot_exponent: 2.0,
+            // Exponent 0: full light inside, none outside, so a vertex put on the wrong
+            // side of the edge is an error of 1 (with a positive exponent the step at a
+            // cutoff near 90 degrees is c^e, too small to see).
+            spot_exponent: 0.0,
             diffuse: Vec4::ONE,
             ..Light::GL_LIGHT_OTHER
         };
@@ -555,7 +561,7 @@ pub fn spot_cutoff_near_90(points: usize) -> Study {
     Study {
         id: "spot_cutoff_near_90",
         title: "Spot cutoffs near 90 degrees".to_owned(),
-        text: "GL spot lights with cutoff 90 - delta degrees (exponent 2), vertices 1e-3 \
+        text: "GL spot lights with cutoff 90 - delta degrees (exponent 0, so a vertex on the wrong side of the edge is an error of 1), vertices 1e-3 \
                and 1e-2 degree either side of the cone's edge facing the light; the f32 \
                batch evaluator's clamped colour against the f64 reference. `cos(cutoff)` is \
                computed in f64 (exact 0 at 90) and the edge test `c >= cos(cutoff)` decides \

@@ -50,6 +50,18 @@ fn shadow_projection_keeps_its_bounds_as_the_light_nears_the_plane() {
     let s = stability::shadow_light_height(POINTS);
     within(&s, names::PHONG_F64, names::BOUND_F64);
     within(&s, names::REBASED_F32, names::BOUND_F32);
+    // The kappa bound is loose here; what is measured (at most 1.3e-5 for points a few
+    // units apart, f32) is held with a tenfold margin.
+    assert!(
+        max_of(&s, names::REBASED_F32) < 1e-4,
+        "{:e}",
+        max_of(&s, names::REBASED_F32)
+    );
+    assert!(
+        max_of(&s, names::PHONG_F64) < 1e-13,
+        "{:e}",
+        max_of(&s, names::PHONG_F64)
+    );
 }
 
 #[test]
@@ -57,6 +69,17 @@ fn shadow_projection_keeps_its_bounds_for_grazing_directional_lights() {
     let s = stability::shadow_grazing(POINTS);
     within(&s, names::PHONG_F64, names::BOUND_F64);
     within(&s, names::REBASED_F32, names::BOUND_F32);
+    // Measured relative errors (6.6e-8 f32, 2.4e-16 f64), held with a tenfold margin.
+    assert!(
+        max_of(&s, names::REBASED_F32) < 1e-6,
+        "{:e}",
+        max_of(&s, names::REBASED_F32)
+    );
+    assert!(
+        max_of(&s, names::PHONG_F64) < 1e-14,
+        "{:e}",
+        max_of(&s, names::PHONG_F64)
+    );
 }
 
 #[test]
