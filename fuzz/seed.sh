@@ -14,13 +14,15 @@ copy() { # copy FILE TARGET: under a name made from its path, so nothing collide
 if [ -d "$shared/gltf" ]; then
     while IFS= read -r -d '' f; do copy "$f" gltf_json; done < <(find "$shared/gltf" -name '*.gltf' -size -2M -print0)
     while IFS= read -r -d '' f; do copy "$f" glb; done < <(find "$shared/gltf" -name '*.glb' -size -2M -print0)
-    while IFS= read -r -d '' f; do copy "$f" texture; done < <(find "$shared/gltf" \( -name '*.png' -o -name '*.jpg' -o -name '*.jpeg' \) -size -512k -print0)
+    while IFS= read -r -d '' f; do copy "$f" texture; done < <(find "$shared/gltf" \( -name '*.png' -o -name '*.jpg' -o -name '*.jpeg' \) -size -64k -print0)
 else
     echo "warning: $shared/gltf not found: seeding from the repository only" >&2
 fi
 while IFS= read -r -d '' f; do copy "$f" gltf_json; done < <(find assets -name '*.gltf' -print0)
 while IFS= read -r -d '' f; do copy "$f" eval_json; done < <(find assets/examples -name '*.json' -print0)
 while IFS= read -r -d '' f; do copy "$f" texture; done < <(find assets -name '*.png' -size -512k -print0)
+# Texture seeds are kept small (under 64 KiB): decoding megapixel images makes the
+# texture target run at a few executions a second.
 # Scene JSON and light edits: made by phong itself from the bundled scene ($PHONG: a
 # phong binary already built, e.g. target/debug/phong; else cargo builds one).
 if [ -n "${PHONG:-}" ]; then

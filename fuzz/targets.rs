@@ -87,28 +87,22 @@ pub fn light_edits(data: &[u8]) {
     };
     let mut scene = phong_scene::Scene::empty();
     scene.add_default_lights();
-    let mut lights: Vec<phong_eval::EditableLight> = scene
-        .lights
-        .iter()
-        .map(|l| phong_eval::EditableLight {
-            light: l.gl,
-            enabled: l.enabled,
-        })
-        .collect();
     let mut model = phong_core::LightModel::GL_DEFAULT;
-    if edits.apply(&mut lights, &mut model).is_ok() {
+    if scene.apply_light_edits(edits, &mut model).is_ok() {
         // What is accepted must be legal.
         model.validate().expect("accepted light model is legal");
-        for l in &lights {
-            l.light.validate().expect("accepted light is legal");
+        for l in &scene.lights {
+            l.gl.validate().expect("accepted light is legal");
         }
     }
 }
 
 /// Texture decoding (PNG, JPEG) with the importer's bounds.
 pub fn texture(data: &[u8]) {
+    // A 1024x1024 budget: bigger claims take the same refusal path, and decoding stays
+    // fast enough for the fuzzer to explore the decoders.
     let limits = phong_gltf::Limits {
-        max_image_texels: 1 << 22,
+        max_image_texels: 1 << 20,
         ..phong_gltf::Limits::default()
     };
     if let Ok((w, h, texels)) = phong_gltf::decode_texture(data, &limits) {

@@ -8,6 +8,7 @@
 //! [`Scene::to_json`] and [`Scene::from_json`] are its documented JSON form (serde, the
 //! field names below), which `phong convert` writes and the viewer saves.
 
+mod light_edits;
 pub mod mapping;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};

@@ -1,0 +1,80 @@
+//! A light-edit document (`phong_eval::LightEdits`: `--lights EDITS.json`, the fuzzed
+//! light-edit JSON) applied to a scene's lights.
+
+use phong_core::LightModel;
+use phong_eval::{EditableLight, EvalError, LightEdits};
+
+use crate::{Scene, SceneLight};
+
+impl Scene {
+    /// Applies `edits` to this scene's lights and to `light_model`: edited lights keep
+    /// their names and source values, new ones are added as `added light K`. On an
+    /// error nothing is changed.
+    pub fn apply_light_edits(
+        &mut self,
+        edits: LightEdits,
+        light_model: &mut LightModel,
+    ) -> Result<(), EvalError> {
+        let mut lights: Vec<EditableLight> = self
+            .lights
+            .iter()
+            .map(|l| EditableLight {
+                light: l.gl,
+                enabled: l.enabled,
+            })
+            .collect();
+        edits.apply(&mut lights, light_model)?;
+        for (k, edited) in lights.into_iter().enumerate() {
+            match self.lights.get_mut(k) {
+                Some(l) => {
+                    l.gl = edited.light;
+                    l.enabled = edited.enabled;
+                }
+                None => self.lights.push(SceneLight {
+                    enabled: edited.enabled,
+                    ..SceneLight::added(Some(format!("added light {k}")), edited.light)
+                }),
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edits_change_existing_lights_and_add_new_ones() {
+        let mut scene = Scene::empty();
+        scene.add_default_lights();
+        let before = scene.lights.len();
+        let name = scene.lights[0].name.clone();
+        let edits = LightEdits::parse(
+            r#"{"lights": [{"index": 0, "enabled": false},
+                           {"position": [0, 2, 0, 1]}]}"#,
+        )
+        .expect("parse");
+        let mut model = LightModel::GL_DEFAULT;
+        scene.apply_light_edits(edits, &mut model).expect("apply");
+        assert!(!scene.lights[0].enabled);
+        assert_eq!(scene.lights[0].name, name);
+        assert_eq!(scene.lights.len(), before + 1);
+        assert_eq!(
+            scene.lights[before].name.as_deref(),
+            Some(format!("added light {before}").as_str())
+        );
+    }
+
+    #[test]
+    fn a_refused_edit_changes_nothing() {
+        let mut scene = Scene::empty();
+        scene.add_default_lights();
+        let lights = scene.lights.clone();
+        let edits =
+            LightEdits::parse(r#"{"lights": [{"index": 9, "enabled": false}]}"#).expect("parse");
+        let mut model = LightModel::GL_DEFAULT;
+        assert!(scene.apply_light_edits(edits, &mut model).is_err());
+        assert_eq!(scene.lights, lights);
+    }
+}
