@@ -680,34 +680,34 @@ fn visit(
             flips_winding: det < 0.0,
         });
     }
-    if let Some(camera) = node.camera() {
-        if let Some(slot) = scene.cameras.get_mut(camera.index()) {
-            if slot.placed {
-                warnings.push(format!(
-                    "camera {}: placed by several nodes; node {index} adds another",
-                    camera.index()
-                ));
-                let placed = Camera {
-                    world_from_camera: world,
-                    ..slot.clone()
-                };
-                scene.cameras.push(placed);
-            } else {
-                slot.world_from_camera = world;
-                slot.placed = true;
-            }
+    if let Some(camera) = node.camera()
+        && let Some(slot) = scene.cameras.get_mut(camera.index())
+    {
+        if slot.placed {
+            warnings.push(format!(
+                "camera {}: placed by several nodes; node {index} adds another",
+                camera.index()
+            ));
+            let placed = Camera {
+                world_from_camera: world,
+                ..slot.clone()
+            };
+            scene.cameras.push(placed);
+        } else {
+            slot.world_from_camera = world;
+            slot.placed = true;
         }
     }
-    if let Some(light) = node.light() {
-        if let Some(slot) = light_placement.get_mut(light.index()) {
-            if slot.is_some() {
-                warnings.push(format!(
-                    "light {}: placed by several nodes; the first is used",
-                    light.index()
-                ));
-            } else {
-                *slot = Some(world);
-            }
+    if let Some(light) = node.light()
+        && let Some(slot) = light_placement.get_mut(light.index())
+    {
+        if slot.is_some() {
+            warnings.push(format!(
+                "light {}: placed by several nodes; the first is used",
+                light.index()
+            ));
+        } else {
+            *slot = Some(world);
         }
     }
     for child in node.children() {

@@ -78,7 +78,7 @@ pub(crate) fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), ImportEr
                     "chunk at byte {at} declares {length} bytes, past the end"
                 ))
             })?;
-        if length % 4 != 0 {
+        if !length.is_multiple_of(4) {
             return Err(bad(format!(
                 "chunk at byte {at} has length {length}, not a multiple of 4"
             )));
@@ -160,10 +160,10 @@ fn resolve(
     let base = base.ok_or_else(|| refuse("the glTF was not read from a folder"))?;
     let path = base.join(relative);
     // A symbolic link may still point out of the folder.
-    if let (Ok(real), Ok(real_base)) = (path.canonicalize(), base.canonicalize()) {
-        if !real.starts_with(&real_base) {
-            return Err(refuse("a symbolic link leads out of the glTF's folder"));
-        }
+    if let (Ok(real), Ok(real_base)) = (path.canonicalize(), base.canonicalize())
+        && !real.starts_with(&real_base)
+    {
+        return Err(refuse("a symbolic link leads out of the glTF's folder"));
     }
     Ok(Resolved::File(path))
 }
@@ -253,9 +253,11 @@ pub(crate) fn load_images(
                     } else {
                         reason
                     };
-                    warnings.push(format!(
-                        "image {index}: {reason}; a white texel is used instead"
-                    ));
+                    let label = match &name {
+                        Some(n) => format!("image {index} ({n})"),
+                        None => format!("image {index}"),
+                    };
+                    warnings.push(format!("{label}: {reason}; a white texel is used instead"));
                     Image {
                         name,
                         width: 1,
