@@ -1,9 +1,14 @@
-//! Smoke test of the real viewer: `phong view FILE --frames N --screenshot OUT.png` under
-//! Xvfb renders the default scene with its panels and exits 0; the screenshot shows the
-//! panels (text on the dark side panel) and the lit scene, not a blank window. Needs
-//! `xvfb-run` (Debian xvfb) and a Vulkan adapter: without them it skips, except under CI.
+//! Tests of the real viewer under Xvfb: `phong view FILE --frames N --screenshot OUT.png`
+//! renders the default scene with its panels and exits 0; the screenshot shows the panels
+//! (text on the dark side panel) and the lit scene, not a blank window. The faults the
+//! viewer must survive (a lost device, a window resized to zero, a file that fails to
+//! load, a texture that fails to decode) each leave a message (echoed to standard error
+//! in this script mode) and a working viewer. Needs `xvfb-run` (Debian xvfb) and a
+//! Vulkan adapter: without them it skips, except under CI.
 
 mod support;
+
+use std::path::Path;
 
 use support::{repo_root, temp_dir};
 
@@ -17,9 +22,14 @@ fn distinct_colours(image: &image::RgbaImage, x0: u32, x1: u32) -> usize {
     colours.len()
 }
 
-/// Runs `phong view` on the default scene under Xvfb with `extra` arguments and returns
-/// its screenshot and standard error, or `None` (skipping) without xvfb-run outside CI.
-fn view_screenshot(name: &str, extra: &[&str]) -> Option<(image::RgbaImage, String)> {
+/// Runs `phong view` on `scene` (default: the bundled scene's file) under Xvfb with
+/// `extra` arguments and returns its screenshot and standard error, or `None` (skipping)
+/// without xvfb-run outside CI.
+fn view_screenshot(
+    name: &str,
+    scene: Option<&Path>,
+    extra: &[&str],
+) -> Option<(image::RgbaImage, String)> {
     let have_xvfb = std::process::Command::new("xvfb-run")
         .arg("--help")
         .output()
@@ -34,17 +44,18 @@ fn view_screenshot(name: &str, extra: &[&str]) -> Option<(image::RgbaImage, Stri
     }
     let dir = temp_dir(name);
     let shot = dir.join("viewer.png");
-    let scene = repo_root().join("assets/scenes/default.gltf");
+    let default_scene = repo_root().join("assets/scenes/default.gltf");
     let out = std::process::Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1400x900x24"])
         .arg(env!("CARGO_BIN_EXE_phong"))
         .arg("view")
-        .arg(&scene)
+        .arg(scene.unwrap_or(&default_scene))
         .args(["--frames", "5", "--screenshot"])
         .arg(&shot)
         .args(extra)
         // Autosaves go to this test's own folder, never the user's.
         .env("XDG_STATE_HOME", &dir)
+        .env("XDG_CONFIG_HOME", &dir)
         .output()
         .expect("run xvfb-run");
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -56,12 +67,17 @@ fn view_screenshot(name: &str, extra: &[&str]) -> Option<(image::RgbaImage, Stri
     Some((image, stderr))
 }
 
-/// The screenshot shows the panels (text on the dark side panel) and the lit scene.
-fn assert_panels_and_scene(image: &image::RgbaImage) {
+/// The screenshot shows the panels (text on the dark side panel), whatever the view.
+fn assert_panels(image: &image::RgbaImage) {
     assert_eq!(image.dimensions(), (1280, 720));
     // The side panel (left 300 px): anti-aliased text gives many shades of grey.
     let panel = distinct_colours(image, 0, 300);
     assert!(panel > 40, "only {panel} colours in the panel: no text?");
+}
+
+/// The screenshot shows the panels (text on the dark side panel) and the lit scene.
+fn assert_panels_and_scene(image: &image::RgbaImage) {
+    assert_panels(image);
     // The 3D view (right half): the lit, shadowed scene gives thousands of colours.
     let view = distinct_colours(image, 700, 1280);
     assert!(view > 1000, "only {view} colours in the view: no scene?");
@@ -69,7 +85,7 @@ fn assert_panels_and_scene(image: &image::RgbaImage) {
 
 #[test]
 fn the_viewer_shows_the_default_scene_with_its_panels() {
-    let Some((image, _)) = view_screenshot("view-smoke", &[]) else {
+    let Some((image, _)) = view_screenshot("view-smoke", None, &[]) else {
         return;
     };
     assert_panels_and_scene(&image);
@@ -80,10 +96,109 @@ fn the_viewer_shows_the_default_scene_with_its_panels() {
 #[test]
 fn the_viewer_recovers_from_a_lost_gpu_device() {
     let Some((image, stderr)) =
-        view_screenshot("view-device-lost", &["--lose-device-at-frame", "2"])
+        view_screenshot("view-device-lost", None, &["--lose-device-at-frame", "2"])
     else {
         return;
     };
     assert!(stderr.contains("GPU device lost"), "{stderr}");
     assert_panels_and_scene(&image);
+}
+
+/// A window resized to 0x0 (a minimised window on some systems) pauses drawing without
+/// an error; when its size comes back the viewer draws the scene and panels again.
+#[test]
+fn the_viewer_survives_a_window_resized_to_zero() {
+    let Some((image, stderr)) =
+        view_screenshot("view-zero-size", None, &["--zero-size-at-frame", "2"])
+    else {
+        return;
+    };
+    assert!(stderr.contains("drawing paused"), "{stderr}");
+    assert!(stderr.contains("drawing resumed"), "{stderr}");
+    assert_panels_and_scene(&image);
+}
+
+/// A file that fails to load is reported in the viewer, which keeps running (with an
+/// empty scene: there was none before) and exits 0 after its frames.
+#[test]
+fn the_viewer_reports_a_file_that_fails_to_load_and_keeps_running() {
+    let dir = temp_dir("view-broken-file");
+    let broken = dir.join("broken.gltf");
+    std::fs::write(
+        &broken,
+        b"{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [{\"mesh\": 7}]}",
+    )
+    .expect("write the broken file");
+    let Some((image, stderr)) = view_screenshot("view-broken-file-run", Some(&broken), &[]) else {
+        return;
+    };
+    assert!(stderr.contains("cannot load"), "{stderr}");
+    assert!(stderr.contains("broken.gltf"), "{stderr}");
+    assert_panels(&image);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A textured quad whose base-colour image is not an image: the viewer warns, naming the
+/// image, draws the quad with the documented fallback (white texture) and keeps running.
+#[test]
+fn the_viewer_warns_about_a_texture_that_fails_to_decode_and_draws_the_scene() {
+    let dir = temp_dir("view-broken-texture");
+    let mut buffer = Vec::new();
+    for p in [
+        [-1.0f32, -1.0, 0.0],
+        [1.0, -1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [-1.0, 1.0, 0.0],
+    ] {
+        buffer.extend(p.iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for n in [[0.0f32, 0.0, 1.0]; 4] {
+        buffer.extend(n.iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for t in [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
+        buffer.extend(t.iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for i in [0u16, 1, 2, 0, 2, 3] {
+        buffer.extend(i.to_le_bytes());
+    }
+    std::fs::write(dir.join("quad.bin"), &buffer).expect("write the buffer");
+    std::fs::write(dir.join("not-an-image.png"), b"these bytes are no PNG").expect("write");
+    let gltf = format!(
+        r#"{{"asset": {{"version": "2.0"}},
+  "scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}},
+    "indices": 3, "material": 0}}]}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}},
+    "metallicFactor": 0.0}}}}],
+  "textures": [{{"source": 0}}], "images": [{{"uri": "not-an-image.png"}}],
+  "buffers": [{{"uri": "quad.bin", "byteLength": {len}}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 96}},
+                  {{"buffer": 0, "byteOffset": 96, "byteLength": 32}},
+                  {{"buffer": 0, "byteOffset": 128, "byteLength": 12}}],
+  "accessors": [
+    {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+      "min": [-1, -1, 0], "max": [1, 1, 0]}},
+    {{"bufferView": 0, "byteOffset": 48, "componentType": 5126, "count": 4, "type": "VEC3"}},
+    {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}}]}}"#,
+        len = buffer.len()
+    );
+    let scene = dir.join("textured.gltf");
+    std::fs::write(&scene, gltf).expect("write the glTF");
+    let Some((image, stderr)) = view_screenshot("view-broken-texture-run", Some(&scene), &[])
+    else {
+        return;
+    };
+    assert!(stderr.contains("warning"), "{stderr}");
+    assert!(
+        stderr.contains("not-an-image.png") || stderr.contains("image 0"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("opened"), "{stderr}");
+    assert_panels(&image);
+    // The quad fills the middle of the view: lit, not the background.
+    let centre = image.get_pixel(820, 360).0;
+    let background = image.get_pixel(1270, 30).0;
+    assert_ne!(centre, background, "the quad is not drawn");
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -106,6 +106,10 @@ enum Command {
         /// would) to exercise the viewer's recovery.
         #[arg(long, value_name = "N", hide = true)]
         lose_device_at_frame: Option<u32>,
+        /// Testing: at frame N after the load, deliver a resize to 0x0 (a minimised
+        /// window on some systems), then the real size again.
+        #[arg(long, value_name = "N", hide = true)]
+        zero_size_at_frame: Option<u32>,
     },
 }
 
@@ -237,6 +241,7 @@ fn main() -> ExitCode {
         width: 1280,
         height: 720,
         lose_device_at_frame: None,
+        zero_size_at_frame: None,
     });
     match command {
         Command::View {
@@ -246,6 +251,7 @@ fn main() -> ExitCode {
             width,
             height,
             lose_device_at_frame,
+            zero_size_at_frame,
         } => {
             let options = phong_viewer::app::ViewerOptions {
                 file,
@@ -253,6 +259,7 @@ fn main() -> ExitCode {
                 screenshot,
                 size: (width, height),
                 lose_device_at_frame,
+                zero_size_at_frame,
             };
             match phong_viewer::app::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

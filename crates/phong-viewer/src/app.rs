@@ -7,9 +7,8 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
-use phong_render::camera::{View, orbit_view};
 use phong_render::upload::GpuScene;
-use phong_render::{CameraChoice, GpuContext, Renderer};
+use phong_render::{GpuContext, Renderer};
 use phong_scene::Scene;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
@@ -55,7 +54,14 @@ pub struct ViewerOptions {
     /// For tests of the recovery: destroy the GPU device at this frame after the load,
     /// as a driver reset would.
     pub lose_device_at_frame: Option<u32>,
+    /// For tests of zero-size windows: at this frame after the load, deliver a resize to
+    /// 0x0 (as a minimised window gets on some systems), then after some skipped redraws
+    /// the window's real size again.
+    pub zero_size_at_frame: Option<u32>,
 }
+
+/// Redraw requests a simulated zero-size window skips before its size comes back.
+const ZERO_SIZE_REDRAWS: u32 = 5;
 
 /// Opens the viewer and runs until the window closes.
 pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
@@ -63,6 +69,7 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
     event_loop.set_control_flow(ControlFlow::Wait);
     let mut app = App::new(options);
     event_loop.run_app(&mut app)?;
+    app.save_layout_if_changed(true);
     if app.options.frames.is_some() && !app.frame_times.is_empty() {
         let mut times = app.frame_times.clone();
         times.sort_by(f32::total_cmp);
@@ -120,6 +127,21 @@ struct App {
     autosaved: Option<(Edits, Instant)>,
     /// Set by wgpu's device-lost callback: why the device was lost.
     device_lost: Arc<std::sync::Mutex<Option<String>>>,
+    /// The window's size as last reported by winit (zero: nothing is drawn).
+    window_size: winit::dpi::PhysicalSize<u32>,
+    /// While a simulated zero-size window lasts: redraws left to skip.
+    zero_size_redraws_left: Option<u32>,
+    /// Messages already echoed to standard error (with --frames).
+    messages_echoed: usize,
+    /// The settings file written to (`None`: no config folder, or a script run with
+    /// --frames, which reads the user's settings but never changes them).
+    settings_file: Option<PathBuf>,
+    /// egui's memory as last saved to the settings (saved again when it changes).
+    saved_layout: Option<String>,
+    /// When the layout was last compared with the saved one.
+    layout_checked: Instant,
+    /// The native file dialog's answer, while it shows.
+    file_dialog: Option<Receiver<Option<PathBuf>>>,
     result: Result<(), ViewerError>,
 }
 
@@ -166,10 +188,18 @@ impl App {
             autosave_file: None,
             autosaved: None,
             device_lost: Arc::default(),
+            window_size: winit::dpi::PhysicalSize::new(0, 0),
+            zero_size_redraws_left: None,
+            messages_echoed: 0,
+            settings_file: None,
+            saved_layout: None,
+            layout_checked: Instant::now(),
+            file_dialog: None,
             result: Ok(()),
             options,
         };
         app.state.messages.clear();
+        app.load_settings();
         let file = app
             .options
             .file
@@ -216,6 +246,7 @@ impl App {
                     .extend(warnings.into_iter().map(|w| format!("warning: {w}")));
                 state.messages.push(format!("opened {}", path.display()));
                 self.state = state;
+                self.messages_echoed = 0;
                 let scene_path = (path != Path::new(DEFAULT_SCENE_NAME)).then_some(path.as_path());
                 self.autosave_file =
                     crate::autosave::folder().map(|f| crate::autosave::file_in(&f, scene_path));
@@ -224,9 +255,13 @@ impl App {
                     .autosave_file
                     .clone()
                     .filter(|f| f.exists() && self.options.frames.is_none());
-                self.ui_state.recent.retain(|p| p != &path);
-                self.ui_state.recent.insert(0, path.clone());
-                self.ui_state.recent.truncate(10);
+                if path != Path::new(DEFAULT_SCENE_NAME) {
+                    let absolute = std::path::absolute(&path).unwrap_or_else(|_| path.clone());
+                    let mut settings = self.settings();
+                    settings.remember(&absolute);
+                    self.ui_state.recent = settings.recent;
+                    self.save_settings();
+                }
                 self.ui_state.save_path = path.with_extension("phong.json").display().to_string();
                 if let Some(gpu) = &mut self.gpu {
                     gpu.gpu_scene = None;
@@ -249,6 +284,7 @@ impl App {
                 .map_err(|e| ViewerError::Window(e.to_string()))?,
         );
         let painter = self.create_gpu(&window)?;
+        self.window_size = window.inner_size();
         self.egui_state = Some(self.egui_input(&window, &painter));
         self.painter = Some(painter);
         self.window = Some(window);
@@ -334,7 +370,9 @@ impl App {
         }
         // egui's textures (the font atlas) lived on the old device: a new context uploads
         // them whole. The viewer's own state is outside egui and is kept.
+        let memory = self.egui_ctx.memory(Clone::clone);
         self.egui_ctx = egui::Context::default();
+        self.egui_ctx.memory_mut(|m| *m = memory);
         match self.create_gpu(&window) {
             Ok(painter) => {
                 self.egui_state = Some(self.egui_input(&window, &painter));
@@ -430,7 +468,7 @@ impl App {
         else {
             return;
         };
-        let view = match view_of(&self.state, scene, size) {
+        let view = match self.state.view(size) {
             Ok(v) => v,
             Err(e) => {
                 self.state.messages.push(e.to_string());
@@ -473,7 +511,8 @@ impl App {
             }),
             Some(size) => match (&gpu.gpu_scene, &gpu.render_scene) {
                 (Some(gpu_scene), Some((scene, _))) => Some(
-                    view_of(&self.state, scene, size)
+                    self.state
+                        .view(size)
                         .and_then(|view| {
                             phong_render::snapshot::render_to_texture(
                                 &gpu.ctx,
@@ -594,6 +633,147 @@ impl App {
         }
     }
 
+    /// Reads the recent files and the layout. A script run (--frames) reads them, so that
+    /// its screenshot shows the user's layout, but never changes them.
+    fn load_settings(&mut self) {
+        let Some(file) = crate::settings::file() else {
+            return;
+        };
+        let (settings, warning) = crate::settings::load(&file);
+        if let Some(w) = warning {
+            self.state.messages.push(format!("warning: {w}"));
+        }
+        match settings.memory() {
+            Some(Ok(memory)) => {
+                self.saved_layout.clone_from(&settings.layout);
+                self.egui_ctx.memory_mut(|m| *m = memory);
+            }
+            Some(Err(e)) => self
+                .state
+                .messages
+                .push(format!("warning: {e}; the default layout is used")),
+            None => {}
+        }
+        self.ui_state.recent = settings.recent;
+        if self.options.frames.is_none() {
+            self.settings_file = Some(file);
+        }
+    }
+
+    /// The settings as they are now: the recent files and egui's memory.
+    fn settings(&self) -> crate::settings::Settings {
+        crate::settings::Settings {
+            recent: self.ui_state.recent.clone(),
+            ..crate::settings::Settings::default()
+        }
+        .with_layout(&self.egui_ctx.memory(Clone::clone))
+    }
+
+    /// Writes the settings (atomically); a failure is said once in the status bar.
+    fn save_settings(&mut self) {
+        let Some(file) = self.settings_file.clone() else {
+            return;
+        };
+        let settings = self.settings();
+        self.saved_layout.clone_from(&settings.layout);
+        if let Err(e) = crate::settings::save(&file, &settings) {
+            self.state
+                .messages
+                .push(format!("the settings cannot be saved: {e}"));
+            self.settings_file = None;
+        }
+    }
+
+    /// Saves the settings when the layout changed: checked at most once per
+    /// [`AUTOSAVE_INTERVAL`] and when no button is down (a panel being resized is saved
+    /// once, at the end), and on exit.
+    fn save_layout_if_changed(&mut self, exiting: bool) {
+        if self.settings_file.is_none() {
+            return;
+        }
+        if !exiting
+            && (self.layout_checked.elapsed() < AUTOSAVE_INTERVAL
+                || self.egui_ctx.input(|i| i.pointer.any_down()))
+        {
+            return;
+        }
+        self.layout_checked = Instant::now();
+        let now = self.egui_ctx.memory(|m| ron::to_string(m).ok());
+        if now != self.saved_layout {
+            self.save_settings();
+        }
+    }
+
+    /// Shows the native file dialog (the desktop's, through the XDG portal on Linux) on
+    /// its own thread; its answer is taken by [`Self::poll_file_dialog`].
+    fn pick_file(&mut self) {
+        if self.file_dialog.is_some() {
+            return;
+        }
+        #[cfg(all(unix, not(target_os = "macos")))]
+        if std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_none() {
+            self.state.messages.push(
+                "no file dialog: there is no desktop session (D-Bus); type the path in File > open"
+                    .to_owned(),
+            );
+            return;
+        }
+        let folder = self
+            .state
+            .path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf);
+        let (sender, receiver) = channel();
+        std::thread::spawn(move || {
+            let mut dialog = rfd::FileDialog::new()
+                .set_title("Open a scene")
+                .add_filter("glTF and phong scenes", &["gltf", "glb", "json"])
+                .add_filter("all files", &["*"]);
+            if let Some(folder) = folder {
+                dialog = dialog.set_directory(folder);
+            }
+            let _ = sender.send(dialog.pick_file());
+        });
+        self.ui_state.picking_file = true;
+        self.file_dialog = Some(receiver);
+    }
+
+    /// Takes the file dialog's answer: a picked file opens (asking first if that drops
+    /// unsaved edits); a cancelled dialog changes nothing.
+    fn poll_file_dialog(&mut self) {
+        let Some(receiver) = &self.file_dialog else {
+            return;
+        };
+        let answer = match receiver.try_recv() {
+            Ok(answer) => answer,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.state
+                    .messages
+                    .push("the file dialog failed; type the path in File > open".to_owned());
+                None
+            }
+        };
+        self.file_dialog = None;
+        self.ui_state.picking_file = false;
+        if let Some(path) = answer {
+            self.open_asking(path);
+        }
+    }
+
+    /// In script mode (--frames), copies the UI's new messages to standard error, so
+    /// that scripts and tests see what the user would read in the status bar.
+    fn echo_messages(&mut self) {
+        if self.options.frames.is_none() {
+            return;
+        }
+        for message in self.state.messages.iter().skip(self.messages_echoed) {
+            eprintln!("phong view: {message}");
+        }
+        self.messages_echoed = self.state.messages.len();
+    }
+
     /// Opens `path`, first asking when that would drop unsaved edits.
     fn open_asking(&mut self, path: PathBuf) {
         if self.state.dirty && self.options.frames.is_none() {
@@ -605,12 +785,27 @@ impl App {
 
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
+        self.poll_file_dialog();
         if let (Some(n), Some(gpu)) = (self.options.lose_device_at_frame, &self.gpu)
             && self.frames_after_load == n
         {
             // Once: the counter moves on before the next frame.
             gpu.ctx.device.destroy();
             let _ = gpu.ctx.device.poll(wgpu::PollType::Poll);
+        }
+        if self.options.zero_size_at_frame == Some(self.frames_after_load)
+            && self.zero_size_redraws_left.is_none()
+            && let Some(window) = self.window.clone()
+        {
+            self.options.zero_size_at_frame = None;
+            self.zero_size_redraws_left = Some(ZERO_SIZE_REDRAWS);
+            self.window_event(
+                event_loop,
+                window.id(),
+                WindowEvent::Resized(winit::dpi::PhysicalSize::new(0, 0)),
+            );
+            window.request_redraw();
+            return;
         }
         if !self.recover_lost_device() {
             self.result = Err(ViewerError::Window(
@@ -670,6 +865,7 @@ impl App {
                 }
                 Action::RestoreAutosave => self.restore_autosave(),
                 Action::DiscardAutosave => self.forget_autosave(),
+                Action::PickFile => self.pick_file(),
                 Action::SaveJson(path) => self.save(&path, false),
                 Action::ExportGltf(path) => self.save(&path, true),
                 Action::Snapshot => self.snapshot(None),
@@ -709,6 +905,8 @@ impl App {
             .map(|l| l.is_some())
             .unwrap_or(false);
         if lost {
+            // The textures go with the device; the new context uploads its own.
+            full_output.textures_delta.clear();
             window.request_redraw();
         } else if let Some(painter) = self.painter.as_mut() {
             painter.paint_and_update_textures(
@@ -752,6 +950,8 @@ impl App {
             }
             event_loop.exit();
         }
+        self.echo_messages();
+        self.save_layout_if_changed(false);
         let repaint = self.loader.is_some()
             || self.options.frames.is_some()
             || full_output
@@ -761,34 +961,6 @@ impl App {
         if repaint {
             window.request_redraw();
         }
-    }
-}
-
-/// The view of the state's camera on `scene` at `size`.
-fn view_of(
-    state: &ViewerState,
-    scene: &Scene,
-    size: (u32, u32),
-) -> Result<View, phong_render::RenderError> {
-    match state.camera {
-        ViewCamera::Orbit { orbit, pan } => {
-            let mut bounds = if scene.bounds.is_empty() {
-                phong_scene::Bounds {
-                    min: glam::Vec3::splat(-1.0),
-                    max: glam::Vec3::splat(1.0),
-                }
-            } else {
-                scene.bounds
-            };
-            bounds.min += pan;
-            bounds.max += pan;
-            Ok(orbit_view(
-                &bounds,
-                orbit,
-                size.0 as f32 / size.1.max(1) as f32,
-            ))
-        }
-        ViewCamera::Scene(index) => View::new(scene, CameraChoice::Scene(index), size.0, size.1),
     }
 }
 
@@ -816,12 +988,12 @@ fn write_png(
 
 impl ApplicationHandler for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.window.is_none() {
-            if let Err(e) = self.init_window(event_loop) {
-                self.result = Err(e);
-                event_loop.exit();
-                return;
-            }
+        if self.window.is_none()
+            && let Err(e) = self.init_window(event_loop)
+        {
+            self.result = Err(e);
+            event_loop.exit();
+            return;
         }
         if let Some(w) = &self.window {
             w.request_redraw();
@@ -844,6 +1016,19 @@ impl ApplicationHandler for App {
             }
             WindowEvent::Resized(size) => {
                 // A window resized to zero draws nothing until it has a size again.
+                if size.width == 0 || size.height == 0 {
+                    if self.window_size.width > 0 && self.window_size.height > 0 {
+                        self.state
+                            .messages
+                            .push("the window has no area: drawing paused".to_owned());
+                    }
+                } else if self.window_size.width == 0 || self.window_size.height == 0 {
+                    self.state.messages.push(format!(
+                        "the window is {}x{} again: drawing resumed",
+                        size.width, size.height
+                    ));
+                }
+                self.window_size = size;
                 if let (Some(painter), Some(w), Some(h)) = (
                     self.painter.as_mut(),
                     std::num::NonZeroU32::new(size.width),
@@ -861,9 +1046,20 @@ impl ApplicationHandler for App {
                 return;
             }
             WindowEvent::RedrawRequested => {
-                let size = window.inner_size();
+                let size = self.window_size;
                 if size.width > 0 && size.height > 0 {
                     self.frame(event_loop);
+                } else if let Some(left) = self.zero_size_redraws_left {
+                    // The simulated zero-size window: skip some redraws, then give the
+                    // window its real size back through the same event.
+                    if left == 0 {
+                        self.zero_size_redraws_left = None;
+                        let real = window.inner_size();
+                        self.window_event(event_loop, window.id(), WindowEvent::Resized(real));
+                    } else {
+                        self.zero_size_redraws_left = Some(left - 1);
+                    }
+                    window.request_redraw();
                 }
                 return;
             }
@@ -876,6 +1072,17 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         self.autosave_tick(event_loop);
+        if self.file_dialog.is_some() {
+            self.poll_file_dialog();
+            if self.file_dialog.is_some() {
+                // Look for the dialog's answer ten times a second, without spinning.
+                event_loop.set_control_flow(ControlFlow::WaitUntil(
+                    Instant::now() + std::time::Duration::from_millis(100),
+                ));
+            } else if let Some(w) = &self.window {
+                w.request_redraw();
+            }
+        }
         if self.loader.is_some()
             && let Some(w) = &self.window
         {

@@ -1,7 +1,8 @@
 //! Autosave of the viewer's unsaved edits: the edit state (lights, light model, shading,
 //! colour output, shadows, ground, plane, materials; not the geometry) as JSON in the
-//! user's state folder (`$XDG_STATE_HOME/phong/autosave`, else
-//! `~/.local/state/phong/autosave`), never beside the user's files. One file per opened
+//! user's state folder (`autosave/` in [`crate::store::state_folder`]:
+//! `$XDG_STATE_HOME/phong/autosave`, else `~/.local/state/phong/autosave` on Linux), never
+//! beside the user's files. One file per opened
 //! scene, named after it; written atomically at most once a second while there are
 //! unsaved edits, removed when they are saved or knowingly discarded. Opening a scene that
 //! has an autosave offers to restore it.
@@ -107,14 +108,10 @@ impl SavedEdits {
     }
 }
 
-/// The autosave folder, or `None` when neither `XDG_STATE_HOME` nor `HOME` is set.
+/// The autosave folder, or `None` when the platform names no state folder.
 #[must_use]
 pub fn folder() -> Option<PathBuf> {
-    let state = std::env::var_os("XDG_STATE_HOME")
-        .filter(|v| !v.is_empty())
-        .map(PathBuf::from)
-        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".local/state")))?;
-    Some(state.join("phong/autosave"))
+    crate::store::state_folder().map(|d| d.join("autosave"))
 }
 
 /// The autosave file of the scene at `scene_path` (`None`: the bundled scene) in `folder`:
@@ -151,27 +148,12 @@ pub fn file_in(folder: &Path, scene_path: Option<&Path>) -> PathBuf {
 
 /// Writes `edits` to `file` atomically (temporary file and rename), creating the folder.
 pub fn write(file: &Path, edits: &Edits) -> Result<(), String> {
-    if let Some(dir) = file.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    }
-    let json = serde_json::to_string_pretty(&SavedEdits::of(edits))
-        .map_err(|e| format!("cannot write the edits as JSON: {e}"))?;
-    let out = phong_convert::OutputFile {
-        path: file.to_path_buf(),
-        bytes: json.into_bytes(),
-    };
-    // The autosave folder holds no input; replacing the previous autosave is the point.
-    phong_convert::write_all(&[out], Path::new(""), true).map_err(|e| e.to_string())
+    crate::store::write_json(file, &SavedEdits::of(edits))
 }
 
 /// Reads the edits autosaved in `file` for `scene`.
 pub fn read(file: &Path, scene: &Scene) -> Result<Edits, String> {
-    let text = std::fs::read_to_string(file)
-        .map_err(|e| format!("cannot read {}: {e}", file.display()))?;
-    let saved: SavedEdits =
-        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", file.display()))?;
-    saved.into_edits(scene)
+    crate::store::read_json::<SavedEdits>(file)?.into_edits(scene)
 }
 
 /// Removes `file` if it exists.

@@ -30,6 +30,8 @@ pub enum Action {
     RestoreAutosave,
     /// Delete the autosaved edits of an earlier session.
     DiscardAutosave,
+    /// Show the native file dialog to pick a scene to open.
+    PickFile,
 }
 
 /// UI-only state: text fields and dialogs.
@@ -51,6 +53,10 @@ pub struct UiState {
     pub overwrite: bool,
     /// The size of "Snapshot at this size".
     pub snapshot_size: (u32, u32),
+    /// Hide the lights drawn over the view (and their handles).
+    pub hide_lights: bool,
+    /// The native file dialog is showing.
+    pub picking_file: bool,
 }
 
 /// What the application tells the UI about the frame.
@@ -76,17 +82,33 @@ pub fn ui(
 ) -> (Vec<Action>, egui::Rect) {
     let ctx = root.ctx().clone();
     let mut actions = Vec::new();
+    if !ctx.input(|i| i.pointer.any_down()) {
+        state.end_gesture();
+    }
     shortcuts(&ctx, state, &mut actions);
     egui::Panel::top("menu").show(root, |ui| {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
+                if ui
+                    .add_enabled(
+                        !ui_state.picking_file,
+                        egui::Button::new("Open... (Ctrl+O)"),
+                    )
+                    .clicked()
+                {
+                    actions.push(Action::PickFile);
+                }
                 ui.horizontal(|ui| {
-                    ui.label("open");
-                    ui.text_edit_singleline(&mut ui_state.open_path);
+                    let label = ui.label("open");
+                    ui.text_edit_singleline(&mut ui_state.open_path)
+                        .labelled_by(label.id);
                     if ui.button("Open").clicked() && !ui_state.open_path.is_empty() {
                         actions.push(Action::Open(PathBuf::from(&ui_state.open_path)));
                     }
                 });
+                if !ui_state.recent.is_empty() {
+                    ui.label("recent files");
+                }
                 for recent in ui_state.recent.clone() {
                     if ui.button(recent.display().to_string()).clicked() {
                         actions.push(Action::Open(recent));
@@ -94,8 +116,9 @@ pub fn ui(
                 }
                 ui.separator();
                 ui.horizontal(|ui| {
-                    ui.label("save as");
-                    ui.text_edit_singleline(&mut ui_state.save_path);
+                    let label = ui.label("save as");
+                    ui.text_edit_singleline(&mut ui_state.save_path)
+                        .labelled_by(label.id);
                 });
                 ui.checkbox(&mut ui_state.overwrite, "replace an existing file");
                 ui.horizontal(|ui| {
@@ -139,6 +162,13 @@ pub fn ui(
             ui.menu_button("View", |ui| {
                 if ui.button("Frame all (F)").clicked() {
                     frame_all(state);
+                }
+                let mut show_lights = !ui_state.hide_lights;
+                if ui
+                    .checkbox(&mut show_lights, "lights in the view")
+                    .changed()
+                {
+                    ui_state.hide_lights = !show_lights;
                 }
                 ui.label("cameras");
                 if ui.button("orbit camera").clicked() {
@@ -268,6 +298,9 @@ pub fn ui(
                 None => ui.allocate_rect(rect, egui::Sense::click_and_drag()),
             };
             camera_controls(ui, &response, state);
+            if !ui_state.hide_lights {
+                crate::overlay::light_overlay(ui, rect, state);
+            }
             rect
         })
         .inner;
@@ -290,6 +323,9 @@ fn shortcuts(ctx: &egui::Context, state: &mut ViewerState, actions: &mut Vec<Act
         }
         if i.consume_key(egui::Modifiers::COMMAND, egui::Key::Y) {
             state.redo();
+        }
+        if i.consume_key(egui::Modifiers::COMMAND, egui::Key::O) {
+            actions.push(Action::PickFile);
         }
         if i.consume_key(egui::Modifiers::NONE, egui::Key::F12) {
             actions.push(Action::Snapshot);

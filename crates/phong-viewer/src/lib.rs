@@ -8,12 +8,18 @@
 //! - [`panels`]: the panels as functions of a `Ui` and the state; tested with
 //!   egui_kittest without a GPU.
 //! - [`layout`]: the whole window's UI around the 3D view.
+//! - [`overlay`]: the lights drawn over the 3D view, and their drag handles.
 //! - [`app`]: the winit + wgpu application.
+//! - [`autosave`], [`settings`], [`store`]: the viewer's own files (unsaved edits, recent
+//!   files and layout).
 
 pub mod app;
 pub mod autosave;
 pub mod layout;
+pub mod overlay;
 pub mod panels;
+pub mod settings;
 pub mod state;
+pub mod store;
 
 pub use state::ViewerState;

@@ -4,6 +4,7 @@
 
 use glam::{DVec4, Vec3};
 use phong_core::{Light, LightModel};
+use phong_render::camera::View;
 use phong_render::{ColorOutput, Orbit, RenderSettings, Shading};
 use phong_scene::{Scene, SceneLight};
 
@@ -187,6 +188,42 @@ impl ViewerState {
             }
         }
         scene
+    }
+
+    /// The view of the current camera at an output of `size` pixels (the orbit camera
+    /// frames the scene's bounds, or a unit box for an empty scene).
+    pub fn view(&self, size: (u32, u32)) -> Result<View, phong_render::RenderError> {
+        match self.camera {
+            ViewCamera::Orbit { orbit, pan } => {
+                let mut bounds = if self.scene.bounds.is_empty() {
+                    phong_scene::Bounds {
+                        min: Vec3::splat(-1.0),
+                        max: Vec3::splat(1.0),
+                    }
+                } else {
+                    self.scene.bounds
+                };
+                bounds.min += pan;
+                bounds.max += pan;
+                Ok(phong_render::camera::orbit_view(
+                    &bounds,
+                    orbit,
+                    size.0 as f32 / size.1.max(1) as f32,
+                ))
+            }
+            ViewCamera::Scene(index) => View::new(
+                &self.scene,
+                phong_render::CameraChoice::Scene(index),
+                size.0,
+                size.1,
+            ),
+        }
+    }
+
+    /// Ends the current drag gesture: the next edit is a new undo step even if it is
+    /// part of a drag (called when no pointer button is down).
+    pub fn end_gesture(&mut self) {
+        self.gesture_active = false;
     }
 
     /// Render settings for the edits.

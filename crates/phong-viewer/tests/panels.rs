@@ -229,3 +229,27 @@ fn an_earlier_sessions_autosave_is_offered_for_restoring_or_discarding() {
         assert_eq!(format!("{:?}", h.state().2[0]), format!("{expected:?}"));
     }
 }
+
+#[test]
+fn file_open_and_ctrl_o_ask_for_the_native_file_dialog_and_recent_files_open() {
+    use phong_viewer::layout::{Action, UiState};
+    let recent = std::path::PathBuf::from("/scenes/earlier.gltf");
+    let mut h = layout_harness(UiState {
+        recent: vec![recent.clone()],
+        ..UiState::default()
+    });
+    h.run();
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("Open... (Ctrl+O)").click();
+    h.run();
+    assert_eq!(h.state().2, vec![Action::PickFile]);
+    h.get_by_label("File").click();
+    h.run();
+    h.get_by_label("/scenes/earlier.gltf").click();
+    h.run();
+    assert_eq!(h.state().2.last(), Some(&Action::Open(recent)));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
+    h.run();
+    assert_eq!(h.state().2.last(), Some(&Action::PickFile));
+}

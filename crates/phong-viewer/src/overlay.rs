@@ -1,0 +1,314 @@
+//! The lights drawn over the 3D view, and their handles: each point or spot light is a
+//! disc at its position, a spot also shows its cone (the cutoff angle on a sphere around
+//! the light) and a handle at the end of its axis, a directional light is an arrow from
+//! outside the scene towards its centre. Dragging a handle moves the light in the plane
+//! through it parallel to the screen (position), turns a directional light (the arrow's
+//! tail around the scene centre) or aims a spot (the axis handle); clicking one selects
+//! the light in the lights panel. The geometry ([`Projector`], [`handles`]) is plain math
+//! so that tests can find and drag the handles.
+
+use egui::{Color32, Pos2, Rect, Stroke, Ui};
+use glam::{Mat4, Vec3, Vec4};
+use phong_core::LightKind;
+use phong_render::camera::View;
+
+use crate::state::ViewerState;
+
+/// Maps world points to the view's rectangle on screen (in points) and back.
+#[derive(Clone, Copy, Debug)]
+pub struct Projector {
+    clip_from_world: Mat4,
+    world_from_clip: Mat4,
+    rect: Rect,
+}
+
+impl Projector {
+    /// The projector of `view` drawn into `rect`.
+    #[must_use]
+    pub fn new(view: &View, rect: Rect) -> Self {
+        let clip_from_world = view.clip_from_world();
+        Self {
+            clip_from_world,
+            world_from_clip: clip_from_world.inverse(),
+            rect,
+        }
+    }
+
+    /// Where `p` shows on screen and its depth (normalised device z, 0 near to 1 far);
+    /// `None` behind the eye or beyond the far plane.
+    #[must_use]
+    pub fn project(&self, p: Vec3) -> Option<(Pos2, f32)> {
+        let clip = self.clip_from_world * p.extend(1.0);
+        if !clip.is_finite() || clip.w <= 1e-6 {
+            return None;
+        }
+        let ndc = clip.truncate() / clip.w;
+        if !(0.0..=1.0).contains(&ndc.z) {
+            return None;
+        }
+        let at = Pos2::new(
+            self.rect.left() + (ndc.x + 1.0) * 0.5 * self.rect.width(),
+            self.rect.top() + (1.0 - ndc.y) * 0.5 * self.rect.height(),
+        );
+        Some((at, ndc.z))
+    }
+
+    /// The world point at screen position `at` and depth `depth` (as [`Self::project`]
+    /// gives); `None` where the result is not finite.
+    #[must_use]
+    pub fn unproject(&self, at: Pos2, depth: f32) -> Option<Vec3> {
+        let ndc_x = (at.x - self.rect.left()) / self.rect.width() * 2.0 - 1.0;
+        let ndc_y = 1.0 - (at.y - self.rect.top()) / self.rect.height() * 2.0;
+        let world = self.world_from_clip * Vec4::new(ndc_x, ndc_y, depth, 1.0);
+        let p = world.truncate() / world.w;
+        p.is_finite().then_some(p)
+    }
+}
+
+/// What dragging a handle changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HandleKind {
+    /// A point or spot light's position.
+    Position,
+    /// A directional light's direction (the arrow's tail, around the scene centre).
+    Direction,
+    /// A spot light's axis (the handle at its end).
+    Aim,
+}
+
+/// One draggable handle of a light.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Handle {
+    /// The light's index in the edits.
+    pub light: usize,
+    /// What dragging it changes.
+    pub kind: HandleKind,
+    /// Where it is on screen (points).
+    pub at: Pos2,
+    /// Its depth (normalised device z), kept while it is dragged.
+    pub depth: f32,
+    /// Its point in world space.
+    pub world: Vec3,
+}
+
+/// Where the overlay draws things for the scene: its centre and a length that suits its
+/// size (the arrows' and cones' length).
+fn scene_scale(state: &ViewerState) -> (Vec3, f32) {
+    let bounds = state.scene.bounds;
+    let centre = if bounds.is_empty() {
+        Vec3::ZERO
+    } else {
+        (bounds.min + bounds.max) * 0.5
+    };
+    (centre, phong_render::camera::bounding_radius(&bounds))
+}
+
+/// Where a directional light's arrow starts, in scene radii from the centre: on the
+/// bounding sphere, which the orbit camera keeps in view.
+const DIRECTION_TAIL: f32 = 0.95;
+
+/// A spot's unit axis (down -y when its direction is zero).
+fn spot_axis(direction: Vec3) -> Vec3 {
+    direction.normalize_or(Vec3::NEG_Y)
+}
+
+/// The handles of every light that shows in the view, in the edits' order.
+#[must_use]
+pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
+    let (centre, radius) = scene_scale(state);
+    let mut out = Vec::new();
+    let mut push = |light: usize, kind: HandleKind, world: Vec3| {
+        if let Some((at, depth)) = projector.project(world) {
+            out.push(Handle {
+                light,
+                kind,
+                at,
+                depth,
+                world,
+            });
+        }
+    };
+    for (i, light) in state.edits.lights.iter().enumerate() {
+        let gl = &light.gl;
+        match gl.kind() {
+            LightKind::Directional => {
+                let towards = gl.position.truncate().normalize_or(Vec3::Y);
+                push(
+                    i,
+                    HandleKind::Direction,
+                    centre + towards * radius * DIRECTION_TAIL,
+                );
+            }
+            kind => {
+                let position = gl.position.truncate() / gl.position.w;
+                push(i, HandleKind::Position, position);
+                if kind == LightKind::Spot {
+                    let tip = position + spot_axis(gl.spot_direction) * radius * 0.6;
+                    push(i, HandleKind::Aim, tip);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Largest coordinate a dragged light may reach (the numeric fields' range).
+const MAX_COORDINATE: f32 = 1.0e7;
+
+/// The edits after dragging `handle` to screen position `to`; `None` when the drag
+/// gives no usable light (off to infinity, or an axis of zero length).
+#[must_use]
+pub fn dragged(
+    state: &ViewerState,
+    projector: &Projector,
+    handle: &Handle,
+    to: Pos2,
+) -> Option<crate::state::Edits> {
+    let (centre, _) = scene_scale(state);
+    let world = projector.unproject(to, handle.depth)?;
+    if world.abs().max_element() > MAX_COORDINATE {
+        return None;
+    }
+    let mut edits = state.edits.clone();
+    let gl = &mut edits.lights.get_mut(handle.light)?.gl;
+    match handle.kind {
+        HandleKind::Position => gl.position = world.extend(1.0),
+        HandleKind::Direction => {
+            let towards = (world - centre).try_normalize()?;
+            gl.position = towards.extend(0.0);
+        }
+        HandleKind::Aim => {
+            let position = gl.position.truncate() / gl.position.w;
+            gl.spot_direction = (world - position).try_normalize()?;
+        }
+    }
+    Some(edits)
+}
+
+/// The colour a light is drawn in: its diffuse hue at full brightness (grey when it is
+/// black or off).
+fn light_colour(light: &phong_scene::SceneLight) -> Color32 {
+    let rgb = light.gl.diffuse.truncate();
+    let m = rgb.max_element();
+    if !light.enabled || m.is_nan() || m <= 0.0 {
+        return Color32::from_gray(140);
+    }
+    let c = (rgb / m * 255.0).clamp(Vec3::ZERO, Vec3::splat(255.0));
+    Color32::from_rgb(c.x as u8, c.y as u8, c.z as u8)
+}
+
+/// Draws the lights over the view in `rect` and handles dragging and clicking them.
+pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
+    if !rect.is_positive() {
+        return;
+    }
+    let Ok(view) = state.view((rect.width().round() as u32, rect.height().round() as u32)) else {
+        return;
+    };
+    let projector = Projector::new(&view, rect);
+    let (centre, radius) = scene_scale(state);
+    let painter = ui.painter_at(rect);
+    let handles = handles(state, &projector);
+    // Lines first, handles on top.
+    for light in &state.edits.lights {
+        let colour = light_colour(light);
+        let stroke = Stroke::new(1.5, colour.gamma_multiply(0.8));
+        let line = |a: Vec3, b: Vec3| {
+            if let (Some((pa, _)), Some((pb, _))) = (projector.project(a), projector.project(b)) {
+                painter.line_segment([pa, pb], stroke);
+            }
+        };
+        let gl = &light.gl;
+        match gl.kind() {
+            LightKind::Directional => {
+                let towards = gl.position.truncate().normalize_or(Vec3::Y);
+                let tail = centre + towards * radius * DIRECTION_TAIL;
+                let head = centre + towards * radius * (DIRECTION_TAIL - 0.4);
+                if let (Some((t, _)), Some((h, _))) =
+                    (projector.project(tail), projector.project(head))
+                {
+                    painter.arrow(t, h - t, stroke);
+                }
+            }
+            LightKind::Spot => {
+                let apex = gl.position.truncate() / gl.position.w;
+                let axis = spot_axis(gl.spot_direction);
+                let length = radius * 0.6;
+                let cutoff = gl.spot_cutoff.clamp(0.0, 90.0).to_radians();
+                let (u, v) = axis.any_orthonormal_pair();
+                let ring_centre = apex + axis * length * cutoff.cos();
+                let ring_radius = length * cutoff.sin();
+                let ring: Vec<Vec3> = (0..=32)
+                    .map(|k| {
+                        let a = k as f32 / 32.0 * std::f32::consts::TAU;
+                        ring_centre + (u * a.cos() + v * a.sin()) * ring_radius
+                    })
+                    .collect();
+                for pair in ring.windows(2) {
+                    line(pair[0], pair[1]);
+                }
+                for k in [0, 8, 16, 24] {
+                    line(apex, ring[k]);
+                }
+                line(apex, apex + axis * length);
+            }
+            LightKind::Point => {}
+        }
+    }
+    let mut selected = None;
+    let mut new_edits = None;
+    for handle in &handles {
+        let light = &state.edits.lights[handle.light];
+        let colour = light_colour(light);
+        let is_selected = state.selected_light == Some(handle.light);
+        let size = if handle.kind == HandleKind::Aim {
+            6.0
+        } else {
+            8.0
+        };
+        let id = ui
+            .scope_id()
+            .with(("light handle", handle.light, handle.kind));
+        let response = ui.interact(
+            Rect::from_center_size(handle.at, egui::vec2(20.0, 20.0)),
+            id,
+            egui::Sense::click_and_drag(),
+        );
+        let outline = if is_selected || response.hovered() || response.dragged() {
+            Stroke::new(2.5, Color32::YELLOW)
+        } else {
+            Stroke::new(1.5, Color32::BLACK)
+        };
+        painter.circle(handle.at, size, colour, outline);
+        if handle.kind != HandleKind::Aim {
+            painter.text(
+                handle.at + egui::vec2(size + 3.0, size + 1.0),
+                egui::Align2::LEFT_TOP,
+                handle.light.to_string(),
+                egui::FontId::proportional(13.0),
+                Color32::WHITE,
+            );
+        }
+        let response = response.on_hover_text(format!(
+            "light {}: drag to {}",
+            handle.light,
+            match handle.kind {
+                HandleKind::Position => "move it",
+                HandleKind::Direction => "turn it",
+                HandleKind::Aim => "aim it",
+            }
+        ));
+        if response.clicked() || response.drag_started() {
+            selected = Some(handle.light);
+        }
+        if response.dragged() && response.drag_delta() != egui::Vec2::ZERO {
+            new_edits = dragged(state, &projector, handle, handle.at + response.drag_delta());
+        }
+    }
+    if let Some(i) = selected {
+        state.selected_light = Some(i);
+    }
+    if let Some(edits) = new_edits {
+        state.apply(edits, true);
+    }
+}
