@@ -202,3 +202,15 @@ fn the_viewer_warns_about_a_texture_that_fails_to_decode_and_draws_the_scene() {
     assert_ne!(centre, background, "the quad is not drawn");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A view that changes every frame (the camera turned as by a drag) is drawn as previews
+/// (half resolution, no multisampling) and still shows the scene with its panels.
+#[test]
+fn a_view_changing_every_frame_shows_the_scene_through_previews() {
+    let Some((image, stderr)) = view_screenshot("view-orbit", None, &["--orbit-each-frame", "3"])
+    else {
+        return;
+    };
+    assert!(stderr.contains("rendered"), "{stderr}");
+    assert_panels_and_scene(&image);
+}

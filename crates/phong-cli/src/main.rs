@@ -110,6 +110,15 @@ enum Command {
         /// window on some systems), then the real size again.
         #[arg(long, value_name = "N", hide = true)]
         zero_size_at_frame: Option<u32>,
+        /// Measuring: turn the orbit camera by DEG degrees every frame after the load (as
+        /// a mouse drag would), so that every frame redraws the view.
+        #[arg(long, value_name = "DEG", hide = true, allow_hyphen_values = true)]
+        orbit_each_frame: Option<f32>,
+        /// Draw the view at full quality also while it changes (by default a view that
+        /// keeps changing is drawn at half resolution without multisampling until it
+        /// rests for 0.3 s).
+        #[arg(long)]
+        no_previews: bool,
     },
 }
 
@@ -242,6 +251,8 @@ fn main() -> ExitCode {
         height: 720,
         lose_device_at_frame: None,
         zero_size_at_frame: None,
+        orbit_each_frame: None,
+        no_previews: false,
     });
     match command {
         Command::View {
@@ -252,6 +263,8 @@ fn main() -> ExitCode {
             height,
             lose_device_at_frame,
             zero_size_at_frame,
+            orbit_each_frame,
+            no_previews,
         } => {
             let options = phong_viewer::app::ViewerOptions {
                 file,
@@ -260,6 +273,8 @@ fn main() -> ExitCode {
                 size: (width, height),
                 lose_device_at_frame,
                 zero_size_at_frame,
+                orbit_each_frame,
+                no_previews,
             };
             match phong_viewer::app::run(options) {
                 Ok(()) => ExitCode::SUCCESS,

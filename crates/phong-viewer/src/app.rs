@@ -58,6 +58,12 @@ pub struct ViewerOptions {
     /// 0x0 (as a minimised window gets on some systems), then after some skipped redraws
     /// the window's real size again.
     pub zero_size_at_frame: Option<u32>,
+    /// For measurements of interactive frame rates: turn the orbit camera by this many
+    /// degrees every frame after the load (as a mouse drag would), so that every frame
+    /// redraws the view.
+    pub orbit_each_frame: Option<f32>,
+    /// Draw the view at full quality also while it changes (no previews).
+    pub no_previews: bool,
 }
 
 /// Redraw requests a simulated zero-size window skips before its size comes back.
@@ -100,8 +106,9 @@ struct Gpu {
     target: Option<ViewTarget>,
     /// The scene as last rendered and the edits it reflects (rebuilt when they change).
     render_scene: Option<(Scene, Edits)>,
-    /// What the view texture shows: it is redrawn only when this changes.
-    drawn: Option<(Edits, ViewCamera, (u32, u32))>,
+    /// What the view texture shows, and how well: it is redrawn only when this changes
+    /// or a preview is due for its full-quality redraw.
+    drawn: Option<(ViewKey, Quality)>,
 }
 
 struct App {
@@ -129,6 +136,10 @@ struct App {
     device_lost: Arc<std::sync::Mutex<Option<String>>>,
     /// The window's size as last reported by winit (zero: nothing is drawn).
     window_size: winit::dpi::PhysicalSize<u32>,
+    /// When what the view shows last changed (previews are drawn while it keeps changing).
+    last_view_change: Option<Instant>,
+    /// When the preview on screen is due for its full-quality redraw.
+    refine_at: Option<Instant>,
     /// While a simulated zero-size window lasts: redraws left to skip.
     zero_size_redraws_left: Option<u32>,
     /// Messages already echoed to standard error (with --frames).
@@ -143,6 +154,52 @@ struct App {
     /// The native file dialog's answer, while it shows.
     file_dialog: Option<Receiver<Option<PathBuf>>>,
     result: Result<(), ViewerError>,
+}
+
+/// What the view texture shows: the edits, the camera and the view's size in pixels.
+type ViewKey = (Edits, ViewCamera, (u32, u32));
+
+/// How the 3D view is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Quality {
+    /// While the view keeps changing (a drag, a zoom, a slider): half the resolution in
+    /// each direction and no multisampling, so that interaction stays responsive.
+    Preview,
+    /// Full resolution with multisampling: the view at rest, and every snapshot.
+    Full,
+}
+
+/// How long the view must stay unchanged before a preview is redrawn at full quality;
+/// also how close two changes must follow each other for the second to be a preview.
+const PREVIEW_HOLD: std::time::Duration = std::time::Duration::from_millis(300);
+
+/// Whether and how to redraw the view showing `key`, given what is drawn, when the view
+/// last changed and whether the user is interacting (a button held down): `None` keeps
+/// the texture. A change right after another, or during an interaction, is drawn as a
+/// preview; a lone change (a click, a typed value) at full quality at once; a preview is
+/// redrawn at full quality once the view has rested for [`PREVIEW_HOLD`].
+fn choose_quality(
+    drawn: Option<&(ViewKey, Quality)>,
+    key: &ViewKey,
+    last_change: Option<Instant>,
+    now: Instant,
+    interacting: bool,
+    previews: bool,
+) -> Option<Quality> {
+    if !previews {
+        return match drawn {
+            Some((k, Quality::Full)) if k == key => None,
+            _ => Some(Quality::Full),
+        };
+    }
+    let recent = last_change.is_some_and(|t| now.saturating_duration_since(t) < PREVIEW_HOLD);
+    match drawn {
+        Some((k, quality)) if k == key => {
+            (*quality == Quality::Preview && !interacting && !recent).then_some(Quality::Full)
+        }
+        Some(_) if interacting || recent => Some(Quality::Preview),
+        _ => Some(Quality::Full),
+    }
 }
 
 /// Least time between two autosaves.
@@ -190,6 +247,8 @@ impl App {
             device_lost: Arc::default(),
             window_size: winit::dpi::PhysicalSize::new(0, 0),
             zero_size_redraws_left: None,
+            last_view_change: None,
+            refine_at: None,
             messages_echoed: 0,
             settings_file: None,
             saved_layout: None,
@@ -399,10 +458,32 @@ impl App {
         let Some(render_state) = painter.render_state() else {
             return;
         };
-        let size = (
+        let full_size = (
             size.0.clamp(1, gpu.ctx.max_texture_side),
             size.1.clamp(1, gpu.ctx.max_texture_side),
         );
+        let key: ViewKey = (self.state.edits.clone(), self.state.camera, full_size);
+        let now = Instant::now();
+        let pointer_down = self.egui_ctx.input(|i| i.pointer.any_down());
+        let Some(quality) = choose_quality(
+            gpu.drawn.as_ref(),
+            &key,
+            self.last_view_change,
+            now,
+            pointer_down || self.options.orbit_each_frame.is_some(),
+            !self.options.no_previews,
+        ) else {
+            // Nothing the view shows has changed: keep the texture.
+            return;
+        };
+        if gpu.drawn.as_ref().is_none_or(|(k, _)| *k != key) {
+            self.last_view_change = Some(now);
+        }
+        self.refine_at = (quality == Quality::Preview).then(|| now + PREVIEW_HOLD);
+        let size = match quality {
+            Quality::Full => full_size,
+            Quality::Preview => ((full_size.0 / 2).max(1), (full_size.1 / 2).max(1)),
+        };
         if gpu.target.as_ref().is_none_or(|t| t.size != size) {
             let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("phong view"),
@@ -476,13 +557,11 @@ impl App {
                 return;
             }
         };
-        let key = (self.state.edits.clone(), self.state.camera, size);
-        if gpu.drawn.as_ref() == Some(&key) {
-            // Nothing the view shows has changed: keep the texture.
-            return;
+        gpu.drawn = Some((key, quality));
+        let mut settings = self.state.render_settings();
+        if quality == Quality::Preview {
+            settings.msaa = false;
         }
-        gpu.drawn = Some(key);
-        let settings = self.state.render_settings();
         match gpu.renderer.render(
             &gpu.ctx,
             scene,
@@ -505,6 +584,11 @@ impl App {
     /// the same offscreen path as `phong snapshot`.
     fn snapshot(&mut self, size: Option<(u32, u32)>) {
         let Some(gpu) = &mut self.gpu else { return };
+        // A preview on screen is not what a snapshot shows: render it at full quality.
+        let size = match (size, &gpu.drawn) {
+            (None, Some(((_, _, full), Quality::Preview))) => Some(*full),
+            (size, _) => size,
+        };
         let rendered = match size {
             None => gpu.target.as_ref().map(|t| {
                 phong_render::snapshot::read_back(&gpu.ctx, &t.texture, t.size.0, t.size.1)
@@ -786,6 +870,13 @@ impl App {
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
         self.poll_file_dialog();
+        if let Some(degrees) = self.options.orbit_each_frame
+            && self.loaded_once
+            && self.loader.is_none()
+            && let ViewCamera::Orbit { orbit, .. } = &mut self.state.camera
+        {
+            orbit.yaw_deg += degrees;
+        }
         if let (Some(n), Some(gpu)) = (self.options.lose_device_at_frame, &self.gpu)
             && self.frames_after_load == n
         {
@@ -1072,6 +1163,17 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
         self.autosave_tick(event_loop);
+        if let Some(due) = self.refine_at {
+            // A preview is on screen: redraw it at full quality once the view rests.
+            if Instant::now() >= due {
+                self.refine_at = None;
+                if let Some(w) = &self.window {
+                    w.request_redraw();
+                }
+            } else {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(due));
+            }
+        }
         if self.file_dialog.is_some() {
             self.poll_file_dialog();
             if self.file_dialog.is_some() {
@@ -1088,5 +1190,88 @@ impl ApplicationHandler for App {
         {
             w.request_redraw();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn key(yaw: f32) -> ViewKey {
+        let mut camera = ViewCamera::Orbit {
+            orbit: phong_render::Orbit::default(),
+            pan: glam::Vec3::ZERO,
+        };
+        if let ViewCamera::Orbit { orbit, .. } = &mut camera {
+            orbit.yaw_deg = yaw;
+        }
+        let state = ViewerState::new(Scene::empty(), None);
+        (state.edits, camera, (640, 360))
+    }
+
+    #[test]
+    fn lone_changes_are_full_quality_and_runs_of_changes_previews_until_the_view_rests() {
+        let t0 = Instant::now();
+        let ms = |n| t0 + std::time::Duration::from_millis(n);
+        // The first frame, and a lone change after a rest: full quality at once.
+        assert_eq!(
+            choose_quality(None, &key(0.0), None, t0, false, true),
+            Some(Quality::Full)
+        );
+        let drawn = (key(0.0), Quality::Full);
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(0.0), Some(t0), ms(5), false, true),
+            None
+        );
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(1.0), Some(t0), ms(1000), false, true),
+            Some(Quality::Full)
+        );
+        // A change soon after another, or while a button is held: a preview.
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(1.0), Some(t0), ms(50), false, true),
+            Some(Quality::Preview)
+        );
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(1.0), Some(t0), ms(1000), true, true),
+            Some(Quality::Preview)
+        );
+        // A preview is redrawn at full quality only once the view rested, button up.
+        let preview = (key(1.0), Quality::Preview);
+        assert_eq!(
+            choose_quality(
+                Some(&preview),
+                &key(1.0),
+                Some(ms(50)),
+                ms(100),
+                false,
+                true
+            ),
+            None
+        );
+        assert_eq!(
+            choose_quality(Some(&preview), &key(1.0), Some(ms(50)), ms(900), true, true),
+            None
+        );
+        assert_eq!(
+            choose_quality(
+                Some(&preview),
+                &key(1.0),
+                Some(ms(50)),
+                ms(400),
+                false,
+                true
+            ),
+            Some(Quality::Full)
+        );
+        // Without previews every change is full quality.
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(2.0), Some(t0), ms(10), true, false),
+            Some(Quality::Full)
+        );
+        assert_eq!(
+            choose_quality(Some(&drawn), &key(0.0), Some(t0), ms(10), true, false),
+            None
+        );
     }
 }
