@@ -204,13 +204,48 @@ fn the_viewer_warns_about_a_texture_that_fails_to_decode_and_draws_the_scene() {
 }
 
 /// A view that changes every frame (the camera turned as by a drag) is drawn as previews
-/// (half resolution, no multisampling) and still shows the scene with its panels.
+/// (half resolution, no multisampling) and still shows the scene with its panels; with
+/// `--no-previews` every redraw is at full quality.
 #[test]
-fn a_view_changing_every_frame_shows_the_scene_through_previews() {
+fn a_view_changing_every_frame_is_drawn_as_previews_unless_they_are_off() {
     let Some((image, stderr)) = view_screenshot("view-orbit", None, &["--orbit-each-frame", "3"])
     else {
         return;
     };
-    assert!(stderr.contains("rendered"), "{stderr}");
+    let (previews, full) = view_draws(&stderr);
+    assert!(previews >= 3, "{stderr}");
+    assert!(
+        full <= 1,
+        "only the first draw is at full quality: {stderr}"
+    );
     assert_panels_and_scene(&image);
+    let Some((image, stderr)) = view_screenshot(
+        "view-orbit-full",
+        None,
+        &["--orbit-each-frame", "3", "--no-previews"],
+    ) else {
+        return;
+    };
+    let (previews, full) = view_draws(&stderr);
+    assert_eq!(previews, 0, "{stderr}");
+    assert!(full >= 4, "{stderr}");
+    assert_panels_and_scene(&image);
+}
+
+/// The counts of the viewer's exit line: "(3D view redrawn P times as a preview, F at full
+/// quality)".
+fn view_draws(stderr: &str) -> (u32, u32) {
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("3D view redrawn"))
+        .unwrap_or_else(|| panic!("no frame report: {stderr}"));
+    let numbers: Vec<u32> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    // ... redrawn P times as a preview, F at full quality): the last two numbers.
+    match numbers.as_slice() {
+        [.., p, f] => (*p, *f),
+        _ => panic!("cannot read {line}"),
+    }
 }

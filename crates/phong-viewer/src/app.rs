@@ -80,11 +80,14 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
         let mut times = app.frame_times.clone();
         times.sort_by(f32::total_cmp);
         eprintln!(
-            "rendered {} frames: median {:.1} ms, fastest {:.1} ms, slowest {:.1} ms",
+            "rendered {} frames: median {:.1} ms, fastest {:.1} ms, slowest {:.1} ms \
+             (3D view redrawn {} times as a preview, {} at full quality)",
             times.len(),
             times[times.len() / 2],
             times[0],
-            times[times.len() - 1]
+            times[times.len() - 1],
+            app.view_draws[0],
+            app.view_draws[1]
         );
     }
     app.result
@@ -140,6 +143,9 @@ struct App {
     last_view_change: Option<Instant>,
     /// When the preview on screen is due for its full-quality redraw.
     refine_at: Option<Instant>,
+    /// How often the 3D view was drawn as a preview and at full quality (reported on exit
+    /// with --frames).
+    view_draws: [u32; 2],
     /// While a simulated zero-size window lasts: redraws left to skip.
     zero_size_redraws_left: Option<u32>,
     /// Messages already echoed to standard error (with --frames).
@@ -249,6 +255,7 @@ impl App {
             zero_size_redraws_left: None,
             last_view_change: None,
             refine_at: None,
+            view_draws: [0; 2],
             messages_echoed: 0,
             settings_file: None,
             saved_layout: None,
@@ -558,6 +565,7 @@ impl App {
             }
         };
         gpu.drawn = Some((key, quality));
+        self.view_draws[usize::from(quality == Quality::Full)] += 1;
         let mut settings = self.state.render_settings();
         if quality == Quality::Preview {
             settings.msaa = false;
@@ -819,7 +827,6 @@ impl App {
             }
             let _ = sender.send(dialog.pick_file());
         });
-        self.ui_state.picking_file = true;
         self.file_dialog = Some(receiver);
     }
 
@@ -840,7 +847,6 @@ impl App {
             }
         };
         self.file_dialog = None;
-        self.ui_state.picking_file = false;
         if let Some(path) = answer {
             self.open_asking(path);
         }
@@ -911,6 +917,7 @@ impl App {
             return;
         };
         let raw_input = egui_state.take_egui_input(&window);
+        self.ui_state.picking_file = self.file_dialog.is_some();
         let ppp = self.egui_ctx.pixels_per_point();
         let size = (
             (self.view_rect.width() * ppp).round().max(1.0) as u32,

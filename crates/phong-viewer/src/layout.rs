@@ -55,7 +55,7 @@ pub struct UiState {
     pub snapshot_size: (u32, u32),
     /// Hide the lights drawn over the view (and their handles).
     pub hide_lights: bool,
-    /// The native file dialog is showing.
+    /// The native file dialog is showing (set by the application each frame).
     pub picking_file: bool,
 }
 

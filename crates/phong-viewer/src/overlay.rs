@@ -87,8 +87,6 @@ pub struct Handle {
     pub at: Pos2,
     /// Its depth (normalised device z), kept while it is dragged.
     pub depth: f32,
-    /// Its point in world space.
-    pub world: Vec3,
 }
 
 /// Where the overlay draws things for the scene: its centre and a length that suits its
@@ -112,6 +110,37 @@ fn spot_axis(direction: Vec3) -> Vec3 {
     direction.normalize_or(Vec3::NEG_Y)
 }
 
+/// Where a light is drawn, in world space.
+enum Shape {
+    /// A directional light: an arrow from `tail` (its handle) to `head`.
+    Arrow { tail: Vec3, head: Vec3 },
+    /// A point light at `position`.
+    Point { position: Vec3 },
+    /// A spot at `apex` with unit `axis`; its aim handle at `apex + axis * length`.
+    Spot { apex: Vec3, axis: Vec3, length: f32 },
+}
+
+/// The shape of `light` for a scene centred at `centre` of radius `radius`.
+fn shape(light: &phong_core::Light, centre: Vec3, radius: f32) -> Shape {
+    match light.kind() {
+        LightKind::Directional => {
+            let towards = light.position.truncate().normalize_or(Vec3::Y);
+            Shape::Arrow {
+                tail: centre + towards * radius * DIRECTION_TAIL,
+                head: centre + towards * radius * (DIRECTION_TAIL - 0.4),
+            }
+        }
+        LightKind::Point => Shape::Point {
+            position: light.position.truncate() / light.position.w,
+        },
+        LightKind::Spot => Shape::Spot {
+            apex: light.position.truncate() / light.position.w,
+            axis: spot_axis(light.spot_direction),
+            length: radius * 0.6,
+        },
+    }
+}
+
 /// The handles of every light that shows in the view, in the edits' order.
 #[must_use]
 pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
@@ -124,28 +153,16 @@ pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
                 kind,
                 at,
                 depth,
-                world,
             });
         }
     };
     for (i, light) in state.edits.lights.iter().enumerate() {
-        let gl = &light.gl;
-        match gl.kind() {
-            LightKind::Directional => {
-                let towards = gl.position.truncate().normalize_or(Vec3::Y);
-                push(
-                    i,
-                    HandleKind::Direction,
-                    centre + towards * radius * DIRECTION_TAIL,
-                );
-            }
-            kind => {
-                let position = gl.position.truncate() / gl.position.w;
-                push(i, HandleKind::Position, position);
-                if kind == LightKind::Spot {
-                    let tip = position + spot_axis(gl.spot_direction) * radius * 0.6;
-                    push(i, HandleKind::Aim, tip);
-                }
+        match shape(&light.gl, centre, radius) {
+            Shape::Arrow { tail, .. } => push(i, HandleKind::Direction, tail),
+            Shape::Point { position } => push(i, HandleKind::Position, position),
+            Shape::Spot { apex, axis, length } => {
+                push(i, HandleKind::Position, apex);
+                push(i, HandleKind::Aim, apex + axis * length);
             }
         }
     }
@@ -218,23 +235,16 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
                 painter.line_segment([pa, pb], stroke);
             }
         };
-        let gl = &light.gl;
-        match gl.kind() {
-            LightKind::Directional => {
-                let towards = gl.position.truncate().normalize_or(Vec3::Y);
-                let tail = centre + towards * radius * DIRECTION_TAIL;
-                let head = centre + towards * radius * (DIRECTION_TAIL - 0.4);
+        match shape(&light.gl, centre, radius) {
+            Shape::Arrow { tail, head } => {
                 if let (Some((t, _)), Some((h, _))) =
                     (projector.project(tail), projector.project(head))
                 {
                     painter.arrow(t, h - t, stroke);
                 }
             }
-            LightKind::Spot => {
-                let apex = gl.position.truncate() / gl.position.w;
-                let axis = spot_axis(gl.spot_direction);
-                let length = radius * 0.6;
-                let cutoff = gl.spot_cutoff.clamp(0.0, 90.0).to_radians();
+            Shape::Spot { apex, axis, length } => {
+                let cutoff = light.gl.spot_cutoff.clamp(0.0, 90.0).to_radians();
                 let (u, v) = axis.any_orthonormal_pair();
                 let ring_centre = apex + axis * length * cutoff.cos();
                 let ring_radius = length * cutoff.sin();
@@ -252,7 +262,7 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
                 }
                 line(apex, apex + axis * length);
             }
-            LightKind::Point => {}
+            Shape::Point { .. } => {}
         }
     }
     let mut selected = None;
