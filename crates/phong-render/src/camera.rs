@@ -185,8 +185,10 @@ impl View {
     }
 }
 
-/// The scene's bounds, or a unit box around the origin for an empty scene.
-fn scene_bounds(scene: &Scene) -> Bounds {
+/// The scene's bounds, or a unit box around the origin for an empty scene (what the orbit
+/// camera frames).
+#[must_use]
+pub fn scene_bounds(scene: &Scene) -> Bounds {
     if scene.bounds.is_empty() {
         Bounds {
             min: Vec3::splat(-1.0),

@@ -92,13 +92,11 @@ pub struct Handle {
 /// Where the overlay draws things for the scene: its centre and a length that suits its
 /// size (the arrows' and cones' length).
 fn scene_scale(state: &ViewerState) -> (Vec3, f32) {
-    let bounds = state.scene.bounds;
-    let centre = if bounds.is_empty() {
-        Vec3::ZERO
-    } else {
-        (bounds.min + bounds.max) * 0.5
-    };
-    (centre, phong_render::camera::bounding_radius(&bounds))
+    let bounds = phong_render::camera::scene_bounds(&state.scene);
+    (
+        (bounds.min + bounds.max) * 0.5,
+        phong_render::camera::bounding_radius(&bounds),
+    )
 }
 
 /// Where a directional light's arrow starts, in scene radii from the centre: on the

@@ -195,14 +195,7 @@ impl ViewerState {
     pub fn view(&self, size: (u32, u32)) -> Result<View, phong_render::RenderError> {
         match self.camera {
             ViewCamera::Orbit { orbit, pan } => {
-                let mut bounds = if self.scene.bounds.is_empty() {
-                    phong_scene::Bounds {
-                        min: Vec3::splat(-1.0),
-                        max: Vec3::splat(1.0),
-                    }
-                } else {
-                    self.scene.bounds
-                };
+                let mut bounds = phong_render::camera::scene_bounds(&self.scene);
                 bounds.min += pan;
                 bounds.max += pan;
                 Ok(phong_render::camera::orbit_view(
