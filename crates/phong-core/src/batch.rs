@@ -479,44 +479,79 @@ impl BatchEvaluator {
         count: usize,
         out: &mut [[f32; 4]],
     ) {
-        let Workspace {
-            block,
-            acc,
-            scratch,
-        } = ws;
-        block.load(vertices, start, count, self.lighting.normalize);
-        let max = block.max_abs_coordinate();
-        if max.is_nan() || max >= F32_SAFE_COORDINATE {
-            return self.reference_block(vertices, start, count, out);
-        }
-        acc.reset(&self.sides, self.lighting.model.two_side);
         let model = self.lighting.model;
-        if model.local_viewer {
-            block.compute_to_eye();
+        let job = BlockJob {
+            lights: &self.lights,
+            sides: &self.sides,
+            normalize: self.lighting.normalize,
+            separate_specular: model.separate_specular,
+            clamp: self.options.clamp,
+        };
+        let done = match (model.local_viewer, model.two_side) {
+            (false, false) => evaluate_block::<false, false>(&job, ws, vertices, start, count, out),
+            (false, true) => evaluate_block::<false, true>(&job, ws, vertices, start, count, out),
+            (true, false) => evaluate_block::<true, false>(&job, ws, vertices, start, count, out),
+            (true, true) => evaluate_block::<true, true>(&job, ws, vertices, start, count, out),
+        };
+        if !done {
+            self.reference_block(vertices, start, count, out);
         }
-        match (model.local_viewer, model.two_side) {
-            (false, false) => {
-                accumulate_all::<false, false>(&self.lights, &self.sides, block, acc, scratch)
-            }
-            (false, true) => {
-                accumulate_all::<false, true>(&self.lights, &self.sides, block, acc, scratch)
-            }
-            (true, false) => {
-                accumulate_all::<true, false>(&self.lights, &self.sides, block, acc, scratch)
-            }
-            (true, true) => {
-                accumulate_all::<true, true>(&self.lights, &self.sides, block, acc, scratch)
-            }
-        }
-        acc.write(
-            out,
-            count,
-            &self.sides,
-            model.separate_specular,
-            model.two_side,
-            self.options.clamp,
-        );
     }
+}
+
+/// What [`evaluate_block`] needs of the evaluator.
+struct BlockJob<'a> {
+    lights: &'a [PreparedLight],
+    sides: &'a [SideConstants; 2],
+    normalize: bool,
+    separate_specular: bool,
+    clamp: bool,
+}
+
+/// Evaluates one block of vertices into `out`: loads and normalises them, runs every
+/// light through its specialised loop and writes the colours. Returns `false`, writing
+/// nothing, when a coordinate is too large (or NaN) for f32: the caller then uses the
+/// f64 reference.
+///
+/// Every pass over the block is inlined here, so all of them (not only the light loops)
+/// are compiled for the SIMD width this version targets.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma",
+    "x86_64+avx2+fma",
+    "x86_64+sse4.1",
+    "aarch64+neon"
+))]
+fn evaluate_block<const LOCAL: bool, const TWO: bool>(
+    job: &BlockJob<'_>,
+    ws: &mut Workspace,
+    vertices: &VertexBatch<'_>,
+    start: usize,
+    count: usize,
+    out: &mut [[f32; 4]],
+) -> bool {
+    // Fused multiply-adds where this version's target has them.
+    const FMA: bool = multiversion::target::selected_target!().supports_feature_str("fma");
+    let Workspace {
+        block,
+        acc,
+        scratch,
+    } = ws;
+    block.load(vertices, start, count, job.normalize);
+    if !block.coordinates_are_safe() {
+        return false;
+    }
+    acc.reset(job.sides, TWO);
+    if LOCAL {
+        block.compute_to_eye();
+    }
+    accumulate_all::<LOCAL, TWO, FMA>(job.lights, job.sides, block, acc, scratch);
+    match (job.separate_specular, job.clamp) {
+        (false, false) => acc.write::<false, TWO, false>(out, count, job.sides),
+        (false, true) => acc.write::<false, TWO, true>(out, count, job.sides),
+        (true, false) => acc.write::<true, TWO, false>(out, count, job.sides),
+        (true, true) => acc.write::<true, TWO, true>(out, count, job.sides),
+    }
+    true
 }
 
 fn prepare_light(
@@ -634,6 +669,7 @@ struct Block {
 
 impl Block {
     /// Copies vertices `start..start + count` in, zero-padding a short last block.
+    #[inline(always)]
     fn load(&mut self, vertices: &VertexBatch<'_>, start: usize, count: usize, normalize: bool) {
         for k in 0..3 {
             self.p[k][..count].copy_from_slice(&vertices.positions[k][start..start + count]);
@@ -653,16 +689,23 @@ impl Block {
         }
     }
 
-    fn max_abs_coordinate(&self) -> f32 {
-        let mut max = 0.0f32;
+    /// Whether every coordinate is finite and below [`F32_SAFE_COORDINATE`] in magnitude.
+    ///
+    /// Compared as the bits of `|x|`, which order like the values and put NaN above
+    /// infinity: an integer maximum, which vectorises (a float maximum that keeps NaN
+    /// does not), catches NaN too.
+    #[inline(always)]
+    fn coordinates_are_safe(&self) -> bool {
+        let mut max = 0u32;
         for axis in self.p.iter().chain(&self.n) {
             for &x in axis {
-                max = max.max(x.abs());
+                max = max.max(x.to_bits() & 0x7fff_ffff);
             }
         }
-        max
+        max < F32_SAFE_COORDINATE.to_bits()
     }
 
+    #[inline(always)]
     fn compute_to_eye(&mut self) {
         let [px, py, pz] = &self.p;
         let [ex, ey, ez] = &mut self.to_eye;
@@ -735,6 +778,7 @@ struct Accumulators {
 
 impl Accumulators {
     /// Starts every sum at the side's constant part (the back side only when used).
+    #[inline(always)]
     fn reset(&mut self, sides: &[SideConstants; 2], two_side: bool) {
         for s in 0..(if two_side { 2 } else { 1 }) {
             for c in 0..3 {
@@ -744,20 +788,21 @@ impl Accumulators {
         }
     }
 
-    fn write(
+    /// Writes the colours of the first `count` vertices, stream by stream (see
+    /// [`BatchOutput`]). The layout is a constant of each instance, so that the stores
+    /// vectorise.
+    #[inline(always)]
+    fn write<const SEPARATE: bool, const TWO: bool, const CLAMP: bool>(
         &self,
         out: &mut [[f32; 4]],
         count: usize,
         sides: &[SideConstants; 2],
-        separate: bool,
-        two_side: bool,
-        clamp: bool,
     ) {
         // `max` then `min` (not `clamp`) so that a NaN from opposite saturated terms
         // becomes 0, as in the reference.
         #[allow(clippy::manual_clamp)]
         let finish = |x: f32| {
-            if clamp {
+            if CLAMP {
                 x.max(0.0).min(1.0)
             } else if x.is_nan() {
                 0.0
@@ -765,27 +810,34 @@ impl Accumulators {
                 x
             }
         };
-        let streams = (if separate { 2 } else { 1 }) * (if two_side { 2 } else { 1 });
-        for i in 0..count {
-            let mut s = 0;
-            for side in 0..(if two_side { 2 } else { 1 }) {
-                let p = &self.primary[side];
-                let q = &self.specular[side];
-                let alpha = finish(sides[side].alpha);
-                if separate {
-                    out[i * streams + s] =
-                        [finish(p[0][i]), finish(p[1][i]), finish(p[2][i]), alpha];
-                    out[i * streams + s + 1] =
-                        [finish(q[0][i]), finish(q[1][i]), finish(q[2][i]), 0.0];
-                    s += 2;
+        let per_side = if SEPARATE { 2 } else { 1 };
+        let side_count = if TWO { 2 } else { 1 };
+        let streams = per_side * side_count;
+        for side in 0..side_count {
+            let p = &self.primary[side];
+            let q = &self.specular[side];
+            let alpha = finish(sides[side].alpha);
+            let first = side * per_side;
+            // Element by element into the flat floats: the pattern (stride 4 * streams)
+            // that the loop vectoriser turns into wide stores.
+            let flat = out[..count * streams].as_flattened_mut();
+            let stride = 4 * streams;
+            for i in 0..count.min(BLOCK) {
+                let at = i * stride + 4 * first;
+                if SEPARATE {
+                    flat[at] = finish(p[0][i]);
+                    flat[at + 1] = finish(p[1][i]);
+                    flat[at + 2] = finish(p[2][i]);
+                    flat[at + 3] = alpha;
+                    flat[at + 4] = finish(q[0][i]);
+                    flat[at + 5] = finish(q[1][i]);
+                    flat[at + 6] = finish(q[2][i]);
+                    flat[at + 7] = 0.0;
                 } else {
-                    out[i * streams + s] = [
-                        finish(p[0][i] + q[0][i]),
-                        finish(p[1][i] + q[1][i]),
-                        finish(p[2][i] + q[2][i]),
-                        alpha,
-                    ];
-                    s += 1;
+                    flat[at] = finish(p[0][i] + q[0][i]);
+                    flat[at + 1] = finish(p[1][i] + q[1][i]);
+                    flat[at + 2] = finish(p[2][i] + q[2][i]);
+                    flat[at + 3] = alpha;
                 }
             }
         }
@@ -793,13 +845,9 @@ impl Accumulators {
 }
 
 /// Runs every light over the block, each through its specialised loop.
-#[multiversion::multiversion(targets(
-    "x86_64+avx512f+avx512vl+avx512dq+avx512bw+avx2+fma",
-    "x86_64+avx2+fma",
-    "x86_64+sse4.1",
-    "aarch64+neon"
-))]
-fn accumulate_all<const LOCAL: bool, const TWO: bool>(
+#[inline(always)]
+#[allow(clippy::too_many_lines)]
+fn accumulate_all<const LOCAL: bool, const TWO: bool, const FMA: bool>(
     lights: &[PreparedLight],
     sides: &[SideConstants; 2],
     block: &Block,
@@ -811,8 +859,6 @@ fn accumulate_all<const LOCAL: bool, const TWO: bool>(
     const NO: u8 = 0;
     const FIN: u8 = 1;
     const SAT: u8 = 2;
-    // Fused multiply-adds where this version's target has them.
-    const FMA: bool = multiversion::target::selected_target!().supports_feature_str("fma");
     for light in lights {
         macro_rules! positional {
             ($att:expr, $spot:expr, $spec:expr) => {
@@ -1204,6 +1250,45 @@ mod tests {
                     (f64::from(got) - exact).abs() <= bound.max(2f64.powi(-60)),
                     "{x}^{k} = {got}, exact {exact}"
                 );
+            }
+        }
+    }
+
+    /// A block holding a coordinate too large for f32, or a NaN, is evaluated by the
+    /// f64 reference (NaN is caught by the integer maximum too); the other blocks keep
+    /// the fast loops and agree with the reference within the batch bound.
+    #[test]
+    fn unsafe_coordinates_send_their_block_to_the_reference() {
+        let lighting =
+            crate::workload::benchmark_lighting(3, crate::workload::LightMix::Mixed, false);
+        let evaluator = BatchEvaluator::new(&lighting).expect("legal");
+        let mut arrays = crate::workload::benchmark_vertices(3 * BLOCK, 7);
+        for (at, value) in [(BLOCK + 5, 2e18f32), (2 * BLOCK + 9, f32::NAN)] {
+            arrays.positions[1][at] = value;
+        }
+        let out = evaluator.evaluate(&arrays.batch()).expect("lengths");
+        for i in 0..3 * BLOCK {
+            let (p, n) = arrays.vertex(i);
+            let expected = reference::evaluate_vertex(&lighting, p.as_dvec3(), n.as_dvec3())
+                .clamped()
+                .front
+                .primary
+                .as_vec4()
+                .to_array();
+            let got = out.front(i);
+            if i < BLOCK {
+                for (g, e) in got.iter().zip(expected) {
+                    assert!((g - e).abs() < 1e-5, "vertex {i}: {got:?} vs {expected:?}");
+                }
+            } else {
+                // Bit for bit what the reference gives (NaN sums clamp to 0).
+                let reference_only = {
+                    let mut c = [0.0; 4];
+                    evaluator.reference_block(&arrays.batch(), i, 1, std::slice::from_mut(&mut c));
+                    c
+                };
+                assert_eq!(got, reference_only, "vertex {i}");
+                assert!(got.iter().all(|c| c.is_finite()), "vertex {i}: {got:?}");
             }
         }
     }
