@@ -7,8 +7,9 @@ use gltf::accessor::{DataType, Dimensions};
 
 use crate::error::ImportError;
 
-/// The bytes of every buffer by index, or why that buffer is unavailable.
-pub(crate) type Buffers = [Result<Vec<u8>, String>];
+/// The bytes of every buffer by index (the GLB binary chunk borrowed from the file's
+/// bytes, others owned), or why that buffer is unavailable.
+pub(crate) type Buffers<'a> = [Result<std::borrow::Cow<'a, [u8]>, String>];
 
 fn component_size(t: DataType) -> usize {
     match t {
@@ -29,32 +30,61 @@ fn component_count(d: Dimensions) -> usize {
     }
 }
 
-/// One component as f32: floats as they are, integers normalized to [0, 1] or [-1, 1]
-/// when `normalized`, else converted as integers.
-fn decode(bytes: &[u8], t: DataType, normalized: bool) -> f32 {
-    match t {
-        DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
-        DataType::U8 => {
-            let v = f32::from(bytes[0]);
-            if normalized { v / 255.0 } else { v }
+/// Decodes `out.len()` elements of `N` components of `SIZE` bytes, element `i` at
+/// `offset + i * stride` of `bytes` (checked by the caller), each component by `convert`.
+#[inline(always)]
+fn fill<const N: usize, const SIZE: usize>(
+    out: &mut [[f32; N]],
+    bytes: &[u8],
+    offset: usize,
+    stride: usize,
+    convert: impl Fn([u8; SIZE]) -> f32,
+) {
+    for (i, element) in out.iter_mut().enumerate() {
+        let start = offset + i * stride;
+        let (raw, _) = bytes[start..start + N * SIZE].as_chunks::<SIZE>();
+        for (c, component) in element.iter_mut().zip(raw) {
+            *c = convert(*component);
         }
-        DataType::I8 => {
-            let v = f32::from(bytes[0] as i8);
-            if normalized { (v / 127.0).max(-1.0) } else { v }
-        }
-        DataType::U16 => {
-            let v = f32::from(u16::from_le_bytes([bytes[0], bytes[1]]));
-            if normalized { v / 65535.0 } else { v }
-        }
-        DataType::I16 => {
-            let v = f32::from(i16::from_le_bytes([bytes[0], bytes[1]]));
-            if normalized {
-                (v / 32767.0).max(-1.0)
-            } else {
-                v
-            }
-        }
-        DataType::U32 => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f32,
+    }
+}
+
+/// Decodes elements into `out` (see [`fill`]) with the component type chosen once:
+/// floats as they are, integers normalized to [0, 1] or [-1, 1] when `normalized`, else
+/// converted as integers.
+fn decode_into<const N: usize>(
+    out: &mut [[f32; N]],
+    bytes: &[u8],
+    offset: usize,
+    stride: usize,
+    t: DataType,
+    normalized: bool,
+) {
+    match (t, normalized) {
+        (DataType::F32, _) => fill(out, bytes, offset, stride, f32::from_le_bytes),
+        (DataType::U8, false) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| f32::from(b)),
+        (DataType::U8, true) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+            f32::from(b) / 255.0
+        }),
+        (DataType::I8, false) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+            f32::from(b as i8)
+        }),
+        (DataType::I8, true) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+            (f32::from(b as i8) / 127.0).max(-1.0)
+        }),
+        (DataType::U16, false) => fill(out, bytes, offset, stride, |b| {
+            f32::from(u16::from_le_bytes(b))
+        }),
+        (DataType::U16, true) => fill(out, bytes, offset, stride, |b| {
+            f32::from(u16::from_le_bytes(b)) / 65535.0
+        }),
+        (DataType::I16, false) => fill(out, bytes, offset, stride, |b| {
+            f32::from(i16::from_le_bytes(b))
+        }),
+        (DataType::I16, true) => fill(out, bytes, offset, stride, |b| {
+            (f32::from(i16::from_le_bytes(b)) / 32767.0).max(-1.0)
+        }),
+        (DataType::U32, _) => fill(out, bytes, offset, stride, |b| u32::from_le_bytes(b) as f32),
     }
 }
 
@@ -68,7 +98,7 @@ fn err(index: usize, reason: impl Into<String>) -> ImportError {
 /// The bytes of a buffer view, checked against its buffer.
 fn view_bytes<'a>(
     view: &gltf::buffer::View<'_>,
-    buffers: &'a Buffers,
+    buffers: &'a Buffers<'_>,
     accessor: usize,
 ) -> Result<&'a [u8], ImportError> {
     let buffer = buffers
@@ -143,7 +173,7 @@ fn element_count(accessor: &gltf::Accessor<'_>, max_elements: usize) -> Result<u
 /// Reads an accessor as `N` floats per element (`N` must be its component count).
 pub(crate) fn read_floats<const N: usize>(
     accessor: &gltf::Accessor<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     max_elements: usize,
 ) -> Result<Vec<[f32; N]>, ImportError> {
     let index = accessor.index();
@@ -178,12 +208,7 @@ pub(crate) fn read_floats<const N: usize>(
             stride,
             bytes.len(),
         )?;
-        for (i, element) in out.iter_mut().enumerate() {
-            let start = accessor.offset() + i * stride;
-            for (k, c) in element.iter_mut().enumerate() {
-                *c = decode(&bytes[start + k * size..], t, normalized);
-            }
-        }
+        decode_into(&mut out, bytes, accessor.offset(), stride, t, normalized);
     }
     if let Some(sparse) = accessor.sparse() {
         let n = sparse.count();
@@ -239,9 +264,14 @@ pub(crate) fn read_floats<const N: usize>(
                 )
             })?;
             let start = values.offset() + j * element_size;
-            for (k, c) in element.iter_mut().enumerate() {
-                *c = decode(&value_bytes[start + k * size..], t, normalized);
-            }
+            decode_into(
+                std::slice::from_mut(element),
+                value_bytes,
+                start,
+                element_size,
+                t,
+                normalized,
+            );
         }
     }
     if let Some(bad) = out.iter().flatten().find(|v| !v.is_finite()) {
@@ -250,10 +280,34 @@ pub(crate) fn read_floats<const N: usize>(
     Ok(out)
 }
 
+/// `count` integers of `SIZE` bytes from `bytes` at `offset`, `stride` apart (checked by
+/// the caller); tightly packed ones (every index accessor the glTF spec allows) in one
+/// pass over fixed-size chunks, which the compiler vectorises.
+fn integers<const SIZE: usize>(
+    bytes: &[u8],
+    offset: usize,
+    stride: usize,
+    count: usize,
+    convert: impl Fn([u8; SIZE]) -> u32,
+) -> Vec<u32> {
+    if stride == SIZE {
+        let (words, _) = bytes[offset..offset + count * SIZE].as_chunks::<SIZE>();
+        words.iter().map(|w| convert(*w)).collect()
+    } else {
+        (0..count)
+            .map(|i| {
+                let at = offset + i * stride;
+                let (word, _) = bytes[at..at + SIZE].as_chunks::<SIZE>();
+                convert(word[0])
+            })
+            .collect()
+    }
+}
+
 /// Reads an index accessor (unsigned scalar).
 pub(crate) fn read_indices(
     accessor: &gltf::Accessor<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     max_elements: usize,
 ) -> Result<Vec<u32>, ImportError> {
     let index = accessor.index();
@@ -269,30 +323,33 @@ pub(crate) fn read_indices(
     if accessor.normalized() {
         return Err(err(index, "indices must not be normalized"));
     }
-    // Integers up to 2^24 are exact in f32; larger u32 indices are read exactly below.
-    if accessor.data_type() == DataType::U32 && accessor.sparse().is_none() {
+    // Without sparse substitution, read in the integer type itself (exact for every u32).
+    if accessor.sparse().is_none() {
         let count = element_count(accessor, max_elements)?;
         let Some(view) = accessor.view() else {
             return Ok(vec![0; count]);
         };
         let bytes = view_bytes(&view, buffers, index)?;
-        let stride = view.stride().unwrap_or(4);
+        let size = component_size(accessor.data_type());
+        let stride = view.stride().unwrap_or(size);
         check_fits(
             index,
             "indices",
             count,
-            4,
+            size,
             accessor.offset(),
             stride,
             bytes.len(),
         )?;
-        return Ok((0..count)
-            .map(|i| {
-                let at = accessor.offset() + i * stride;
-                u32::from_le_bytes([bytes[at], bytes[at + 1], bytes[at + 2], bytes[at + 3]])
-            })
-            .collect());
+        return Ok(match size {
+            1 => integers::<1>(bytes, accessor.offset(), stride, count, |[b]| u32::from(b)),
+            2 => integers::<2>(bytes, accessor.offset(), stride, count, |b| {
+                u32::from(u16::from_le_bytes(b))
+            }),
+            _ => integers::<4>(bytes, accessor.offset(), stride, count, u32::from_le_bytes),
+        });
     }
+    // Sparse indices go through the general reader: exact up to 2^24.
     Ok(read_floats::<1>(accessor, buffers, max_elements)?
         .into_iter()
         .map(|[v]| v as u32)

@@ -178,7 +178,7 @@ pub fn import_slice(
             .warnings
             .push(format!("ignored extensions: {}", ignored.join(", ")));
     }
-    let buffers = source::load_buffers(document, blob.as_deref(), base, &options.limits);
+    let buffers = source::load_buffers(document, blob, base, &options.limits);
     let mut scene = Scene {
         images: source::load_images(
             document,
@@ -189,6 +189,9 @@ pub fn import_slice(
         ),
         ..Scene::default()
     };
+    // Converted on this thread: splitting materials and meshes over rayon's threads was
+    // measured slower (2.3 against 1.6 ms on 2CylinderEngine), the vectors allocated on
+    // a worker and freed here costing more than the work they shared.
     let mut mapping_cache = material::MappingCache::new();
     scene.materials = document
         .materials()
@@ -345,19 +348,17 @@ pub fn import_slice(
 /// and the GLB binary chunk. Animations and skins are dropped before the `gltf` crate
 /// sees them: phong draws the rest pose, and the crate rejects animation channels
 /// without a `node` (which KHR_animation_pointer allows).
-fn parse(
-    bytes: &[u8],
+fn parse<'a>(
+    bytes: &'a [u8],
     warnings: &mut Vec<String>,
-) -> Result<(gltf::Document, Option<Vec<u8>>), ImportError> {
+) -> Result<(gltf::Document, Option<&'a [u8]>), ImportError> {
     let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
     let (json, blob) = if bytes.starts_with(b"glTF") {
-        let (json, bin) = source::split_glb(bytes)?;
-        (json.to_vec(), bin.map(<[u8]>::to_vec))
+        source::split_glb(bytes)?
     } else {
-        (bytes.to_vec(), None)
+        (bytes, None)
     };
-    let mut value: serde_json::Value =
-        serde_json::from_slice(&json).map_err(|e| parse_error(&e))?;
+    let mut value: serde_json::Value = serde_json::from_slice(json).map_err(|e| parse_error(&e))?;
     if let Some(root) = value.as_object_mut() {
         if let Some(required) = root
             .get_mut("extensionsRequired")
@@ -777,26 +778,53 @@ fn convert_camera(
     }
 }
 
+/// The world bounds of every vertex an instance draws (vertices no index refers to do
+/// not count). Each primitive's used vertices are found once and transformed once per
+/// instance, not once per index.
 fn world_bounds(scene: &Scene) -> Bounds {
+    let mut used: Vec<Option<Vec<Vec<glam::Vec3A>>>> = vec![None; scene.meshes.len()];
     let mut bounds = Bounds::EMPTY;
     for instance in &scene.instances {
         let Some(mesh) = scene.meshes.get(instance.mesh) else {
             continue;
         };
-        for p in &mesh.primitives {
-            for &i in &p.indices {
-                if let Some(v) = p.positions.get(i as usize) {
-                    bounds.add(instance.world_from_local.transform_point3(Vec3::from(*v)));
-                }
-            }
+        let points = used[instance.mesh]
+            .get_or_insert_with(|| mesh.primitives.iter().map(used_positions).collect());
+        // The box in registers (Vec3A), added once per instance.
+        let world = glam::Affine3A::from_mat4(instance.world_from_local);
+        let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+        for p in points.iter().flatten() {
+            let w = world.transform_point3a(*p);
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+        if lo.cmple(hi).all() {
+            bounds.add(lo.into());
+            bounds.add(hi.into());
         }
     }
     bounds
 }
 
+/// The positions a primitive's indices refer to, each once, in vertex order.
+fn used_positions(p: &Primitive) -> Vec<glam::Vec3A> {
+    let mut seen = vec![false; p.positions.len()];
+    for &i in &p.indices {
+        if let Some(s) = seen.get_mut(i as usize) {
+            *s = true;
+        }
+    }
+    p.positions
+        .iter()
+        .zip(seen)
+        .filter(|(_, s)| *s)
+        .map(|(v, _)| glam::Vec3A::from_array(*v))
+        .collect()
+}
+
 fn convert_mesh(
     mesh: &gltf::Mesh<'_>,
-    buffers: &accessor::Buffers,
+    buffers: &accessor::Buffers<'_>,
     limits: &Limits,
     warnings: &mut Vec<String>,
 ) -> Result<Mesh, ImportError> {
@@ -817,7 +845,7 @@ fn convert_primitive(
     mesh: usize,
     index: usize,
     primitive: &gltf::Primitive<'_>,
-    buffers: &accessor::Buffers,
+    buffers: &accessor::Buffers<'_>,
     limits: &Limits,
     warnings: &mut Vec<String>,
 ) -> Result<Option<Primitive>, ImportError> {
@@ -890,14 +918,22 @@ fn convert_primitive(
         Some(a) => accessor::read_indices(&a, buffers, max)?,
         None => (0..n as u32).collect(),
     };
-    if let Some(bad) = raw_indices.iter().find(|&&i| i as usize >= n) {
+    // The maximum first (one vectorised pass), the offending index only when it fails.
+    let largest = raw_indices.iter().copied().max().unwrap_or(0);
+    if let Some(bad) = (largest as usize >= n)
+        .then(|| raw_indices.iter().find(|&&i| i as usize >= n))
+        .flatten()
+    {
         return Err(fail(format!(
             "index {bad} is out of range for {n} vertices"
         )));
     }
     let mut indices = Vec::new();
     match mode {
-        Mode::Triangles => indices.extend_from_slice(&raw_indices[..raw_indices.len() / 3 * 3]),
+        Mode::Triangles => {
+            indices = raw_indices;
+            indices.truncate(indices.len() / 3 * 3);
+        }
         Mode::TriangleStrip => {
             for i in 0..raw_indices.len().saturating_sub(2) {
                 let (a, b, c) = (raw_indices[i], raw_indices[i + 1], raw_indices[i + 2]);

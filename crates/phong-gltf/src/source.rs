@@ -7,6 +7,8 @@ use std::path::{Component, Path, PathBuf};
 use base64::Engine;
 use phong_scene::Image;
 
+use std::borrow::Cow;
+
 use crate::Limits;
 use crate::accessor::Buffers;
 use crate::error::ImportError;
@@ -171,29 +173,30 @@ fn resolve(
 /// Every buffer's bytes, each at least as long as its declared `byteLength`, or why it
 /// is unavailable: the error is raised only when an accessor or image reads that buffer,
 /// so a broken buffer nothing uses does not stop the import.
-pub(crate) fn load_buffers(
+pub(crate) fn load_buffers<'a>(
     document: &gltf::Document,
-    blob: Option<&[u8]>,
+    blob: Option<&'a [u8]>,
     base: Option<&Path>,
     limits: &Limits,
-) -> Vec<Result<Vec<u8>, String>> {
+) -> Vec<Result<Cow<'a, [u8]>, String>> {
     document
         .buffers()
         .map(|buffer| {
             let index = buffer.index();
-            let bytes = match buffer.source() {
+            let bytes: Cow<'a, [u8]> = match buffer.source() {
                 gltf::buffer::Source::Bin => blob
                     .ok_or_else(|| {
                         format!(
                             "buffer {index}: refers to the GLB binary chunk, but the file has none"
                         )
                     })?
-                    .to_vec(),
+                    .into(),
                 gltf::buffer::Source::Uri(uri) => {
                     match resolve(uri, base, "buffer", index).map_err(|e| e.to_string())? {
-                        Resolved::Data(bytes) => bytes,
+                        Resolved::Data(bytes) => bytes.into(),
                         Resolved::File(path) => read_file_bounded(&path, limits.max_file_bytes)
-                            .map_err(|e| format!("buffer {index}: {e}"))?,
+                            .map_err(|e| format!("buffer {index}: {e}"))?
+                            .into(),
                     }
                 }
             };
@@ -214,7 +217,7 @@ pub(crate) fn load_buffers(
 /// texture modulates by 1).
 pub(crate) fn load_images(
     document: &gltf::Document,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     base: Option<&Path>,
     limits: &Limits,
     warnings: &mut Vec<String>,
@@ -273,7 +276,7 @@ pub(crate) fn load_images(
 fn decode_image(
     document: &gltf::Document,
     image: &gltf::Image<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     base: Option<&Path>,
     limits: &Limits,
 ) -> Result<(u32, u32, Vec<u8>), String> {

@@ -248,11 +248,59 @@ fn hemisphere_grid() -> Vec<glam::DVec3> {
         .collect()
 }
 
-/// Per light-view pair of the grid: the reference colour and the geometry GL needs.
+/// The geometry of one light-view pair of the grid: every dot product the reference
+/// BRDFs and the GL terms depend on, and how many pairs of the grid share it.
+#[derive(Clone, Copy, Debug)]
+struct GridPair {
+    n_dot_l: f64,
+    n_dot_v: f64,
+    n_dot_h: f64,
+    v_dot_h: f64,
+    weight: f64,
+}
+
+/// The light-view pairs of [`hemisphere_grid`] with equal geometry merged.
+///
+/// Rotating both directions by 45 degrees about the normal, or mirroring both in a plane
+/// through it, maps the grid onto itself and keeps every dot product, so the 1089 pairs
+/// fall into 89 distinct geometries (counted by a test). Each is evaluated
+/// once and weighted by its count: the weighted sums are the sums over all 1089 pairs
+/// for a twelfth of the work.
+fn grid_pairs() -> &'static [GridPair] {
+    static PAIRS: std::sync::OnceLock<Vec<GridPair>> = std::sync::OnceLock::new();
+    PAIRS.get_or_init(|| {
+        let grid = hemisphere_grid();
+        let mut merged = std::collections::BTreeMap::<[i64; 4], GridPair>::new();
+        for &l in &grid {
+            for &v in &grid {
+                let h = (l + v).normalize();
+                let pair = GridPair {
+                    n_dot_l: l.z,
+                    n_dot_v: v.z,
+                    n_dot_h: h.z,
+                    v_dot_h: v.dot(h),
+                    weight: 1.0,
+                };
+                // Symmetric pairs agree to rounding; 1e-9 buckets merge them.
+                let key = [pair.n_dot_l, pair.n_dot_v, pair.n_dot_h, pair.v_dot_h]
+                    .map(|x| (x * 1e9).round() as i64);
+                merged
+                    .entry(key)
+                    .and_modify(|p| p.weight += 1.0)
+                    .or_insert(pair);
+            }
+        }
+        merged.into_values().collect()
+    })
+}
+
+/// Per distinct light-view geometry of the grid: the reference colour, the geometry GL
+/// needs and the number of grid pairs it stands for.
 struct Sample {
     reference: glam::DVec3,
     n_dot_l: f64,
     n_dot_h: f64,
+    weight: f64,
 }
 
 fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
@@ -272,19 +320,15 @@ fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
 
 /// The grid's samples of a reference colour `f(n.l, n.v, n.h, v.h)`.
 fn samples_of(reference: impl Fn(f64, f64, f64, f64) -> glam::DVec3) -> Vec<Sample> {
-    let grid = hemisphere_grid();
-    let mut out = Vec::with_capacity(grid.len() * grid.len());
-    for &l in &grid {
-        for &v in &grid {
-            let h = (l + v).normalize();
-            out.push(Sample {
-                reference: reference(l.z, v.z, h.z, v.dot(h)),
-                n_dot_l: l.z,
-                n_dot_h: h.z,
-            });
-        }
-    }
-    out
+    grid_pairs()
+        .iter()
+        .map(|p| Sample {
+            reference: reference(p.n_dot_l, p.n_dot_v, p.n_dot_h, p.v_dot_h),
+            n_dot_l: p.n_dot_l,
+            n_dot_h: p.n_dot_h,
+            weight: p.weight,
+        })
+        .collect()
 }
 
 /// KHR_materials_pbrSpecularGlossiness's BRDF times `pi n.l`: Lambert with
@@ -342,8 +386,9 @@ pub fn specular_glossiness_errors(diffuse: Vec3, specular: Vec3, glossiness: f32
 }
 
 fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
-    let (mut sum, mut max) = (0.0, 0.0f64);
+    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0.0);
     for s in samples {
+        count += s.weight;
         let gl = gl_colour(
             diffuse.as_dvec3(),
             specular.as_dvec3(),
@@ -352,12 +397,12 @@ fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32)
             s.n_dot_h,
         );
         for d in (gl - s.reference).abs().to_array() {
-            sum += d * d;
+            sum += s.weight * d * d;
             max = max.max(d);
         }
     }
     BrdfError {
-        rms: (sum / (3 * samples.len()) as f64).sqrt(),
+        rms: (sum / (3.0 * count)).sqrt(),
         max,
     }
 }
@@ -415,18 +460,21 @@ fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
         .iter()
         .map(|s| s.reference - diffuse * s.n_dot_l)
         .collect();
-    let rr: f64 = residuals.iter().map(|r| r.dot(*r)).sum();
+    let rr: f64 = samples
+        .iter()
+        .zip(&residuals)
+        .map(|(s, r)| s.weight * r.dot(*r))
+        .sum();
+    // (n.H)^n as exp(n ln n.H) with the logarithms taken once: the search evaluates
+    // about 26 shininesses (ln 0 = -inf gives the lobe 0 for n > 0).
+    let log_n_dot_h: Vec<f64> = samples.iter().map(|s| s.n_dot_h.max(0.0).ln()).collect();
     let fit_at = |n: f64| -> (f64, f64) {
         let (mut rb, mut bb) = (0.0, 0.0);
-        for (s, r) in samples.iter().zip(&residuals) {
-            let lobe = if n == 0.0 {
-                1.0
-            } else {
-                s.n_dot_h.max(0.0).powf(n)
-            };
+        for ((s, r), ln_nh) in samples.iter().zip(&residuals).zip(&log_n_dot_h) {
+            let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
             let basis = f0 * lobe;
-            rb += r.dot(basis);
-            bb += basis.dot(basis);
+            rb += s.weight * r.dot(basis);
+            bb += s.weight * basis.dot(basis);
         }
         if bb > 0.0 && rb > 0.0 {
             (rb / bb, rr - rb * rb / bb)
@@ -538,6 +586,63 @@ pub fn assimp_terms(base_color: Vec3, roughness: f32) -> PhongTerms {
 #[cfg(test)]
 mod brdf_tests {
     use super::*;
+
+    /// The merged grid stands for every one of the 1089 pairs, and the weighted error
+    /// equals the error summed over all of them pair by pair.
+    #[test]
+    fn merged_grid_pairs_weigh_as_the_whole_grid() {
+        let pairs = grid_pairs();
+        assert_eq!(pairs.iter().map(|p| p.weight).sum::<f64>(), 1089.0);
+        assert_eq!(pairs.len(), 89);
+        let (base, metallic, roughness) = (Vec3::new(0.9, 0.5, 0.2), 0.3, 0.4);
+        let terms = from_metallic_roughness(base, metallic, roughness);
+        let merged = brdf_error(
+            base,
+            metallic,
+            roughness,
+            terms.diffuse,
+            terms.specular,
+            terms.shininess,
+        );
+        let grid = hemisphere_grid();
+        let (mut sum, mut max) = (0.0, 0.0f64);
+        for &l in &grid {
+            for &v in &grid {
+                let h = (l + v).normalize();
+                let reference = reference_brdf_colour(
+                    base.as_dvec3(),
+                    f64::from(metallic),
+                    f64::from(roughness),
+                    l.z,
+                    v.z,
+                    h.z,
+                    v.dot(h),
+                );
+                let gl = gl_colour(
+                    terms.diffuse.as_dvec3(),
+                    terms.specular.as_dvec3(),
+                    f64::from(terms.shininess),
+                    l.z,
+                    h.z,
+                );
+                for d in (gl - reference).abs().to_array() {
+                    sum += d * d;
+                    max = max.max(d);
+                }
+            }
+        }
+        let rms = (sum / (3.0 * 1089.0)).sqrt();
+        assert!(
+            (merged.rms - rms).abs() <= 1e-12 * rms,
+            "{} vs {rms}",
+            merged.rms
+        );
+        assert!(
+            (merged.max - max).abs() <= 1e-12 * max,
+            "{} vs {max}",
+            merged.max
+        );
+    }
 
     #[test]
     fn white_lambertian_facing_the_light_is_one() {
