@@ -436,41 +436,40 @@ fn parse<'a>(
     check_mesh_references(&value)?;
     check_node_graph(&value)?;
     let root: gltf::json::Root = serde_json::from_value(value).map_err(|e| parse_error(&e))?;
-    // The crate's validation has panicked on malformed files (an index it did not check
-    // first); known cases are rejected above, and any other becomes an error here.
-    let validated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        gltf::Document::from_json(root.clone())
+    // The crate's validation (what `Document::from_json` runs, called here on the root
+    // in place so that the root needs no copy) has panicked on malformed files (an index
+    // it did not check first); known cases are rejected above, and any other becomes an
+    // error here.
+    let mut errors = Vec::new();
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        use gltf::json::validation::Validate;
+        root.validate(&root, gltf::json::Path::new, &mut |path, error| {
+            errors.push((path(), error));
+        });
     }))
     .map_err(|_| {
         ImportError::Parse(
             "the glTF validator failed on this file (malformed references)".to_owned(),
         )
     })?;
-    let document = match validated {
-        Ok(document) => document,
-        // The crate rejects accessors with neither bufferView nor sparse, which glTF
-        // defines as zeros (and which the accessor reader here reads as zeros): when they
-        // are the only findings, the rest of the document passed validation.
-        Err(gltf::Error::Validation(errors)) => {
-            let remaining: Vec<String> = errors
-                .iter()
-                .filter(|(path, error)| {
-                    !(matches!(error, gltf::json::validation::Error::Missing)
-                        && is_accessor_buffer_view(&path.to_string()))
-                })
-                .map(|(path, error)| format!("{path}: {error}"))
-                .collect();
-            if remaining.is_empty() {
-                gltf::Document::from_json_without_validation(root)
-            } else {
-                return Err(ImportError::Parse(format!(
-                    "invalid glTF: {}",
-                    remaining.join("; ")
-                )));
-            }
-        }
-        Err(e) => return Err(parse_error(&e)),
-    };
+    // The crate rejects accessors with neither bufferView nor sparse, which glTF defines
+    // as zeros (and which the accessor reader here reads as zeros): those findings are
+    // dropped, and the document is valid when nothing else remains.
+    let remaining: Vec<String> = errors
+        .iter()
+        .filter(|(path, error)| {
+            !(matches!(error, gltf::json::validation::Error::Missing)
+                && is_accessor_buffer_view(&path.to_string()))
+        })
+        .map(|(path, error)| format!("{path}: {error}"))
+        .collect();
+    if !remaining.is_empty() {
+        return Err(ImportError::Parse(format!(
+            "invalid glTF: {}",
+            remaining.join("; ")
+        )));
+    }
+    let document = gltf::Document::from_json_without_validation(root);
     Ok((document, blob))
 }
 
@@ -919,7 +918,7 @@ fn convert_primitive(
         None => (0..n as u32).collect(),
     };
     // The maximum first (one vectorised pass), the offending index only when it fails.
-    let largest = raw_indices.iter().copied().max().unwrap_or(0);
+    let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
     if let Some(bad) = (largest as usize >= n)
         .then(|| raw_indices.iter().find(|&&i| i as usize >= n))
         .flatten()
