@@ -480,32 +480,16 @@ impl BatchEvaluator {
         out: &mut [[f32; 4]],
     ) {
         let model = self.lighting.model;
-        let job = BlockJob {
-            lights: &self.lights,
-            sides: &self.sides,
-            normalize: self.lighting.normalize,
-            separate_specular: model.separate_specular,
-            clamp: self.options.clamp,
-        };
         let done = match (model.local_viewer, model.two_side) {
-            (false, false) => evaluate_block::<false, false>(&job, ws, vertices, start, count, out),
-            (false, true) => evaluate_block::<false, true>(&job, ws, vertices, start, count, out),
-            (true, false) => evaluate_block::<true, false>(&job, ws, vertices, start, count, out),
-            (true, true) => evaluate_block::<true, true>(&job, ws, vertices, start, count, out),
+            (false, false) => evaluate_block::<false, false>(self, ws, vertices, start, count, out),
+            (false, true) => evaluate_block::<false, true>(self, ws, vertices, start, count, out),
+            (true, false) => evaluate_block::<true, false>(self, ws, vertices, start, count, out),
+            (true, true) => evaluate_block::<true, true>(self, ws, vertices, start, count, out),
         };
         if !done {
             self.reference_block(vertices, start, count, out);
         }
     }
-}
-
-/// What [`evaluate_block`] needs of the evaluator.
-struct BlockJob<'a> {
-    lights: &'a [PreparedLight],
-    sides: &'a [SideConstants; 2],
-    normalize: bool,
-    separate_specular: bool,
-    clamp: bool,
 }
 
 /// Evaluates one block of vertices into `out`: loads and normalises them, runs every
@@ -522,7 +506,7 @@ struct BlockJob<'a> {
     "aarch64+neon"
 ))]
 fn evaluate_block<const LOCAL: bool, const TWO: bool>(
-    job: &BlockJob<'_>,
+    evaluator: &BatchEvaluator,
     ws: &mut Workspace,
     vertices: &VertexBatch<'_>,
     start: usize,
@@ -536,20 +520,24 @@ fn evaluate_block<const LOCAL: bool, const TWO: bool>(
         acc,
         scratch,
     } = ws;
-    block.load(vertices, start, count, job.normalize);
+    let sides = &evaluator.sides;
+    block.load(vertices, start, count, evaluator.lighting.normalize);
     if !block.coordinates_are_safe() {
         return false;
     }
-    acc.reset(job.sides, TWO);
+    acc.reset(sides, TWO);
     if LOCAL {
         block.compute_to_eye();
     }
-    accumulate_all::<LOCAL, TWO, FMA>(job.lights, job.sides, block, acc, scratch);
-    match (job.separate_specular, job.clamp) {
-        (false, false) => acc.write::<false, TWO, false>(out, count, job.sides),
-        (false, true) => acc.write::<false, TWO, true>(out, count, job.sides),
-        (true, false) => acc.write::<true, TWO, false>(out, count, job.sides),
-        (true, true) => acc.write::<true, TWO, true>(out, count, job.sides),
+    accumulate_all::<LOCAL, TWO, FMA>(&evaluator.lights, sides, block, acc, scratch);
+    match (
+        evaluator.lighting.model.separate_specular,
+        evaluator.options.clamp,
+    ) {
+        (false, false) => acc.write::<false, TWO, false>(out, count, sides),
+        (false, true) => acc.write::<false, TWO, true>(out, count, sides),
+        (true, false) => acc.write::<true, TWO, false>(out, count, sides),
+        (true, true) => acc.write::<true, TWO, true>(out, count, sides),
     }
     true
 }

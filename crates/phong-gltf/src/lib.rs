@@ -917,14 +917,11 @@ fn convert_primitive(
         Some(a) => accessor::read_indices(&a, buffers, max)?,
         None => (0..n as u32).collect(),
     };
-    // The maximum first (one vectorised pass), the offending index only when it fails.
+    // One vectorised pass; the error names the largest index.
     let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
-    if let Some(bad) = (largest as usize >= n)
-        .then(|| raw_indices.iter().find(|&&i| i as usize >= n))
-        .flatten()
-    {
+    if !raw_indices.is_empty() && largest as usize >= n {
         return Err(fail(format!(
-            "index {bad} is out of range for {n} vertices"
+            "index {largest} is out of range for {n} vertices"
         )));
     }
     let mut indices = Vec::new();

@@ -2,15 +2,11 @@
 //! error (or a documented fallback with a warning) naming what was too big, and nothing
 //! is allocated for what a file only claims.
 
-use base64::Engine as _;
-use phong_gltf::{ImportError, ImportOptions, Limits, import_slice};
+mod common;
 
-fn data_uri(bytes: &[u8]) -> String {
-    format!(
-        "data:application/octet-stream;base64,{}",
-        base64::engine::general_purpose::STANDARD.encode(bytes)
-    )
-}
+use base64::Engine as _;
+use common::data_uri;
+use phong_gltf::{ImportError, ImportOptions, Limits, import_slice};
 
 /// One triangle: positions in a 36-byte buffer, drawn by node 0 of scene 0, with `extra`
 /// JSON members spliced into the document.

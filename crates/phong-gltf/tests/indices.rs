@@ -1,0 +1,82 @@
+//! Index accessors are read in their own integer type (u8, u16, u32: every value exact,
+//! u32 beyond 2^24 too), and an index past the vertex count is one clear error.
+
+mod common;
+
+use common::data_uri;
+use phong_gltf::{ImportOptions, import_slice};
+
+/// The quad's corners.
+const VERTICES: [[f32; 3]; 4] = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]];
+
+/// Four vertices and the `indices` of one triangle list, in a buffer of positions then
+/// indices, the index accessor of glTF `component_type` (5121 u8, 5123 u16, 5125 u32).
+fn quad(component_type: u32, indices: &[u32]) -> String {
+    let mut bytes: Vec<u8> = VERTICES
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let size = match component_type {
+        5121 => 1,
+        5123 => 2,
+        _ => 4,
+    };
+    for &i in indices {
+        bytes.extend_from_slice(&i.to_le_bytes()[..size]);
+    }
+    let index_bytes = indices.len() * size;
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+            "accessors": [
+              {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]}},
+              {{"bufferView": 1, "componentType": {component_type}, "count": {},
+                "type": "SCALAR"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 48}},
+                            {{"buffer": 0, "byteOffset": 48, "byteLength": {index_bytes}}}],
+            "buffers": [{{"byteLength": {}, "uri": "{}"}}]}}"#,
+        indices.len(),
+        bytes.len(),
+        data_uri(&bytes)
+    )
+}
+
+#[test]
+fn indices_of_every_unsigned_type_are_read_exactly() {
+    let indices = [0, 1, 2, 0, 2, 3];
+    for component_type in [5121, 5123, 5125] {
+        let import = import_slice(
+            quad(component_type, &indices).as_bytes(),
+            None,
+            &ImportOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("type {component_type}: {e}"));
+        // Without normals the triangles get flat ones and their own vertices: compare
+        // the corners each index selects.
+        let p = &import.scene.meshes[0].primitives[0];
+        let corners: Vec<[f32; 3]> = p.indices.iter().map(|&i| p.positions[i as usize]).collect();
+        let expected: Vec<[f32; 3]> = indices.iter().map(|&i| VERTICES[i as usize]).collect();
+        assert_eq!(corners, expected, "type {component_type}");
+    }
+}
+
+#[test]
+fn an_index_past_the_vertices_names_itself_and_the_vertex_count() {
+    // 2^24 + 1 is not exact in f32: read as u32 it is named exactly.
+    for (component_type, bad) in [(5121, 7), (5123, 40_000), (5125, (1 << 24) + 1)] {
+        let err = import_slice(
+            quad(component_type, &[0, 1, bad]).as_bytes(),
+            None,
+            &ImportOptions::default(),
+        )
+        .expect_err("out of range");
+        let text = err.to_string();
+        assert!(
+            text.contains(&format!("index {bad} is out of range for 4 vertices")),
+            "type {component_type}: {text}"
+        );
+    }
+}
