@@ -17,6 +17,7 @@ use winit::window::{Window, WindowId};
 
 use crate::layout::{Action, FrameInfo, UiState};
 use crate::state::{Edits, ViewCamera, ViewerState};
+use crate::view_blit::ViewBlitPipeline;
 
 /// What can stop the viewer.
 #[derive(Debug, thiserror::Error)]
@@ -98,7 +99,8 @@ type LoadResult = Result<(Scene, Vec<String>), String>;
 struct ViewTarget {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
-    id: egui::TextureId,
+    /// What the UI adds to its painter to show the texture.
+    paint: egui::PaintCallback,
     size: (u32, u32),
 }
 
@@ -379,11 +381,12 @@ impl App {
         &mut self,
         window: &Arc<Window>,
     ) -> Result<egui_wgpu::winit::Painter, ViewerError> {
+        let options = egui_wgpu::RendererOptions::default();
         let mut painter = pollster::block_on(egui_wgpu::winit::Painter::new(
             self.egui_ctx.clone(),
             egui_wgpu::WgpuConfiguration::default(),
             false,
-            egui_wgpu::RendererOptions::default(),
+            options,
         ));
         pollster::block_on(painter.set_window(egui::ViewportId::ROOT, Some(window.clone())))
             .map_err(|e| ViewerError::Window(e.to_string()))?;
@@ -405,6 +408,16 @@ impl App {
             render_state.device.limits().max_texture_dimension_2d,
         );
         let renderer = Renderer::new(&ctx);
+        let blit = ViewBlitPipeline::new(
+            &render_state.device,
+            render_state.target_format,
+            options.msaa_samples.max(1),
+        );
+        render_state
+            .renderer
+            .write()
+            .callback_resources
+            .insert(blit);
         self.gpu = Some(Gpu {
             ctx,
             renderer,
@@ -492,6 +505,11 @@ impl App {
             Quality::Preview => ((full_size.0 / 2).max(1), (full_size.1 / 2).max(1)),
         };
         if gpu.target.as_ref().is_none_or(|t| t.size != size) {
+            let renderer = render_state.renderer.read();
+            let Some(blit) = renderer.callback_resources.get::<ViewBlitPipeline>() else {
+                return;
+            };
+            let extra_format = blit.extra_view_format();
             let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("phong view"),
                 size: wgpu::Extent3d {
@@ -506,30 +524,14 @@ impl App {
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
+                view_formats: extra_format.as_slice(),
             });
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-            let mut egui_renderer = render_state.renderer.write();
-            let id = match &gpu.target {
-                Some(old) => {
-                    egui_renderer.update_egui_texture_from_wgpu_texture(
-                        &gpu.ctx.device,
-                        &view,
-                        wgpu::FilterMode::Linear,
-                        old.id,
-                    );
-                    old.id
-                }
-                None => egui_renderer.register_native_texture(
-                    &gpu.ctx.device,
-                    &view,
-                    wgpu::FilterMode::Linear,
-                ),
-            };
+            let paint = blit.callback(&gpu.ctx.device, &texture);
             gpu.target = Some(ViewTarget {
                 texture,
                 view,
-                id,
+                paint,
                 size,
             });
         }
@@ -927,11 +929,11 @@ impl App {
             self.render_view(size);
         }
         let info = FrameInfo {
-            view_texture: self
+            view: self
                 .gpu
                 .as_ref()
                 .and_then(|g| g.target.as_ref())
-                .map(|t| t.id),
+                .map(|t| t.paint.clone()),
             frame_ms: self.frame_ms,
             adapter: self
                 .gpu
@@ -1007,10 +1009,21 @@ impl App {
             full_output.textures_delta.clear();
             window.request_redraw();
         } else if let Some(painter) = self.painter.as_mut() {
+            let background = crate::layout::background_colour(&self.egui_ctx);
+            // The clear colour is written as it is: encoded for a linear target, linear
+            // for an sRGB one (which encodes).
+            let srgb_target = painter
+                .render_state()
+                .is_some_and(|r| r.target_format.is_srgb());
+            let clear = if srgb_target {
+                egui::Rgba::from(background).to_array()
+            } else {
+                background.to_normalized_gamma_f32()
+            };
             painter.paint_and_update_textures(
                 egui::ViewportId::ROOT,
                 full_output.pixels_per_point,
-                [0.08, 0.08, 0.09, 1.0],
+                clear,
                 &clipped,
                 &mut full_output.textures_delta,
                 capture,

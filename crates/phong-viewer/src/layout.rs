@@ -60,10 +60,11 @@ pub struct UiState {
 }
 
 /// What the application tells the UI about the frame.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Default)]
 pub struct FrameInfo {
-    /// The rendered 3D view, if any.
-    pub view_texture: Option<egui::TextureId>,
+    /// Paints the rendered 3D view, if any, into the rectangle it is given (the
+    /// callback's own rectangle is replaced).
+    pub view: Option<egui::PaintCallback>,
     /// Milliseconds the last frame took.
     pub frame_ms: f32,
     /// The adapter, for the status bar.
@@ -86,7 +87,8 @@ pub fn ui(
         state.end_gesture();
     }
     shortcuts(&ctx, state, &mut actions);
-    egui::Panel::top("menu").show(root, |ui| {
+    let panel_frame = unfilled_panel_frame(&ctx);
+    egui::Panel::top("menu").frame(panel_frame).show(root, |ui| {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
                 if ui
@@ -183,7 +185,7 @@ pub fn ui(
             });
         });
     });
-    egui::Panel::bottom("status").show(root, |ui| {
+    egui::Panel::bottom("status").frame(panel_frame).show(root, |ui| {
         ui.horizontal(|ui| {
             ui.label(format!("{:.1} ms/frame", info.frame_ms));
             ui.separator();
@@ -210,6 +212,7 @@ pub fn ui(
         });
     });
     egui::Panel::left("editors")
+        .frame(panel_frame)
         .default_size(380.0)
         .resizable(true)
         .show(root, |ui| {
@@ -290,13 +293,13 @@ pub fn ui(
         .frame(egui::Frame::NONE)
         .show(root, |ui| {
             let rect = ui.available_rect_before_wrap();
-            let response = match info.view_texture {
-                Some(texture) => ui.put(
+            let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+            if let Some(view) = &info.view {
+                ui.painter().add(egui::PaintCallback {
                     rect,
-                    egui::Image::new((texture, rect.size())).sense(egui::Sense::click_and_drag()),
-                ),
-                None => ui.allocate_rect(rect, egui::Sense::click_and_drag()),
-            };
+                    callback: view.callback.clone(),
+                });
+            }
             camera_controls(ui, &response, state);
             if !ui_state.hide_lights {
                 crate::overlay::light_overlay(ui, rect, state);
@@ -305,6 +308,19 @@ pub fn ui(
         })
         .inner;
     (actions, rect)
+}
+
+/// The panels' frame without its fill: the window is cleared to the panel colour
+/// ([`background_colour`]) before egui paints, so filling the panels again would only
+/// shade their pixels twice (on lavapipe that is a few milliseconds per frame).
+fn unfilled_panel_frame(ctx: &egui::Context) -> egui::Frame {
+    egui::Frame::side_top_panel(&ctx.global_style()).fill(egui::Color32::TRANSPARENT)
+}
+
+/// The colour the window is cleared to: the panels' fill, which the panels themselves
+/// do not paint (see `unfilled_panel_frame`).
+pub fn background_colour(ctx: &egui::Context) -> egui::Color32 {
+    ctx.global_style().visuals.panel_fill
 }
 
 /// Back to the orbit camera framing the scene.

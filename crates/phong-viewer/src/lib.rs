@@ -9,7 +9,8 @@
 //!   egui_kittest without a GPU.
 //! - [`layout`]: the whole window's UI around the 3D view.
 //! - [`overlay`]: the lights drawn over the 3D view, and their drag handles.
-//! - [`app`]: the winit + wgpu application.
+//! - [`app`]: the winit + wgpu application; [`view_blit`]: how it shows the 3D view
+//!   inside egui's pass.
 //! - [`autosave`], [`settings`], [`store`]: the viewer's own files (unsaved edits, recent
 //!   files and layout).
 
@@ -21,5 +22,6 @@ pub mod panels;
 pub mod settings;
 pub mod state;
 pub mod store;
+pub mod view_blit;
 
 pub use state::ViewerState;

@@ -174,7 +174,7 @@ fn layout_harness(
                 Vec<phong_viewer::layout::Action>,
             )| {
                 let info = phong_viewer::layout::FrameInfo {
-                    view_texture: None,
+                    view: None,
                     frame_ms: 0.0,
                     adapter: String::new(),
                     loading: None,
