@@ -9,12 +9,14 @@
 //! - [`renderer`]: [`Renderer::render`], the one entry point the snapshot, the viewer
 //!   and the tests call. WGSL lives in `src/shaders/`.
 //! - [`snapshot`]: headless rendering into an image.
+//! - [`lod`]: simplified geometry for the viewer's moving previews; GPU-free.
 //! - [`camera`], [`settings`], [`gpu_types`] (Rust mirrors of the WGSL structs).
 
 pub mod camera;
 pub mod context;
 pub mod error;
 pub mod gpu_types;
+pub mod lod;
 pub mod plan;
 pub mod renderer;
 pub mod settings;

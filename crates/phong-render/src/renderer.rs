@@ -702,9 +702,10 @@ impl Renderer {
                         continue;
                     };
                     pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
+                    let (indices, index_count) = primitive.indices_for(settings.preview_geometry);
                     pass.set_vertex_buffer(0, primitive.vertices.slice(..));
-                    pass.set_index_buffer(primitive.indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..primitive.index_count, 0, 0..1);
+                    pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                    pass.draw_indexed(0..index_count, 0, 0..1);
                 }
             }
         }
@@ -778,9 +779,10 @@ impl Renderer {
                     .and_then(|m| gpu.material_bind_groups.get(m))
                     .map_or(&gpu.default_bind_group, |g| &g[color_mode]);
                 pass.set_bind_group(2, textures, &[]);
+                let (indices, index_count) = primitive.indices_for(settings.preview_geometry);
                 pass.set_vertex_buffer(0, primitive.vertices.slice(..));
-                pass.set_index_buffer(primitive.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..primitive.index_count, 0, 0..1);
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..index_count, 0, 0..1);
             };
             for k in 0..first_blended {
                 draw_one(&mut pass, k);

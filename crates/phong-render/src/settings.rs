@@ -61,6 +61,10 @@ pub struct RenderSettings {
     pub specialize: bool,
     /// 4x multisampling where the adapter supports it.
     pub msaa: bool,
+    /// Draw the simplified geometry the scene was given for previews
+    /// ([`GpuScene::add_preview_lod`](crate::upload::GpuScene::add_preview_lod)), where
+    /// it has any: the viewer's moving previews. Off for snapshots and full quality.
+    pub preview_geometry: bool,
     /// Background colour, linear RGBA.
     pub background: Vec4,
     /// Lights whose largest possible contribution to an object is below this are skipped
@@ -81,6 +85,7 @@ impl Default for RenderSettings {
             color: ColorOutput::Srgb,
             specialize: true,
             msaa: true,
+            preview_geometry: false,
             background: Vec4::new(0.05, 0.05, 0.06, 1.0),
             cull_threshold: 0.0,
         }

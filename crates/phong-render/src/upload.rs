@@ -9,6 +9,7 @@ use wgpu::util::DeviceExt;
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::GpuVertex;
+use crate::lod::PreviewLod;
 use crate::plan::SceneSummary;
 use crate::settings::ColorOutput;
 
@@ -21,6 +22,21 @@ pub struct GpuPrimitive {
     pub indices: wgpu::Buffer,
     /// Number of indices.
     pub index_count: u32,
+    /// The simplified indices previews draw instead, and their number (see
+    /// [`crate::lod`]); `None`: previews draw the full indices.
+    pub preview_indices: Option<(wgpu::Buffer, u32)>,
+}
+
+impl GpuPrimitive {
+    /// The index buffer and index count to draw: the simplified ones when `preview` is
+    /// set and the primitive has them.
+    #[must_use]
+    pub fn indices_for(&self, preview: bool) -> (&wgpu::Buffer, u32) {
+        match (&self.preview_indices, preview) {
+            (Some((buffer, count)), true) => (buffer, *count),
+            _ => (&self.indices, self.index_count),
+        }
+    }
 }
 
 /// The scene's GPU resources.
@@ -102,6 +118,42 @@ pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
 }
 
 impl GpuScene {
+    /// Uploads the simplified index buffers of `lod` (made by
+    /// [`crate::lod::preview_lod`] for the scene this was uploaded from) for previews.
+    /// Entries that do not match a primitive, or index beyond its vertices, are left
+    /// out (that primitive's previews draw it whole).
+    pub fn add_preview_lod(&mut self, ctx: &GpuContext, scene: &Scene, lod: &PreviewLod) {
+        for (mesh_index, lods) in lod.indices.iter().enumerate() {
+            for (primitive_index, indices) in lods.iter().enumerate() {
+                let (Some(indices), Some(gpu), Some(primitive)) = (
+                    indices,
+                    self.meshes
+                        .get_mut(mesh_index)
+                        .and_then(|m| m.get_mut(primitive_index)),
+                    scene
+                        .meshes
+                        .get(mesh_index)
+                        .and_then(|m| m.primitives.get(primitive_index)),
+                ) else {
+                    continue;
+                };
+                let vertex_count = primitive.positions.len();
+                if indices.is_empty() || indices.iter().any(|&i| i as usize >= vertex_count) {
+                    continue;
+                }
+                let buffer = ctx
+                    .device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("phong preview indices"),
+                        contents: bytemuck::cast_slice(indices),
+                        usage: wgpu::BufferUsages::INDEX,
+                    });
+                self.uploaded_bytes += (indices.len() * size_of::<u32>()) as u64;
+                gpu.preview_indices = Some((buffer, indices.len() as u32));
+            }
+        }
+    }
+
     /// Uploads `scene`.
     pub fn new(
         ctx: &GpuContext,
@@ -138,6 +190,7 @@ impl GpuScene {
                 };
                 uploaded_bytes += (vertex_bytes.len() + index_bytes.len()) as u64;
                 primitives.push(GpuPrimitive {
+                    preview_indices: None,
                     vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("phong vertices"),
                         contents: vertex_bytes,

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Instant;
 
+use phong_render::lod::{PreviewLod, preview_lod};
 use phong_render::upload::GpuScene;
 use phong_render::{GpuContext, Renderer};
 use phong_scene::Scene;
@@ -94,7 +95,8 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
     app.result
 }
 
-type LoadResult = Result<(Scene, Vec<String>), String>;
+/// A loaded scene, the simplified geometry of its previews and the import's warnings.
+type LoadResult = Result<(Scene, PreviewLod, Vec<String>), String>;
 
 struct ViewTarget {
     texture: wgpu::Texture,
@@ -126,6 +128,8 @@ struct App {
     state: ViewerState,
     ui_state: UiState,
     loader: Option<(String, Receiver<LoadResult>)>,
+    /// The simplified geometry previews of the current scene draw.
+    preview_lod: PreviewLod,
     loaded_once: bool,
     view_rect: egui::Rect,
     frames_after_load: u32,
@@ -220,17 +224,20 @@ pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../assets/scenes/default.
 /// The name the default scene is shown under.
 pub const DEFAULT_SCENE_NAME: &str = "(bundled default scene)";
 
-/// Loads a glTF or phong scene JSON file (on the loader thread).
+/// Loads a glTF or phong scene JSON file and simplifies its geometry for previews (on
+/// the loader thread).
 fn load(path: &Path) -> LoadResult {
     if path == Path::new(DEFAULT_SCENE_NAME) {
         let import =
             phong_gltf::import_slice(DEFAULT_SCENE, None, &phong_gltf::ImportOptions::default())
                 .map_err(|e| format!("the bundled scene does not load: {e}"))?;
-        return Ok((import.scene, import.report.warnings));
+        let lod = preview_lod(&import.scene);
+        return Ok((import.scene, lod, import.report.warnings));
     }
     let import = phong_gltf::open_scene(path, &phong_gltf::ImportOptions::default())
         .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-    Ok((import.scene, import.report.warnings))
+    let lod = preview_lod(&import.scene);
+    Ok((import.scene, lod, import.report.warnings))
 }
 
 impl App {
@@ -244,6 +251,7 @@ impl App {
             state: ViewerState::new(Scene::empty(), None),
             ui_state: UiState::default(),
             loader: None,
+            preview_lod: PreviewLod::default(),
             loaded_once: false,
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
@@ -307,7 +315,8 @@ impl App {
         self.loader = None;
         self.loaded_once = true;
         match result {
-            Ok((scene, warnings)) => {
+            Ok((scene, lod, warnings)) => {
+                self.preview_lod = lod;
                 let mut state = ViewerState::new(scene, Some(path.clone()));
                 state
                     .messages
@@ -537,7 +546,10 @@ impl App {
         }
         if gpu.gpu_scene.is_none() {
             match gpu.renderer.upload(&gpu.ctx, &self.state.scene) {
-                Ok(s) => gpu.gpu_scene = Some(s),
+                Ok(mut s) => {
+                    s.add_preview_lod(&gpu.ctx, &self.state.scene, &self.preview_lod);
+                    gpu.gpu_scene = Some(s);
+                }
                 Err(e) => {
                     self.state
                         .messages
@@ -571,6 +583,7 @@ impl App {
         let mut settings = self.state.render_settings();
         if quality == Quality::Preview {
             settings.msaa = false;
+            settings.preview_geometry = true;
         }
         match gpu.renderer.render(
             &gpu.ctx,

@@ -88,129 +88,134 @@ pub fn ui(
     }
     shortcuts(&ctx, state, &mut actions);
     let panel_frame = unfilled_panel_frame(&ctx);
-    egui::Panel::top("menu").frame(panel_frame).show(root, |ui| {
-        egui::MenuBar::new().ui(ui, |ui| {
-            ui.menu_button("File", |ui| {
-                if ui
-                    .add_enabled(
-                        !ui_state.picking_file,
-                        egui::Button::new("Open... (Ctrl+O)"),
-                    )
-                    .clicked()
-                {
-                    actions.push(Action::PickFile);
-                }
-                ui.horizontal(|ui| {
-                    let label = ui.label("open");
-                    ui.text_edit_singleline(&mut ui_state.open_path)
-                        .labelled_by(label.id);
-                    if ui.button("Open").clicked() && !ui_state.open_path.is_empty() {
-                        actions.push(Action::Open(PathBuf::from(&ui_state.open_path)));
+    egui::Panel::top("menu")
+        .frame(panel_frame)
+        .show(root, |ui| {
+            egui::MenuBar::new().ui(ui, |ui| {
+                ui.menu_button("File", |ui| {
+                    if ui
+                        .add_enabled(
+                            !ui_state.picking_file,
+                            egui::Button::new("Open... (Ctrl+O)"),
+                        )
+                        .clicked()
+                    {
+                        actions.push(Action::PickFile);
+                    }
+                    ui.horizontal(|ui| {
+                        let label = ui.label("open");
+                        ui.text_edit_singleline(&mut ui_state.open_path)
+                            .labelled_by(label.id);
+                        if ui.button("Open").clicked() && !ui_state.open_path.is_empty() {
+                            actions.push(Action::Open(PathBuf::from(&ui_state.open_path)));
+                        }
+                    });
+                    if !ui_state.recent.is_empty() {
+                        ui.label("recent files");
+                    }
+                    for recent in ui_state.recent.clone() {
+                        if ui.button(recent.display().to_string()).clicked() {
+                            actions.push(Action::Open(recent));
+                        }
+                    }
+                    ui.separator();
+                    ui.horizontal(|ui| {
+                        let label = ui.label("save as");
+                        ui.text_edit_singleline(&mut ui_state.save_path)
+                            .labelled_by(label.id);
+                    });
+                    ui.checkbox(&mut ui_state.overwrite, "replace an existing file");
+                    ui.horizontal(|ui| {
+                        if ui.button("Save phong JSON").clicked() && !ui_state.save_path.is_empty()
+                        {
+                            actions.push(Action::SaveJson(PathBuf::from(&ui_state.save_path)));
+                        }
+                        if ui.button("Export glTF").clicked() && !ui_state.save_path.is_empty() {
+                            actions.push(Action::ExportGltf(PathBuf::from(&ui_state.save_path)));
+                        }
+                    });
+                    ui.separator();
+                    if ui.button("Snapshot of the view (F12)").clicked() {
+                        actions.push(Action::Snapshot);
+                    }
+                    ui.horizontal(|ui| {
+                        let (w, h) = &mut ui_state.snapshot_size;
+                        if *w == 0 {
+                            (*w, *h) = (1920, 1080);
+                        }
+                        ui.add(egui::DragValue::new(w).range(1..=8192).prefix("width "));
+                        ui.add(egui::DragValue::new(h).range(1..=8192).prefix("height "));
+                        if ui.button("Snapshot at this size").clicked() {
+                            actions.push(Action::SnapshotAt(*w, *h));
+                        }
+                    });
+                });
+                ui.menu_button("Edit", |ui| {
+                    if ui
+                        .add_enabled(state.can_undo(), egui::Button::new("Undo (Ctrl+Z)"))
+                        .clicked()
+                    {
+                        state.undo();
+                    }
+                    if ui
+                        .add_enabled(state.can_redo(), egui::Button::new("Redo (Ctrl+Y)"))
+                        .clicked()
+                    {
+                        state.redo();
                     }
                 });
-                if !ui_state.recent.is_empty() {
-                    ui.label("recent files");
-                }
-                for recent in ui_state.recent.clone() {
-                    if ui.button(recent.display().to_string()).clicked() {
-                        actions.push(Action::Open(recent));
+                ui.menu_button("View", |ui| {
+                    if ui.button("Frame all (F)").clicked() {
+                        frame_all(state);
                     }
-                }
-                ui.separator();
-                ui.horizontal(|ui| {
-                    let label = ui.label("save as");
-                    ui.text_edit_singleline(&mut ui_state.save_path)
-                        .labelled_by(label.id);
-                });
-                ui.checkbox(&mut ui_state.overwrite, "replace an existing file");
-                ui.horizontal(|ui| {
-                    if ui.button("Save phong JSON").clicked() && !ui_state.save_path.is_empty() {
-                        actions.push(Action::SaveJson(PathBuf::from(&ui_state.save_path)));
+                    let mut show_lights = !ui_state.hide_lights;
+                    if ui
+                        .checkbox(&mut show_lights, "lights in the view")
+                        .changed()
+                    {
+                        ui_state.hide_lights = !show_lights;
                     }
-                    if ui.button("Export glTF").clicked() && !ui_state.save_path.is_empty() {
-                        actions.push(Action::ExportGltf(PathBuf::from(&ui_state.save_path)));
+                    ui.label("cameras");
+                    if ui.button("orbit camera").clicked() {
+                        frame_all(state);
                     }
-                });
-                ui.separator();
-                if ui.button("Snapshot of the view (F12)").clicked() {
-                    actions.push(Action::Snapshot);
-                }
-                ui.horizontal(|ui| {
-                    let (w, h) = &mut ui_state.snapshot_size;
-                    if *w == 0 {
-                        (*w, *h) = (1920, 1080);
-                    }
-                    ui.add(egui::DragValue::new(w).range(1..=8192).prefix("width "));
-                    ui.add(egui::DragValue::new(h).range(1..=8192).prefix("height "));
-                    if ui.button("Snapshot at this size").clicked() {
-                        actions.push(Action::SnapshotAt(*w, *h));
+                    for (i, camera) in state.scene.cameras.iter().enumerate() {
+                        let name = camera.name.clone().unwrap_or_else(|| format!("camera {i}"));
+                        if ui.button(format!("{i}: {name}")).clicked() {
+                            state.camera = ViewCamera::Scene(i);
+                        }
                     }
                 });
             });
-            ui.menu_button("Edit", |ui| {
-                if ui
-                    .add_enabled(state.can_undo(), egui::Button::new("Undo (Ctrl+Z)"))
-                    .clicked()
-                {
-                    state.undo();
+        });
+    egui::Panel::bottom("status")
+        .frame(panel_frame)
+        .show(root, |ui| {
+            ui.horizontal(|ui| {
+                ui.label(format!("{:.1} ms/frame", info.frame_ms));
+                ui.separator();
+                ui.label(&info.adapter);
+                ui.separator();
+                let name = state
+                    .path
+                    .as_ref()
+                    .map_or_else(|| "(no file)".to_owned(), |p| p.display().to_string());
+                ui.label(if state.dirty {
+                    format!("{name} (edited)")
+                } else {
+                    name
+                });
+                if let Some(loading) = &info.loading {
+                    ui.separator();
+                    ui.spinner();
+                    ui.label(format!("loading {loading}"));
                 }
-                if ui
-                    .add_enabled(state.can_redo(), egui::Button::new("Redo (Ctrl+Y)"))
-                    .clicked()
-                {
-                    state.redo();
-                }
-            });
-            ui.menu_button("View", |ui| {
-                if ui.button("Frame all (F)").clicked() {
-                    frame_all(state);
-                }
-                let mut show_lights = !ui_state.hide_lights;
-                if ui
-                    .checkbox(&mut show_lights, "lights in the view")
-                    .changed()
-                {
-                    ui_state.hide_lights = !show_lights;
-                }
-                ui.label("cameras");
-                if ui.button("orbit camera").clicked() {
-                    frame_all(state);
-                }
-                for (i, camera) in state.scene.cameras.iter().enumerate() {
-                    let name = camera.name.clone().unwrap_or_else(|| format!("camera {i}"));
-                    if ui.button(format!("{i}: {name}")).clicked() {
-                        state.camera = ViewCamera::Scene(i);
-                    }
+                if let Some(message) = state.messages.last() {
+                    ui.separator();
+                    ui.label(message);
                 }
             });
         });
-    });
-    egui::Panel::bottom("status").frame(panel_frame).show(root, |ui| {
-        ui.horizontal(|ui| {
-            ui.label(format!("{:.1} ms/frame", info.frame_ms));
-            ui.separator();
-            ui.label(&info.adapter);
-            ui.separator();
-            let name = state
-                .path
-                .as_ref()
-                .map_or_else(|| "(no file)".to_owned(), |p| p.display().to_string());
-            ui.label(if state.dirty {
-                format!("{name} (edited)")
-            } else {
-                name
-            });
-            if let Some(loading) = &info.loading {
-                ui.separator();
-                ui.spinner();
-                ui.label(format!("loading {loading}"));
-            }
-            if let Some(message) = state.messages.last() {
-                ui.separator();
-                ui.label(message);
-            }
-        });
-    });
     egui::Panel::left("editors")
         .frame(panel_frame)
         .default_size(380.0)
