@@ -114,6 +114,10 @@ enum Command {
         /// a mouse drag would), so that every frame redraws the view.
         #[arg(long, value_name = "DEG", hide = true, allow_hyphen_values = true)]
         orbit_each_frame: Option<f32>,
+        /// Measuring: turn the first light by DEG degrees about the vertical axis through
+        /// the scene's centre every frame after the load (as dragging it would).
+        #[arg(long, value_name = "DEG", hide = true, allow_hyphen_values = true)]
+        move_light_each_frame: Option<f32>,
         /// Draw the view at full quality also while it changes (by default a view that
         /// keeps changing is drawn at half resolution without multisampling until it
         /// rests for 0.3 s).
@@ -252,6 +256,7 @@ fn main() -> ExitCode {
         lose_device_at_frame: None,
         zero_size_at_frame: None,
         orbit_each_frame: None,
+        move_light_each_frame: None,
         no_previews: false,
     });
     match command {
@@ -264,6 +269,7 @@ fn main() -> ExitCode {
             lose_device_at_frame,
             zero_size_at_frame,
             orbit_each_frame,
+            move_light_each_frame,
             no_previews,
         } => {
             let options = phong_viewer::app::ViewerOptions {
@@ -274,6 +280,7 @@ fn main() -> ExitCode {
                 lose_device_at_frame,
                 zero_size_at_frame,
                 orbit_each_frame,
+                move_light_each_frame,
                 no_previews,
             };
             match phong_viewer::app::run(options) {

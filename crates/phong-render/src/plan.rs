@@ -362,6 +362,13 @@ pub fn plan_frame(
                 Err(e) => warnings.push(format!("light {index} casts no shadow: {e}")),
             }
         }
+        // Mask slots in light order, not brightness order: a light made brighter or
+        // dimmer keeps its slot, so the renderer's kept masks stay valid.
+        shadows.sort_by_key(|s| s.light);
+        for (slot, shadow) in shadows.iter_mut().enumerate() {
+            shadow.slot = slot as u32;
+            slots[shadow.light] = Some(slot as u32);
+        }
         if skipped > 0 {
             warnings.push(format!(
                 "shadows drawn for the {MAX_SHADOW_LIGHTS} brightest lights; {skipped} more light the scene without casting shadows"

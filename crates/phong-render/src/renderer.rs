@@ -49,6 +49,9 @@ pub struct FrameReport {
     pub lights: usize,
     /// Lights that cast shadows.
     pub shadow_lights: usize,
+    /// Shadows drawn into their masks this frame; the others were kept from an earlier
+    /// frame, where nothing that decides them changed.
+    pub shadows_redrawn: usize,
     /// Light entries skipped for draws they cannot reach.
     pub culled_light_draws: usize,
     /// Pipeline features used.
@@ -77,6 +80,9 @@ struct Targets {
     depth: wgpu::TextureView,
     mask_layer_views: Vec<wgpu::TextureView>,
     mask_array: wgpu::TextureView,
+    /// What each mask channel holds: the [`mask_key`] of the shadow drawn into it
+    /// (`None`: nothing known). A channel whose key matches this frame's is kept.
+    mask_contents: Vec<[Option<u64>; 4]>,
 }
 
 /// Pipelines, layouts and per-frame buffers; create once per device and output format.
@@ -91,6 +97,9 @@ pub struct Renderer {
     shadow_pipeline_layout: wgpu::PipelineLayout,
     mesh_pipelines: HashMap<MeshPipelineKey, wgpu::RenderPipeline>,
     shadow_pipelines: HashMap<(u32, u32), wgpu::RenderPipeline>,
+    /// Per mask channel, the pipeline that clears only that channel (made when first
+    /// needed: a layer where some channels are kept and others redrawn).
+    mask_clear_pipelines: [Option<wgpu::RenderPipeline>; 4],
     targets: Option<Targets>,
 }
 
@@ -191,6 +200,7 @@ impl Renderer {
             shadow_pipeline_layout,
             mesh_pipelines: HashMap::new(),
             shadow_pipelines: HashMap::new(),
+            mask_clear_pipelines: [None, None, None, None],
             targets: None,
         }
     }
@@ -322,12 +332,7 @@ impl Renderer {
         // Masks are single-sampled: at 4x, projected geometry's overdraw cost more than
         // the rest of a 1080p frame on lavapipe, for antialiased shadow edges only.
         let samples = 1;
-        let write_mask = [
-            wgpu::ColorWrites::RED,
-            wgpu::ColorWrites::GREEN,
-            wgpu::ColorWrites::BLUE,
-            wgpu::ColorWrites::ALPHA,
-        ][channel as usize];
+        let write_mask = channel_writes(channel);
         ctx.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("phong shadow mask"),
@@ -362,6 +367,93 @@ impl Renderer {
                 multiview_mask: None,
                 cache: None,
             })
+    }
+
+    /// Decides, per mask layer, what this frame must draw into it, and records the
+    /// channels' new contents (the frame draws what this returns).
+    fn plan_mask_layers(
+        &mut self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        plan: &FramePlan,
+        preview: bool,
+    ) -> Vec<LayerWork> {
+        let Some(targets) = self.targets.as_mut() else {
+            return Vec::new();
+        };
+        let casters = caster_hash(scene, gpu, plan, preview);
+        let mut wanted = vec![[None; 4]; targets.mask_contents.len()];
+        for shadow in &plan.shadows {
+            if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
+                layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
+            }
+        }
+        wanted
+            .into_iter()
+            .zip(&mut targets.mask_contents)
+            .map(|(want, held)| {
+                // Channels no shadow uses this frame are never read: they may keep
+                // anything.
+                let stale: Vec<u32> = (0..4u32)
+                    .filter(|&c| want[c as usize].is_some() && want[c as usize] != held[c as usize])
+                    .collect();
+                let used = want.iter().filter(|w| w.is_some()).count();
+                if stale.is_empty() {
+                    LayerWork::Keep
+                } else if stale.len() == used {
+                    *held = want;
+                    LayerWork::Redraw
+                } else {
+                    for &c in &stale {
+                        held[c as usize] = want[c as usize];
+                    }
+                    LayerWork::Channels(stale)
+                }
+            })
+            .collect()
+    }
+
+    /// The pipeline that sets one mask channel to 0 over the whole target.
+    fn mask_clear_pipeline(&mut self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
+        if let Some(p) = &self.mask_clear_pipelines[channel as usize] {
+            return p.clone();
+        }
+        let layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("phong shadow mask channel clear"),
+                bind_group_layouts: &[],
+                immediate_size: 0,
+            });
+        let pipeline = ctx
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("phong shadow mask channel clear"),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shadow_module,
+                    entry_point: Some("vs_whole_target"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shadow_module,
+                    entry_point: Some("fs_clear"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: MASK_FORMAT,
+                        blend: None,
+                        write_mask: channel_writes(channel),
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        self.mask_clear_pipelines[channel as usize] = Some(pipeline.clone());
+        pipeline
     }
 
     fn ensure_targets(
@@ -456,6 +548,7 @@ impl Renderer {
             depth,
             mask_layer_views,
             mask_array,
+            mask_contents: vec![[None; 4]; mask_layers as usize],
         });
     }
 
@@ -614,6 +707,25 @@ impl Renderer {
         let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..channels)
             .map(|channel| self.shadow_pipeline(ctx, channel))
             .collect();
+        let layer_work = self.plan_mask_layers(scene, gpu, &plan, settings.preview_geometry);
+        let shadows_redrawn = plan
+            .shadows
+            .iter()
+            .filter(|s| match layer_work.get((s.slot / 4) as usize) {
+                Some(LayerWork::Redraw) => true,
+                Some(LayerWork::Channels(channels)) => channels.contains(&(s.slot % 4)),
+                _ => false,
+            })
+            .count();
+        let mut clear_pipelines: Vec<wgpu::RenderPipeline> = Vec::new();
+        if layer_work
+            .iter()
+            .any(|w| matches!(w, LayerWork::Channels(_)))
+        {
+            clear_pipelines = (0..4)
+                .map(|channel| self.mask_clear_pipeline(ctx, channel))
+                .collect();
+        }
         let targets = self
             .targets
             .as_ref()
@@ -669,8 +781,13 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("phong frame"),
         });
-        // Shadow masks: one pass per layer of four lights.
+        // Shadow masks: one pass per layer of four lights, for the layers (and channels)
+        // whose shadows are not already there from an earlier frame.
         for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
+            let work = &layer_work[layer];
+            if matches!(work, LayerWork::Keep) {
+                continue;
+            }
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("phong shadow masks"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -678,7 +795,10 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        load: match work {
+                            LayerWork::Channels(_) => wgpu::LoadOp::Load,
+                            _ => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        },
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -687,7 +807,19 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            for shadow in plan.shadows.iter().filter(|s| s.slot / 4 == layer as u32) {
+            if let LayerWork::Channels(channels) = work {
+                for &channel in channels {
+                    pass.set_pipeline(&clear_pipelines[channel as usize]);
+                    pass.draw(0..3, 0..1);
+                }
+            }
+            for shadow in plan.shadows.iter().filter(|s| {
+                s.slot / 4 == layer as u32
+                    && match work {
+                        LayerWork::Channels(channels) => channels.contains(&(s.slot % 4)),
+                        _ => true,
+                    }
+            }) {
                 pass.set_pipeline(&shadow_pipelines[(shadow.slot % 4) as usize]);
                 pass.set_bind_group(
                     0,
@@ -808,11 +940,60 @@ impl Renderer {
             draws: plan.draws.len(),
             lights: plan.lights.len(),
             shadow_lights: plan.shadows.len(),
+            shadows_redrawn,
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
             warnings: plan.warnings,
         })
     }
+}
+
+/// The colour write mask of mask channel `channel` (0 to 3).
+fn channel_writes(channel: u32) -> wgpu::ColorWrites {
+    [
+        wgpu::ColorWrites::RED,
+        wgpu::ColorWrites::GREEN,
+        wgpu::ColorWrites::BLUE,
+        wgpu::ColorWrites::ALPHA,
+    ][channel as usize % 4]
+}
+
+/// What decides the content of a shadow's mask channel, hashed: the geometry drawn into
+/// it (the uploaded scene, which primitives cast, their transforms, full or preview
+/// geometry) and the shadow pass itself (the light's shadow matrix seen through the
+/// camera, the plane). The target's size is not in it: new targets start unknown.
+fn mask_key(caster_hash: u64, shadow: &crate::plan::ShadowPlan) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    caster_hash.hash(&mut hasher);
+    bytemuck::bytes_of(&shadow.uniform).hash(&mut hasher);
+    hasher.finish()
+}
+
+/// The casting geometry of a frame, hashed (see [`mask_key`]).
+fn caster_hash(scene: &Scene, gpu: &GpuScene, plan: &FramePlan, preview: bool) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    (gpu.geometry_id, preview).hash(&mut hasher);
+    for (k, d) in plan.draws.iter().enumerate() {
+        if d.blended {
+            continue;
+        }
+        let mesh = scene.instances.get(d.instance).map(|i| i.mesh);
+        (k, mesh, d.primitive).hash(&mut hasher);
+        bytemuck::bytes_of(&d.uniform.world_from_local).hash(&mut hasher);
+    }
+    hasher.finish()
+}
+
+/// How one mask layer is brought up to date this frame.
+enum LayerWork {
+    /// Every channel it needs is already there.
+    Keep,
+    /// Cleared, then every shadow in it drawn.
+    Redraw,
+    /// Loaded; these channels cleared and their shadows drawn again.
+    Channels(Vec<u32>),
 }
 
 fn primitive_of<'a>(

@@ -52,6 +52,15 @@ pub struct GpuScene {
     pub summary: SceneSummary,
     /// Bytes of vertex, index and texture data uploaded.
     pub uploaded_bytes: u64,
+    /// Unique among the scenes uploaded by this process, and renewed when its geometry
+    /// changes (the renderer keeps shadow masks for the geometry they were drawn from).
+    pub geometry_id: u64,
+}
+
+/// A fresh [`GpuScene::geometry_id`].
+fn next_geometry_id() -> u64 {
+    static NEXT: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+    NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
 /// The layout of group 2 (textures): three texture + sampler pairs.
@@ -152,6 +161,7 @@ impl GpuScene {
                 gpu.preview_indices = Some((buffer, indices.len() as u32));
             }
         }
+        self.geometry_id = next_geometry_id();
     }
 
     /// Uploads `scene`.
@@ -354,6 +364,7 @@ impl GpuScene {
             default_bind_group,
             summary: SceneSummary::new(scene),
             uploaded_bytes,
+            geometry_id: next_geometry_id(),
         })
     }
 }

@@ -64,6 +64,10 @@ pub struct ViewerOptions {
     /// degrees every frame after the load (as a mouse drag would), so that every frame
     /// redraws the view.
     pub orbit_each_frame: Option<f32>,
+    /// For measurements of interactive frame rates while a light is dragged: turn the
+    /// first light by this many degrees about the vertical axis through the scene's
+    /// centre every frame after the load (its shadow moves; the others stay).
+    pub move_light_each_frame: Option<f32>,
     /// Draw the view at full quality also while it changes (no previews).
     pub no_previews: bool,
 }
@@ -499,7 +503,9 @@ impl App {
             &key,
             self.last_view_change,
             now,
-            pointer_down || self.options.orbit_each_frame.is_some(),
+            pointer_down
+                || self.options.orbit_each_frame.is_some()
+                || self.options.move_light_each_frame.is_some(),
             !self.options.no_previews,
         ) else {
             // Nothing the view shows has changed: keep the texture.
@@ -558,12 +564,13 @@ impl App {
                 }
             }
         }
-        if gpu
-            .render_scene
-            .as_ref()
-            .is_none_or(|(_, e)| *e != self.state.edits)
-        {
-            gpu.render_scene = Some((self.state.edited_scene(), self.state.edits.clone()));
+        match &mut gpu.render_scene {
+            None => gpu.render_scene = Some((self.state.edited_scene(), self.state.edits.clone())),
+            Some((scene, edits)) if *edits != self.state.edits => {
+                self.state.apply_edits(scene);
+                edits.clone_from(&self.state.edits);
+            }
+            Some(_) => {}
         }
         let (Some(target), Some(gpu_scene), Some((scene, _))) =
             (&gpu.target, &gpu.gpu_scene, &gpu.render_scene)
@@ -897,6 +904,22 @@ impl App {
             && let ViewCamera::Orbit { orbit, .. } = &mut self.state.camera
         {
             orbit.yaw_deg += degrees;
+        }
+        if let Some(degrees) = self.options.move_light_each_frame
+            && self.loaded_once
+            && self.loader.is_none()
+        {
+            let centre = self.state.scene.bounds.center();
+            if let Some(light) = self.state.edits.lights.first_mut() {
+                let turn = glam::Quat::from_rotation_y(degrees.to_radians());
+                let p = light.gl.position;
+                let moved = if p.w == 0.0 {
+                    turn * p.truncate()
+                } else {
+                    centre + turn * (p.truncate() / p.w - centre)
+                };
+                light.gl.position = moved.extend(if p.w == 0.0 { 0.0 } else { 1.0 });
+            }
         }
         if let (Some(n), Some(gpu)) = (self.options.lose_device_at_frame, &self.gpu)
             && self.frames_after_load == n

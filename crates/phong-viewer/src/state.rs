@@ -178,16 +178,30 @@ impl ViewerState {
     #[must_use]
     pub fn edited_scene(&self) -> Scene {
         let mut scene = self.scene.clone();
+        self.apply_edits(&mut scene);
+        scene
+    }
+
+    /// Writes the edits (lights, shadow plane, materials) into `scene`, a copy of
+    /// [`Self::scene`] with earlier edits applied: cheaper than [`Self::edited_scene`]
+    /// for a scene with large textures, which it does not copy.
+    pub fn apply_edits(&self, scene: &mut Scene) {
         scene.lights.clone_from(&self.edits.lights);
         scene.shadow_plane = self.edits.plane;
-        for (m, phong) in scene.materials.iter_mut().zip(&self.edits.materials) {
-            if m.phong != *phong {
-                m.phong = *phong;
-                // Edited GL values no longer come from the texture's per-texel mapping.
-                m.textures.metallic_roughness = None;
-            }
+        for ((m, original), phong) in scene
+            .materials
+            .iter_mut()
+            .zip(&self.scene.materials)
+            .zip(&self.edits.materials)
+        {
+            m.phong = *phong;
+            // Edited GL values no longer come from the texture's per-texel mapping.
+            m.textures.metallic_roughness = if original.phong == *phong {
+                original.textures.metallic_roughness
+            } else {
+                None
+            };
         }
-        scene
     }
 
     /// The view of the current camera at an output of `size` pixels (the orbit camera
@@ -339,6 +353,44 @@ mod tests {
         )
         .expect("scene JSON");
         ViewerState::new(scene, None)
+    }
+
+    #[test]
+    fn edits_applied_in_place_equal_a_freshly_edited_scene() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/fixtures/mr_metal.gltf"
+        );
+        let mut scene = phong_gltf::open_scene(std::path::Path::new(path), &Default::default())
+            .expect("fixture")
+            .scene;
+        // A per-texel metallic-roughness texture, which a material edit switches off.
+        scene.materials[0].textures.metallic_roughness = Some(phong_scene::TextureRef {
+            image: 0,
+            tex_coord: 0,
+            color_space: phong_scene::ColorSpace::Linear,
+            wrap: [phong_scene::Wrap::Repeat; 2],
+            linear_filter: true,
+            transform: None,
+        });
+        let mut s = ViewerState::new(scene, None);
+        let mut kept = s.edited_scene();
+        let steps: [fn(&mut Edits); 3] = [
+            |e| e.lights[0].gl.diffuse = glam::Vec4::new(0.2, 0.3, 0.4, 1.0),
+            |e| e.materials[0].front.shininess = 5.0,
+            |e| e.plane = DVec4::new(0.0, 1.0, 0.0, 0.5),
+        ];
+        for step in steps {
+            assert!(s.edit(step));
+            s.apply_edits(&mut kept);
+            assert_eq!(kept, s.edited_scene());
+        }
+        assert!(kept.materials[0].textures.metallic_roughness.is_none());
+        // Undoing the material edit brings the texture's per-texel mapping back.
+        assert!(s.undo() && s.undo());
+        s.apply_edits(&mut kept);
+        assert_eq!(kept, s.edited_scene());
+        assert!(kept.materials[0].textures.metallic_roughness.is_some());
     }
 
     #[test]

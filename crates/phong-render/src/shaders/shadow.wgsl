@@ -54,3 +54,16 @@ fn fs_shadow(in: VertexOut) -> @location(0) vec4f {
     }
     return vec4f(1.0);
 }
+
+// A triangle covering the whole target, for clearing one mask channel (the pipeline's
+// write mask picks it) while the other channels keep shadows drawn in earlier frames.
+@vertex
+fn vs_whole_target(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
+    let corner = vec2f(f32((index << 1u) & 2u), f32(index & 2u));
+    return vec4f(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_clear() -> @location(0) vec4f {
+    return vec4f(0.0);
+}

@@ -1,0 +1,72 @@
+//! Shadow masks kept between frames: the renderer redraws only the mask channels whose
+//! shadow changed (a light moved, the camera moved, the geometry changed), and every
+//! frame equals what a fresh renderer draws for the same scene.
+
+mod gpu_support;
+
+use glam::Vec4;
+use gpu_support::context;
+use phong_render::camera::View;
+use phong_render::workload::{LightKind, sphere_grid};
+use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings};
+use phong_scene::Scene;
+
+const WIDTH: u32 = 128;
+const HEIGHT: u32 = 96;
+
+fn view_of(scene: &Scene, yaw: f32) -> View {
+    let orbit = Orbit {
+        yaw_deg: yaw,
+        ..Orbit::default()
+    };
+    View::new(scene, CameraChoice::Orbit(orbit), WIDTH, HEIGHT).expect("view")
+}
+
+#[test]
+fn kept_shadow_masks_match_a_fresh_renderer() {
+    let Some(ctx) = context() else { return };
+    // Six point lights: two mask layers, the second half used.
+    let base = sphere_grid(2, 12, 24, 6, LightKind::Point);
+    let settings = RenderSettings::default();
+    let mut kept = Offscreen::with_context(ctx.clone(), &base).expect("upload");
+
+    let mut moved = base.clone();
+    moved.lights[1].gl.position += Vec4::new(0.7, 0.0, -0.4, 0.0);
+    let mut recoloured = moved.clone();
+    recoloured.lights[4].gl.diffuse = Vec4::new(0.1, 0.9, 0.2, 1.0);
+    let mut fewer = recoloured.clone();
+    fewer.lights.remove(2);
+    let mut four = fewer.clone();
+    four.lights.truncate(4);
+    // Each step against the previous frame of the same renderer: the same frame again
+    // (every channel kept), one light moved (one channel of layer 0 redrawn, the rest
+    // kept), a colour changed (no shadow changes), a light removed (the slots after it
+    // shift), down to one layer, a camera turn (everything redrawn), and back.
+    // The last number: shadows the step must draw again.
+    let steps: [(&str, &Scene, f32, usize); 8] = [
+        ("first frame", &base, 30.0, 6),
+        ("the same frame again", &base, 30.0, 0),
+        ("light 1 moved", &moved, 30.0, 1),
+        ("light 4 recoloured", &recoloured, 30.0, 0),
+        // Lights 3, 4, 5 move to slots 2, 3 (layer 0, beside kept 0 and 1) and 4.
+        ("light 2 removed", &fewer, 30.0, 3),
+        ("four lights left", &four, 30.0, 4),
+        ("camera turned", &four, 75.0, 4),
+        ("back to the start", &base, 30.0, 6),
+    ];
+    for (name, scene, yaw, redrawn) in steps {
+        let view = view_of(scene, yaw);
+        let (image, report) = kept
+            .render_view(scene, &view, &settings, WIDTH, HEIGHT)
+            .expect("render");
+        let mut fresh = Offscreen::with_context(ctx.clone(), scene).expect("upload");
+        let (expected, _) = fresh
+            .render_view(scene, &view, &settings, WIDTH, HEIGHT)
+            .expect("render");
+        assert_eq!(report.shadows_redrawn, redrawn, "{name}: shadows redrawn");
+        assert!(
+            image == expected,
+            "{name}: the renderer that kept its masks drew another image than a fresh one"
+        );
+    }
+}
