@@ -15,7 +15,7 @@ use crate::gpu_types::{
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
 use crate::settings::{ColorOutput, RenderSettings};
-use crate::upload::{GpuScene, texture_bind_group_layout};
+use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
 
 /// Format of the output the renderer draws into (what egui can show as a native texture).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -778,6 +778,11 @@ impl Renderer {
             }],
         });
 
+        let (lit_detail, shadow_detail) = if settings.preview_geometry {
+            (Detail::PreviewLit, Detail::PreviewShadow)
+        } else {
+            (Detail::Full, Detail::Full)
+        };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("phong frame"),
         });
@@ -834,7 +839,7 @@ impl Renderer {
                         continue;
                     };
                     pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
-                    let (indices, index_count) = primitive.indices_for(settings.preview_geometry);
+                    let (indices, index_count) = primitive.indices_for(shadow_detail);
                     pass.set_vertex_buffer(0, primitive.vertices.slice(..));
                     pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
                     pass.draw_indexed(0..index_count, 0, 0..1);
@@ -911,7 +916,7 @@ impl Renderer {
                     .and_then(|m| gpu.material_bind_groups.get(m))
                     .map_or(&gpu.default_bind_group, |g| &g[color_mode]);
                 pass.set_bind_group(2, textures, &[]);
-                let (indices, index_count) = primitive.indices_for(settings.preview_geometry);
+                let (indices, index_count) = primitive.indices_for(lit_detail);
                 pass.set_vertex_buffer(0, primitive.vertices.slice(..));
                 pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..index_count, 0, 0..1);

@@ -22,18 +22,39 @@ pub struct GpuPrimitive {
     pub indices: wgpu::Buffer,
     /// Number of indices.
     pub index_count: u32,
-    /// The simplified indices previews draw instead, and their number (see
-    /// [`crate::lod`]); `None`: previews draw the full indices.
-    pub preview_indices: Option<(wgpu::Buffer, u32)>,
+    /// The simplified index buffers previews draw instead (see [`crate::lod`]); `None`:
+    /// previews draw the full indices.
+    pub preview: Option<PreviewBuffers>,
+}
+
+/// A primitive's simplified index buffers and their index counts.
+#[derive(Debug)]
+pub struct PreviewBuffers {
+    /// For the lit scene.
+    pub lit: (wgpu::Buffer, u32),
+    /// For the shadow passes.
+    pub shadow: (wgpu::Buffer, u32),
+}
+
+/// Which of a primitive's index buffers a draw uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// The primitive's own indices.
+    Full,
+    /// The preview's lit level, where there is one.
+    PreviewLit,
+    /// The preview's shadow level, where there is one.
+    PreviewShadow,
 }
 
 impl GpuPrimitive {
-    /// The index buffer and index count to draw: the simplified ones when `preview` is
-    /// set and the primitive has them.
+    /// The index buffer and index count to draw at `detail` (the full ones where the
+    /// primitive has no preview level).
     #[must_use]
-    pub fn indices_for(&self, preview: bool) -> (&wgpu::Buffer, u32) {
-        match (&self.preview_indices, preview) {
-            (Some((buffer, count)), true) => (buffer, *count),
+    pub fn indices_for(&self, detail: Detail) -> (&wgpu::Buffer, u32) {
+        match (&self.preview, detail) {
+            (Some(p), Detail::PreviewLit) => (&p.lit.0, p.lit.1),
+            (Some(p), Detail::PreviewShadow) => (&p.shadow.0, p.shadow.1),
             _ => (&self.indices, self.index_count),
         }
     }
@@ -132,10 +153,20 @@ impl GpuScene {
     /// Entries that do not match a primitive, or index beyond its vertices, are left
     /// out (that primitive's previews draw it whole).
     pub fn add_preview_lod(&mut self, ctx: &GpuContext, scene: &Scene, lod: &PreviewLod) {
-        for (mesh_index, lods) in lod.indices.iter().enumerate() {
-            for (primitive_index, indices) in lods.iter().enumerate() {
-                let (Some(indices), Some(gpu), Some(primitive)) = (
-                    indices,
+        let buffer = |indices: &[u32]| {
+            let buffer = ctx
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("phong preview indices"),
+                    contents: bytemuck::cast_slice(indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                });
+            (buffer, indices.len() as u32)
+        };
+        for (mesh_index, lods) in lod.primitives.iter().enumerate() {
+            for (primitive_index, primitive_lod) in lods.iter().enumerate() {
+                let (Some(primitive_lod), Some(gpu), Some(primitive)) = (
+                    primitive_lod,
                     self.meshes
                         .get_mut(mesh_index)
                         .and_then(|m| m.get_mut(primitive_index)),
@@ -147,18 +178,18 @@ impl GpuScene {
                     continue;
                 };
                 let vertex_count = primitive.positions.len();
-                if indices.is_empty() || indices.iter().any(|&i| i as usize >= vertex_count) {
+                let valid = |indices: &[u32]| {
+                    !indices.is_empty() && indices.iter().all(|&i| (i as usize) < vertex_count)
+                };
+                if !valid(&primitive_lod.lit) || !valid(&primitive_lod.shadow) {
                     continue;
                 }
-                let buffer = ctx
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("phong preview indices"),
-                        contents: bytemuck::cast_slice(indices),
-                        usage: wgpu::BufferUsages::INDEX,
-                    });
-                self.uploaded_bytes += (indices.len() * size_of::<u32>()) as u64;
-                gpu.preview_indices = Some((buffer, indices.len() as u32));
+                self.uploaded_bytes += ((primitive_lod.lit.len() + primitive_lod.shadow.len())
+                    * size_of::<u32>()) as u64;
+                gpu.preview = Some(PreviewBuffers {
+                    lit: buffer(&primitive_lod.lit),
+                    shadow: buffer(&primitive_lod.shadow),
+                });
             }
         }
         self.geometry_id = next_geometry_id();
@@ -200,7 +231,7 @@ impl GpuScene {
                 };
                 uploaded_bytes += (vertex_bytes.len() + index_bytes.len()) as u64;
                 primitives.push(GpuPrimitive {
-                    preview_indices: None,
+                    preview: None,
                     vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("phong vertices"),
                         contents: vertex_bytes,

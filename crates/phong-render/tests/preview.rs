@@ -26,10 +26,10 @@ fn previews_draw_the_simplified_geometry_only_when_asked() {
     // 9 spheres of 18,432 triangles, with shadows: far over the preview budget.
     let scene = sphere_grid(3, 96, 96, 2, LightKind::Directional);
     let lod = preview_lod(&scene);
-    let drawn = lod.triangles_drawn(&scene);
+    let (lit, shadow) = lod.triangles_drawn(&scene);
     assert!(
-        drawn <= PREVIEW_TRIANGLE_BUDGET * 3 / 2,
-        "preview draws {drawn} triangles"
+        lit <= PREVIEW_TRIANGLE_BUDGET * 3 / 2 && shadow <= lit,
+        "preview draws {lit} triangles, {shadow} per shadow pass"
     );
     let mut off = Offscreen::with_context(ctx, &scene).expect("upload");
     let view =
