@@ -134,6 +134,9 @@ struct App {
     loader: Option<(String, Receiver<LoadResult>)>,
     /// The simplified geometry previews of the current scene draw.
     preview_lod: PreviewLod,
+    /// Previews' resolution as a fraction of the view's in each direction, adapted to
+    /// the frame time (see [`next_preview_scale`]).
+    preview_scale: f32,
     loaded_once: bool,
     view_rect: egui::Rect,
     frames_after_load: u32,
@@ -218,6 +221,29 @@ fn choose_quality(
     }
 }
 
+/// The frame time previews aim for: 20 frames per second with some margin.
+const PREVIEW_TARGET_MS: f32 = 45.0;
+
+/// The largest and smallest preview resolutions, as a fraction of the view's in each
+/// direction.
+const PREVIEW_SCALES: std::ops::RangeInclusive<f32> = 0.25..=0.5;
+
+/// The preview resolution for the next preview after one at `scale` took a frame of
+/// `frame_ms`: smaller after a frame slower than [`PREVIEW_TARGET_MS`], larger after
+/// one well under it (the gap between the two keeps it from see-sawing), within
+/// [`PREVIEW_SCALES`].
+fn next_preview_scale(scale: f32, frame_ms: f32) -> f32 {
+    const STEP: f32 = 0.85;
+    let next = if frame_ms > PREVIEW_TARGET_MS {
+        scale * STEP
+    } else if frame_ms < 0.6 * PREVIEW_TARGET_MS {
+        scale / STEP
+    } else {
+        scale
+    };
+    next.clamp(*PREVIEW_SCALES.start(), *PREVIEW_SCALES.end())
+}
+
 /// Least time between two autosaves.
 const AUTOSAVE_INTERVAL: std::time::Duration = std::time::Duration::from_secs(1);
 
@@ -256,6 +282,7 @@ impl App {
             ui_state: UiState::default(),
             loader: None,
             preview_lod: PreviewLod::default(),
+            preview_scale: *PREVIEW_SCALES.end(),
             loaded_once: false,
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
@@ -517,7 +544,10 @@ impl App {
         self.refine_at = (quality == Quality::Preview).then(|| now + PREVIEW_HOLD);
         let size = match quality {
             Quality::Full => full_size,
-            Quality::Preview => ((full_size.0 / 2).max(1), (full_size.1 / 2).max(1)),
+            Quality::Preview => (
+                ((full_size.0 as f32 * self.preview_scale).round() as u32).max(1),
+                ((full_size.1 as f32 * self.preview_scale).round() as u32).max(1),
+            ),
         };
         if gpu.target.as_ref().is_none_or(|t| t.size != size) {
             let renderer = render_state.renderer.read();
@@ -961,6 +991,7 @@ impl App {
             (self.view_rect.width() * ppp).round().max(1.0) as u32,
             (self.view_rect.height() * ppp).round().max(1.0) as u32,
         );
+        let previews_before = self.view_draws[0];
         if self.view_rect.is_positive() {
             self.render_view(size);
         }
@@ -1069,6 +1100,9 @@ impl App {
         // Frame time: from the start of the frame to its presentation (lavapipe finishes
         // the GPU work before presenting).
         self.frame_ms = started.elapsed().as_secs_f32() * 1000.0;
+        if self.view_draws[0] > previews_before {
+            self.preview_scale = next_preview_scale(self.preview_scale, self.frame_ms);
+        }
         if self.loaded_once && self.loader.is_none() {
             self.frame_times.push(self.frame_ms);
         }
@@ -1263,6 +1297,33 @@ mod tests {
         }
         let state = ViewerState::new(Scene::empty(), None);
         (state.edits, camera, (640, 360))
+    }
+
+    #[test]
+    fn previews_shrink_when_slow_and_grow_back_when_fast_within_their_range() {
+        let (smallest, largest) = (*PREVIEW_SCALES.start(), *PREVIEW_SCALES.end());
+        let mut scale = largest;
+        // Slow frames: down step by step to the smallest preview, and no further.
+        let mut steps = 0;
+        while scale > smallest {
+            let next = next_preview_scale(scale, 2.0 * PREVIEW_TARGET_MS);
+            assert!(next < scale);
+            scale = next;
+            steps += 1;
+        }
+        assert!(steps > 1, "more than one step from half to a quarter");
+        assert_eq!(next_preview_scale(scale, 1000.0), smallest);
+        // Frames near the target keep the scale.
+        assert_eq!(next_preview_scale(0.4, PREVIEW_TARGET_MS), 0.4);
+        assert_eq!(next_preview_scale(0.4, 0.7 * PREVIEW_TARGET_MS), 0.4);
+        // Fast frames: back up to the largest, and no further.
+        while scale < largest {
+            let next = next_preview_scale(scale, 0.3 * PREVIEW_TARGET_MS);
+            assert!(next > scale);
+            scale = next;
+        }
+        assert_eq!(scale, largest);
+        assert_eq!(next_preview_scale(scale, 1.0), largest);
     }
 
     #[test]
