@@ -203,9 +203,9 @@ fn the_viewer_warns_about_a_texture_that_fails_to_decode_and_draws_the_scene() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A view that changes every frame (the camera turned as by a drag) is drawn as previews
-/// (half resolution, no multisampling) and still shows the scene with its panels; with
-/// `--no-previews` every redraw is at full quality.
+/// A view that changes every frame (the camera turned, or a light moved, as by a drag)
+/// is drawn as previews (lower resolution, no multisampling) and still shows the scene
+/// with its panels; with `--no-previews` every redraw is at full quality.
 #[test]
 fn a_view_changing_every_frame_is_drawn_as_previews_unless_they_are_off() {
     let Some((image, stderr)) = view_screenshot("view-orbit", None, &["--orbit-each-frame", "3"])
@@ -218,6 +218,14 @@ fn a_view_changing_every_frame_is_drawn_as_previews_unless_they_are_off() {
         full <= 1,
         "only the first draw is at full quality: {stderr}"
     );
+    assert_panels_and_scene(&image);
+    let Some((image, stderr)) =
+        view_screenshot("view-light-drag", None, &["--move-light-each-frame", "5"])
+    else {
+        return;
+    };
+    let (previews, _) = view_draws(&stderr);
+    assert!(previews >= 3, "{stderr}");
     assert_panels_and_scene(&image);
     let Some((image, stderr)) = view_screenshot(
         "view-orbit-full",

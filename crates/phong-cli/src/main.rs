@@ -119,8 +119,9 @@ enum Command {
         #[arg(long, value_name = "DEG", hide = true, allow_hyphen_values = true)]
         move_light_each_frame: Option<f32>,
         /// Draw the view at full quality also while it changes (by default a view that
-        /// keeps changing is drawn at half resolution without multisampling until it
-        /// rests for 0.3 s).
+        /// keeps changing is drawn as a preview until it rests for 0.3 s: without
+        /// multisampling, with simplified geometry, at a half to a quarter of the
+        /// resolution).
         #[arg(long)]
         no_previews: bool,
     },

@@ -329,39 +329,57 @@ impl Renderer {
     }
 
     fn build_shadow_pipeline(&self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
-        // Masks are single-sampled: at 4x, projected geometry's overdraw cost more than
-        // the rest of a 1080p frame on lavapipe, for antialiased shadow edges only.
-        let samples = 1;
-        let write_mask = channel_writes(channel);
+        self.mask_channel_pipeline(
+            ctx,
+            "phong shadow mask",
+            &self.shadow_pipeline_layout,
+            (
+                "vs_shadow",
+                &[Some(wgpu::VertexBufferLayout {
+                    array_stride: size_of::<GpuVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES[..1],
+                })],
+            ),
+            "fs_shadow",
+            channel,
+        )
+    }
+
+    /// A pipeline of `shadow.wgsl` that writes only mask channel `channel`, with both
+    /// windings drawn (a projected triangle may face either way) and no depth. Masks are
+    /// single-sampled: at 4x, projected geometry's overdraw cost more than the rest of a
+    /// 1080p frame on lavapipe, for antialiased shadow edges only.
+    fn mask_channel_pipeline(
+        &self,
+        ctx: &GpuContext,
+        label: &str,
+        layout: &wgpu::PipelineLayout,
+        (vertex_entry, buffers): (&str, &[Option<wgpu::VertexBufferLayout<'_>>]),
+        fragment_entry: &str,
+        channel: u32,
+    ) -> wgpu::RenderPipeline {
         ctx.device
             .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("phong shadow mask"),
-                layout: Some(&self.shadow_pipeline_layout),
+                label: Some(label),
+                layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: &self.shadow_module,
-                    entry_point: Some("vs_shadow"),
+                    entry_point: Some(vertex_entry),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: size_of::<GpuVertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &VERTEX_ATTRIBUTES[..1],
-                    })],
+                    buffers,
                 },
-                // Both windings: a projected triangle may face either way.
                 primitive: wgpu::PrimitiveState::default(),
                 depth_stencil: None,
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..wgpu::MultisampleState::default()
-                },
+                multisample: wgpu::MultisampleState::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &self.shadow_module,
-                    entry_point: Some("fs_shadow"),
+                    entry_point: Some(fragment_entry),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: MASK_FORMAT,
                         blend: None,
-                        write_mask,
+                        write_mask: channel_writes(channel),
                     })],
                 }),
                 multiview_mask: None,
@@ -425,33 +443,14 @@ impl Renderer {
                 bind_group_layouts: &[],
                 immediate_size: 0,
             });
-        let pipeline = ctx
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("phong shadow mask channel clear"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &self.shadow_module,
-                    entry_point: Some("vs_whole_target"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.shadow_module,
-                    entry_point: Some("fs_clear"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: MASK_FORMAT,
-                        blend: None,
-                        write_mask: channel_writes(channel),
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+        let pipeline = self.mask_channel_pipeline(
+            ctx,
+            "phong shadow mask channel clear",
+            &layout,
+            ("vs_whole_target", &[]),
+            "fs_clear",
+            channel,
+        );
         self.mask_clear_pipelines[channel as usize] = Some(pipeline.clone());
         pipeline
     }

@@ -84,13 +84,13 @@ fn next_geometry_id() -> u64 {
     NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
 }
 
-/// The layout of group 2 (textures): three texture + sampler pairs.
+/// Layout entries of a filterable 2D texture at `binding` and its filtering sampler at
+/// `binding + 1`, both read by the fragment stage.
 #[must_use]
-pub fn texture_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let mut entries = Vec::new();
-    for k in 0..3 {
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 2 * k,
+pub fn texture_and_sampler_entries(binding: u32) -> [wgpu::BindGroupLayoutEntry; 2] {
+    [
+        wgpu::BindGroupLayoutEntry {
+            binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Float { filterable: true },
@@ -98,14 +98,22 @@ pub fn texture_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout
                 multisampled: false,
             },
             count: None,
-        });
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 2 * k + 1,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: binding + 1,
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
             count: None,
-        });
-    }
+        },
+    ]
+}
+
+/// The layout of group 2 (textures): three texture + sampler pairs.
+#[must_use]
+pub fn texture_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..3)
+        .flat_map(|k| texture_and_sampler_entries(2 * k))
+        .collect();
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("phong textures"),
         entries: &entries,

@@ -87,11 +87,13 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
         times.sort_by(f32::total_cmp);
         eprintln!(
             "rendered {} frames: median {:.1} ms, fastest {:.1} ms, slowest {:.1} ms \
-             (3D view redrawn {} times as a preview, {} at full quality)",
+             (previews now at {:.0} % of the view's width and height; \
+             3D view redrawn {} times as a preview, {} at full quality)",
             times.len(),
             times[times.len() / 2],
             times[0],
             times[times.len() - 1],
+            app.preview_scale * 100.0,
             app.view_draws[0],
             app.view_draws[1]
         );
