@@ -204,6 +204,23 @@ fn inspect(file: &Path, json: bool, import: &ImportArgs) -> anyhow::Result<Strin
     })
 }
 
+/// `error` and its causes on one line, each said once: phong's library errors already
+/// quote their cause in their own message, which anyhow's `{:#}` would repeat.
+fn report(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 fn print(text: &str) -> ExitCode {
     let mut stdout = std::io::stdout().lock();
     if stdout
@@ -296,7 +313,7 @@ fn main() -> ExitCode {
             match load_scene(&args.file, &import).and_then(|scene| snapshot::run(&args, scene)) {
                 Ok(text) => print(&text),
                 Err(e) => {
-                    eprintln!("phong snapshot: {e:#}");
+                    eprintln!("phong snapshot: {}", report(&e));
                     ExitCode::from(EXIT_LOAD_FAILED)
                 }
             }
@@ -304,21 +321,21 @@ fn main() -> ExitCode {
         Command::Bench { args } => match bench::run(&args) {
             Ok(text) => print(&text),
             Err(e) => {
-                eprintln!("phong bench: {e:#}");
+                eprintln!("phong bench: {}", report(&e));
                 ExitCode::from(EXIT_LOAD_FAILED)
             }
         },
         Command::Eval { file, unclamped } => match eval(file.as_ref(), unclamped) {
             Ok(json) => print(&json),
             Err(e) => {
-                eprintln!("phong eval: {e:#}");
+                eprintln!("phong eval: {}", report(&e));
                 ExitCode::from(EXIT_BAD_INPUT)
             }
         },
         Command::Inspect { file, json, import } => match inspect(&file, json, &import) {
             Ok(text) => print(&text),
             Err(e) => {
-                eprintln!("phong inspect: {e:#}");
+                eprintln!("phong inspect: {}", report(&e));
                 ExitCode::from(EXIT_LOAD_FAILED)
             }
         },
@@ -331,9 +348,30 @@ fn main() -> ExitCode {
         } => match convert(&input, &output, force, lights.as_deref(), &import) {
             Ok(text) => print(&text),
             Err(e) => {
-                eprintln!("phong convert: {e:#}");
+                eprintln!("phong convert: {}", report(&e));
                 ExitCode::from(EXIT_LOAD_FAILED)
             }
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_report_says_each_cause_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let import = phong_gltf::ImportError::Io {
+            path: PathBuf::from("a.gltf"),
+            source: io,
+        };
+        let error = anyhow::Error::new(import).context("cannot load a.gltf");
+        assert_eq!(
+            report(&error),
+            "cannot load a.gltf: cannot read a.gltf: no such file"
+        );
+        let plain = anyhow::anyhow!("inner").context("outer");
+        assert_eq!(report(&plain), "outer: inner");
     }
 }
