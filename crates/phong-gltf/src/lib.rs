@@ -778,24 +778,35 @@ fn convert_camera(
 }
 
 /// The world bounds of every vertex an instance draws (vertices no index refers to do
-/// not count). Each primitive's used vertices are found once and transformed once per
-/// instance, not once per index.
+/// not count). Which vertices a primitive uses is found once per mesh, and each used
+/// vertex transformed once per instance, not once per index.
 fn world_bounds(scene: &Scene) -> Bounds {
-    let mut used: Vec<Option<Vec<Vec<glam::Vec3A>>>> = vec![None; scene.meshes.len()];
+    let mut used: Vec<Option<Vec<UsedVertices>>> = vec![None; scene.meshes.len()];
     let mut bounds = Bounds::EMPTY;
     for instance in &scene.instances {
         let Some(mesh) = scene.meshes.get(instance.mesh) else {
             continue;
         };
-        let points = used[instance.mesh]
-            .get_or_insert_with(|| mesh.primitives.iter().map(used_positions).collect());
+        let used = used[instance.mesh]
+            .get_or_insert_with(|| mesh.primitives.iter().map(UsedVertices::of).collect());
         // The box in registers (Vec3A), added once per instance.
         let world = glam::Affine3A::from_mat4(instance.world_from_local);
         let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
-        for p in points.iter().flatten() {
-            let w = world.transform_point3a(*p);
+        let mut add = |p: &[f32; 3]| {
+            let w = world.transform_point3a(glam::Vec3A::from_array(*p));
             lo = lo.min(w);
             hi = hi.max(w);
+        };
+        for (primitive, used) in mesh.primitives.iter().zip(used.iter()) {
+            match used {
+                UsedVertices::All => primitive.positions.iter().for_each(&mut add),
+                UsedVertices::Some(mask) => primitive
+                    .positions
+                    .iter()
+                    .zip(mask)
+                    .filter(|(_, used)| **used)
+                    .for_each(|(p, _)| add(p)),
+            }
         }
         if lo.cmple(hi).all() {
             bounds.add(lo.into());
@@ -805,20 +816,29 @@ fn world_bounds(scene: &Scene) -> Bounds {
     bounds
 }
 
-/// The positions a primitive's indices refer to, each once, in vertex order.
-fn used_positions(p: &Primitive) -> Vec<glam::Vec3A> {
-    let mut seen = vec![false; p.positions.len()];
-    for &i in &p.indices {
-        if let Some(s) = seen.get_mut(i as usize) {
-            *s = true;
+/// Which of a primitive's vertices its indices refer to.
+#[derive(Clone)]
+enum UsedVertices {
+    /// Every one (the common case: no mask to consult).
+    All,
+    /// Those marked.
+    Some(Vec<bool>),
+}
+
+impl UsedVertices {
+    fn of(p: &Primitive) -> Self {
+        let mut seen = vec![false; p.positions.len()];
+        for &i in &p.indices {
+            if let Some(s) = seen.get_mut(i as usize) {
+                *s = true;
+            }
+        }
+        if seen.iter().all(|&s| s) {
+            Self::All
+        } else {
+            Self::Some(seen)
         }
     }
-    p.positions
-        .iter()
-        .zip(seen)
-        .filter(|(_, s)| *s)
-        .map(|(v, _)| glam::Vec3A::from_array(*v))
-        .collect()
 }
 
 fn convert_mesh(
@@ -1007,4 +1027,62 @@ fn flat_normals(p: &mut Primitive) {
         }
     }
     *p = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Quat;
+
+    /// A mesh of two primitives, one of which has a vertex no index refers to, drawn by
+    /// two instances: the bounds are those of the used vertices, transformed exactly.
+    #[test]
+    fn world_bounds_count_used_vertices_of_every_instance() {
+        let all_used = Primitive {
+            positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0]],
+            indices: vec![0, 1, 2],
+            ..Primitive::default()
+        };
+        let one_unused = Primitive {
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [100.0, 100.0, 100.0],
+                [0.0, 0.0, 3.0],
+                [1.0, 0.0, 0.0],
+            ],
+            indices: vec![0, 2, 3],
+            ..Primitive::default()
+        };
+        let mut scene = Scene::empty();
+        scene.meshes.push(Mesh {
+            name: None,
+            primitives: vec![all_used, one_unused],
+        });
+        let instance = |world_from_local| Instance {
+            node: 0,
+            name: None,
+            mesh: 0,
+            world_from_local,
+            normal_matrix: Mat3::IDENTITY,
+            flips_winding: false,
+        };
+        scene.instances.push(instance(Mat4::IDENTITY));
+        // A quarter turn about z (x -> y, y -> -x), then 10 along x.
+        scene
+            .instances
+            .push(instance(Mat4::from_rotation_translation(
+                Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+                Vec3::new(10.0, 0.0, 0.0),
+            )));
+        let bounds = world_bounds(&scene);
+        // Identity: x 0..1, y 0..2, z 0..3. Turned: x 10-2..10, y 0..1, z 0..3.
+        assert!(
+            bounds.min.abs_diff_eq(Vec3::new(0.0, 0.0, 0.0), 1e-5),
+            "{bounds:?}"
+        );
+        assert!(
+            bounds.max.abs_diff_eq(Vec3::new(10.0, 2.0, 3.0), 1e-5),
+            "{bounds:?}"
+        );
+    }
 }
