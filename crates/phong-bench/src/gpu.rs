@@ -192,6 +192,8 @@ pub fn scene_lighting(scene: &Scene, view: &View, model: LightModel) -> Lighting
 }
 
 /// Renders `scene` from `view` `runs` times (after a warm-up) and once more read back.
+/// Each timed frame is whole: the shadow masks the renderer would keep from the frame
+/// before are forgotten first.
 pub fn timed_render(
     off: &mut Offscreen,
     scene: &Scene,
@@ -201,6 +203,7 @@ pub fn timed_render(
     runs: usize,
 ) -> Result<(crate::timing::Timing, image::RgbaImage), BenchError> {
     let (timing, _) = measure(runs, || {
+        off.renderer.forget_shadow_masks();
         off.render_and_wait(scene, view, settings, size.0, size.1)
     })?;
     let (image, _) = off.render_view(scene, view, settings, size.0, size.1)?;

@@ -387,6 +387,14 @@ impl Renderer {
             })
     }
 
+    /// Forgets the shadow masks kept from earlier frames: the next frame draws every
+    /// shadow (benchmarks call this to time whole frames of an unchanged scene).
+    pub fn forget_shadow_masks(&mut self) {
+        if let Some(targets) = &mut self.targets {
+            targets.mask_contents.fill([None; 4]);
+        }
+    }
+
     /// Decides, per mask layer, what this frame must draw into it, and records the
     /// channels' new contents (the frame draws what this returns).
     fn plan_mask_layers(

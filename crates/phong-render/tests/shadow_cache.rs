@@ -64,6 +64,13 @@ fn kept_shadow_masks_match_a_fresh_renderer() {
             .render_view(scene, &view, &settings, WIDTH, HEIGHT)
             .expect("render");
         assert_eq!(report.shadows_redrawn, redrawn, "{name}: shadows redrawn");
+        if name == "the same frame again" {
+            kept.renderer.forget_shadow_masks();
+            let (_, again) = kept
+                .render_view(scene, &view, &settings, WIDTH, HEIGHT)
+                .expect("render");
+            assert_eq!(again.shadows_redrawn, 6, "forgotten masks are drawn again");
+        }
         assert!(
             image == expected,
             "{name}: the renderer that kept its masks drew another image than a fresh one"
