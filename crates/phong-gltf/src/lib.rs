@@ -352,12 +352,63 @@ fn parse<'a>(
     bytes: &'a [u8],
     warnings: &mut Vec<String>,
 ) -> Result<(gltf::Document, Option<&'a [u8]>), ImportError> {
-    let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
     let (json, blob) = if bytes.starts_with(b"glTF") {
         source::split_glb(bytes)?
     } else {
         (bytes, None)
     };
+    let root = match clean_root(json) {
+        Some(root) => root,
+        None => fixed_root(json, warnings)?,
+    };
+    validate_root(root).map(|document| (document, blob))
+}
+
+/// The typed root of glTF JSON that needs none of [`fixed_root`]'s repairs or checks (the
+/// usual file), parsed straight from the text; `None` for anything else, which
+/// [`fixed_root`] then handles (and words the errors of) as before. Saves building a
+/// `serde_json::Value` tree of the whole JSON first.
+fn clean_root(json: &[u8]) -> Option<gltf::json::Root> {
+    let root: gltf::json::Root = serde_json::from_slice(json).ok()?;
+    let accessors = root.accessors.len();
+    let known = |i: &gltf::json::Index<gltf::json::Accessor>| i.value() < accessors;
+    let clean = root
+        .extensions_required
+        .iter()
+        .all(|e| SUPPORTED_EXTENSIONS.contains(&e.as_str()) && e != "KHR_mesh_quantization")
+        && root.animations.is_empty()
+        && root.skins.is_empty()
+        && root.nodes.iter().all(|n| n.skin.is_none())
+        && root.meshes.iter().flat_map(|m| &m.primitives).all(|p| {
+            p.attributes
+                .contains_key(&gltf::json::validation::Checked::Valid(
+                    gltf::json::mesh::Semantic::Positions,
+                ))
+                && p.attributes.values().all(known)
+                && p.indices.as_ref().is_none_or(known)
+                && p.targets.iter().flatten().all(|t| {
+                    [&t.positions, &t.normals, &t.tangents]
+                        .into_iter()
+                        .flatten()
+                        .all(known)
+                })
+        })
+        && check_node_graph(
+            &root
+                .nodes
+                .iter()
+                .map(|n| n.children.iter().flatten().map(|c| c.value()).collect())
+                .collect::<Vec<Vec<usize>>>(),
+        )
+        .is_ok();
+    clean.then_some(root)
+}
+
+/// The typed root of glTF JSON after the repairs glTF allows but the `gltf` crate does
+/// not (with a warning for each) and the checks that keep its validation from
+/// panicking, through a `serde_json::Value` tree.
+fn fixed_root(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::json::Root, ImportError> {
+    let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
     let mut value: serde_json::Value = serde_json::from_slice(json).map_err(|e| parse_error(&e))?;
     if let Some(root) = value.as_object_mut() {
         if let Some(required) = root
@@ -434,8 +485,12 @@ fn parse<'a>(
         }
     }
     check_mesh_references(&value)?;
-    check_node_graph(&value)?;
-    let root: gltf::json::Root = serde_json::from_value(value).map_err(|e| parse_error(&e))?;
+    check_node_graph(&node_children(&value))?;
+    serde_json::from_value(value).map_err(|e| parse_error(&e))
+}
+
+/// The `gltf` crate's validation of `root`, and the document it makes.
+fn validate_root(root: gltf::json::Root) -> Result<gltf::Document, ImportError> {
     // The crate's validation (what `Document::from_json` runs, called here on the root
     // in place so that the root needs no copy) has panicked on malformed files (an index
     // it did not check first); known cases are rejected above, and any other becomes an
@@ -469,17 +524,16 @@ fn parse<'a>(
             remaining.join("; ")
         )));
     }
-    let document = gltf::Document::from_json_without_validation(root);
-    Ok((document, blob))
+    Ok(gltf::Document::from_json_without_validation(root))
 }
 
-/// Rejects a node graph with a cycle anywhere (not only under the scene's roots) or a
-/// child index that does not exist.
-fn check_node_graph(value: &serde_json::Value) -> Result<(), ImportError> {
+/// Each node's children in glTF JSON (an index that is not a whole number counts as one
+/// that does not exist).
+fn node_children(value: &serde_json::Value) -> Vec<Vec<usize>> {
     let Some(nodes) = value.get("nodes").and_then(serde_json::Value::as_array) else {
-        return Ok(());
+        return Vec::new();
     };
-    let children: Vec<Vec<usize>> = nodes
+    nodes
         .iter()
         .map(|n| {
             n.get("children")
@@ -491,10 +545,15 @@ fn check_node_graph(value: &serde_json::Value) -> Result<(), ImportError> {
                 })
                 .unwrap_or_default()
         })
-        .collect();
+        .collect()
+}
+
+/// Rejects a node graph (each node's `children`) with a cycle anywhere (not only under
+/// the scene's roots) or a child index that does not exist.
+fn check_node_graph(children: &[Vec<usize>]) -> Result<(), ImportError> {
     // Iterative depth-first search: 0 unvisited, 1 on the current path, 2 done.
-    let mut state = vec![0u8; nodes.len()];
-    for start in 0..nodes.len() {
+    let mut state = vec![0u8; children.len()];
+    for start in 0..children.len() {
         if state[start] != 0 {
             continue;
         }
@@ -1030,9 +1089,90 @@ fn flat_normals(p: &mut Primitive) {
 }
 
 #[cfg(test)]
+#[path = "../../../tests/support/mod.rs"]
+mod support;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use glam::Quat;
+
+    /// The JSON of a .gltf or .glb file.
+    fn json_of(bytes: &[u8]) -> Vec<u8> {
+        if bytes.starts_with(b"glTF") {
+            source::split_glb(bytes).expect("GLB").0.to_vec()
+        } else {
+            bytes.to_vec()
+        }
+    }
+
+    /// Where the direct typed parse takes a file, it gives the root the repairing path
+    /// gives: over the real models and phong's own fixtures.
+    #[test]
+    fn the_direct_parse_agrees_with_the_repairing_one() {
+        let mut files: Vec<std::path::PathBuf> = Vec::new();
+        let fixtures = support::repo_root().join("assets/fixtures");
+        files.extend(
+            std::fs::read_dir(fixtures)
+                .expect("fixtures")
+                .map(|e| e.expect("entry").path()),
+        );
+        if let Some(shared) = support::shared_dir("the parse comparison on real models") {
+            for model in std::fs::read_dir(shared.join("gltf/real")).expect("real models") {
+                let model = model.expect("entry").path();
+                for file in std::fs::read_dir(&model).into_iter().flatten().flatten() {
+                    files.push(file.path());
+                }
+            }
+        }
+        let mut direct = 0;
+        for file in files
+            .iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "gltf" || e == "glb"))
+        {
+            let json = json_of(&std::fs::read(file).expect("read"));
+            let Some(clean) = clean_root(&json) else {
+                continue;
+            };
+            direct += 1;
+            let fixed = fixed_root(&json, &mut Vec::new()).expect("a clean root also repairs");
+            assert_eq!(
+                serde_json::to_value(&clean).expect("serialise"),
+                serde_json::to_value(&fixed).expect("serialise"),
+                "{}",
+                file.display()
+            );
+        }
+        eprintln!("{direct} of {} files took the direct parse", files.len());
+        assert!(direct >= 5, "only {direct} files took the direct parse");
+    }
+
+    /// Files that need a repair (or whose references would make the crate panic) go the
+    /// repairing way.
+    #[test]
+    fn files_needing_repairs_or_checks_are_not_parsed_directly() {
+        let base = r#"{"asset":{"version":"2.0"},"accessors":[{"count":3,"componentType":5126,"type":"VEC3"}],
+            "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+            "nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]}"#;
+        assert!(clean_root(base.as_bytes()).is_some());
+        let variants = [
+            base.replace(r#""scenes":[{"nodes":[0]}]"#, r#""scenes":[{}]"#),
+            base.replace(r#""POSITION":0"#, r#""NORMAL":0"#),
+            base.replace(r#""POSITION":0"#, r#""POSITION":7"#),
+            base.replace(
+                r#""nodes":[{"mesh":0}]"#,
+                r#""nodes":[{"mesh":0,"children":[0]}]"#,
+            ),
+            base.replace(
+                r#""asset""#,
+                r#""extensionsRequired":["KHR_mesh_quantization"],"asset""#,
+            ),
+            base.replace(r#""asset""#, r#""skins":[{"joints":[0]}],"asset""#),
+        ];
+        for json in variants {
+            assert!(clean_root(json.as_bytes()).is_none(), "{json}");
+        }
+    }
 
     /// A mesh of two primitives, one of which has a vertex no index refers to, drawn by
     /// two instances: the bounds are those of the used vertices, transformed exactly.
