@@ -1,13 +1,16 @@
-//! The panels driven through real egui widgets with egui_kittest (no GPU): dragging the
-//! spot cutoff slider, typing an attenuation, toggling two-sided lighting, moving the
-//! shadow plane, refusing illegal values; and what each does to the state the renderer
-//! reads.
+//! The panels driven through real egui widgets with egui_kittest: dragging the spot
+//! cutoff slider, typing an attenuation, toggling two-sided lighting, moving the shadow
+//! plane, refusing illegal values; what each does to the state the renderer reads, and
+//! (on a GPU adapter, lavapipe in CI) to the rendered image.
 
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use phong_viewer::ViewerState;
 use phong_viewer::panels::{light_model_panel, lights_panel, shadow_panel};
+
+#[path = "../../phong-render/tests/gpu_support/mod.rs"]
+mod gpu_support;
 
 fn default_state() -> ViewerState {
     let import = phong_gltf::import_slice(
@@ -33,16 +36,10 @@ fn harness(
         )
 }
 
-#[test]
-fn dragging_the_spot_cutoff_slider_narrows_the_cone() {
-    let mut h = harness(default_state(), lights_panel);
+/// Selects the bundled scene's spot light and drags its cutoff slider to the left end.
+fn drag_spot_cutoff_to_zero(h: &mut Harness<'static, ViewerState>) {
     h.get_by_label("2: spot (spot)").click();
     h.run();
-    let before = h.state().edits.lights[2].gl.spot_cutoff;
-    assert!(
-        (before - 24.0).abs() < 1e-3,
-        "imported outer cone 24 degrees, got {before}"
-    );
     let slider = h.get_by_role_and_label(Role::Slider, "spot cutoff (degrees)");
     let rect = slider.rect();
     // Drag from the handle's place to the left end of the track.
@@ -54,6 +51,17 @@ fn dragging_the_spot_cutoff_slider_narrows_the_cone() {
     h.run();
     h.drop_at(egui::pos2(rect.left() + 2.0, rect.center().y));
     h.run();
+}
+
+#[test]
+fn dragging_the_spot_cutoff_slider_narrows_the_cone() {
+    let mut h = harness(default_state(), lights_panel);
+    let before = h.state().edits.lights[2].gl.spot_cutoff;
+    assert!(
+        (before - 24.0).abs() < 1e-3,
+        "imported outer cone 24 degrees, got {before}"
+    );
+    drag_spot_cutoff_to_zero(&mut h);
     let after = h.state().edits.lights[2].gl.spot_cutoff;
     assert!(after < 5.0, "cutoff after the drag: {after}");
     assert!(after >= 0.0);
@@ -62,6 +70,56 @@ fn dragging_the_spot_cutoff_slider_narrows_the_cone() {
     assert!(state.undo());
     assert!((state.edits.lights[2].gl.spot_cutoff - before).abs() < 1e-6);
     assert!(!state.can_undo());
+}
+
+/// The state drawn by phong-render as the viewer draws it (edited scene, render
+/// settings, camera), small.
+fn render(ctx: &phong_render::GpuContext, state: &ViewerState) -> image::RgbaImage {
+    let (w, h) = (96, 64);
+    let scene = state.edited_scene();
+    let mut off = phong_render::Offscreen::with_context(ctx.clone(), &scene).expect("upload");
+    let view = state.view((w, h)).expect("view");
+    off.render_view(&scene, &view, &state.render_settings(), w, h)
+        .expect("render")
+        .0
+}
+
+/// Pixels of `a` and `b` that differ by more than 2/255 in a channel.
+fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(&x, y)| x.abs_diff(y) > 2))
+        .count()
+}
+
+/// What the widgets change reaches the rendered image: the bundled scene drawn after
+/// dragging the spot cutoff slider to its end loses the spot's pool of light, and drawn
+/// after switching shadows off loses the shadows.
+#[test]
+fn widget_edits_change_the_rendered_image() {
+    let Some(ctx) = gpu_support::context() else {
+        return;
+    };
+    let mut h = harness(default_state(), lights_panel);
+    let before = render(&ctx, h.state());
+    drag_spot_cutoff_to_zero(&mut h);
+    let narrowed = render(&ctx, h.state());
+    let changed = changed_pixels(&before, &narrowed);
+    println!(
+        "spot closed: {changed} of {} pixels changed",
+        before.len() / 4
+    );
+    assert!(
+        changed > 100,
+        "{changed} pixels changed with the spot closed"
+    );
+    let mut h = harness(default_state(), shadow_panel);
+    h.get_by_label("shadows").click();
+    h.run();
+    let unshadowed = render(&ctx, h.state());
+    let changed = changed_pixels(&before, &unshadowed);
+    println!("shadows off: {changed} pixels changed");
+    assert!(changed > 20, "{changed} pixels changed with shadows off");
 }
 
 #[test]
