@@ -11,6 +11,7 @@ mod support;
 use std::path::Path;
 
 use cli::{assert_success, run_phong};
+use phong_render::snapshot::differing_pixels;
 use support::{repo_root, temp_dir};
 
 fn default_scene() -> String {
@@ -56,13 +57,6 @@ fn load(path: &Path) -> image::RgbaImage {
         .to_rgba8()
 }
 
-fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
-    a.pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > 8))
-        .count()
-}
-
 #[test]
 fn renders_the_default_scene_with_its_shadows() {
     if !gpu() {
@@ -84,7 +78,7 @@ fn renders_the_default_scene_with_its_shadows() {
 
     let unshadowed = dir.join("unshadowed.png");
     assert_success(&snapshot(&unshadowed, &["--no-shadows"]));
-    let changed = differing_pixels(&image, &load(&unshadowed));
+    let changed = differing_pixels(&image, &load(&unshadowed), 8);
     // Shadows of four objects under three lights cover a visible part of the ground.
     assert!(changed > 300, "shadows changed only {changed} pixels");
 
@@ -104,7 +98,7 @@ fn turntable_writes_numbered_frames_that_differ() {
     let frames: Vec<_> = (0..3)
         .map(|k| load(&dir.join(format!("spin-{k:03}.png"))))
         .collect();
-    assert!(differing_pixels(&frames[0], &frames[1]) > 500);
+    assert!(differing_pixels(&frames[0], &frames[1], 8) > 500);
     assert!(!out.exists(), "the turntable writes numbered frames only");
 }
 

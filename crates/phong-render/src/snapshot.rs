@@ -223,3 +223,13 @@ pub fn read_back(
     image::RgbaImage::from_raw(width, height, pixels)
         .ok_or_else(|| RenderError::Readback("pixel data does not match the size".to_owned()))
 }
+
+/// The pixels of `a` and `b` (images of one size) in which some channel differs by more
+/// than `tolerance` (of 255): how phong's tests count what changed between two renders.
+#[must_use]
+pub fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage, tolerance: u8) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(&x, y)| x.abs_diff(y) > tolerance))
+        .count()
+}

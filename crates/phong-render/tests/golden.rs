@@ -66,15 +66,7 @@ fn check(model: &str, golden: &str, default_lights: bool, exposure: f32) {
         .unwrap_or_else(|e| panic!("{}: {e}", golden_path.display()))
         .to_rgba8();
     assert_eq!(image.dimensions(), want.dimensions(), "{golden}");
-    let differing = image
-        .pixels()
-        .zip(want.pixels())
-        .filter(|(a, b)| {
-            a.0.iter()
-                .zip(b.0)
-                .any(|(x, y)| x.abs_diff(y) > CHANNEL_TOLERANCE)
-        })
-        .count();
+    let differing = phong_render::snapshot::differing_pixels(&image, &want, CHANNEL_TOLERANCE);
     let allowed = (MAX_DIFFERING_FRACTION * f64::from(WIDTH * HEIGHT)) as usize;
     eprintln!("{model}: {differing} pixels differ (at most {allowed})");
     if differing > allowed {

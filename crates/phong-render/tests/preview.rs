@@ -6,19 +6,12 @@ mod gpu_support;
 use gpu_support::context;
 use phong_render::camera::View;
 use phong_render::lod::{PREVIEW_TRIANGLE_BUDGET, preview_lod};
+use phong_render::snapshot::differing_pixels;
 use phong_render::workload::{LightKind, sphere_grid};
 use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings};
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 120;
-
-/// Pixels whose largest channel difference exceeds 8/255.
-fn differing_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
-    a.pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(&x, y)| x.abs_diff(y) > 8))
-        .count()
-}
 
 #[test]
 fn previews_draw_the_simplified_geometry_only_when_asked() {
@@ -62,7 +55,7 @@ fn previews_draw_the_simplified_geometry_only_when_asked() {
     let (simplified, _) = off
         .render_view(&scene, &view, &preview, WIDTH, HEIGHT)
         .expect("render");
-    let differing = differing_pixels(&reference, &simplified);
+    let differing = differing_pixels(&reference, &simplified, 8);
     // Measured on lavapipe: the facets of the simplified spheres move shading and
     // outlines by a little; 69 of 19,200 pixels differ by more than 8/255.
     println!(

@@ -6,6 +6,7 @@
 use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
+use phong_render::snapshot::differing_pixels;
 use phong_viewer::ViewerState;
 use phong_viewer::panels::{light_model_panel, lights_panel, shadow_panel};
 
@@ -84,14 +85,6 @@ fn render(ctx: &phong_render::GpuContext, state: &ViewerState) -> image::RgbaIma
         .0
 }
 
-/// Pixels of `a` and `b` that differ by more than 2/255 in a channel.
-fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
-    a.pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| p.0.iter().zip(q.0).any(|(&x, y)| x.abs_diff(y) > 2))
-        .count()
-}
-
 /// What the widgets change reaches the rendered image: the bundled scene drawn after
 /// dragging the spot cutoff slider to its end loses the spot's pool of light, and drawn
 /// after switching shadows off loses the shadows.
@@ -104,7 +97,7 @@ fn widget_edits_change_the_rendered_image() {
     let before = render(&ctx, h.state());
     drag_spot_cutoff_to_zero(&mut h);
     let narrowed = render(&ctx, h.state());
-    let changed = changed_pixels(&before, &narrowed);
+    let changed = differing_pixels(&before, &narrowed, 2);
     println!(
         "spot closed: {changed} of {} pixels changed",
         before.len() / 4
@@ -117,7 +110,7 @@ fn widget_edits_change_the_rendered_image() {
     h.get_by_label("shadows").click();
     h.run();
     let unshadowed = render(&ctx, h.state());
-    let changed = changed_pixels(&before, &unshadowed);
+    let changed = differing_pixels(&before, &unshadowed, 2);
     println!("shadows off: {changed} pixels changed");
     assert!(changed > 20, "{changed} pixels changed with shadows off");
 }
