@@ -70,6 +70,15 @@ pub struct GpuLight {
 }
 const _: () = assert!(size_of::<GpuLight>() == 128);
 
+/// Most lights a frame reads from its uniform buffer of lights (WGSL
+/// `UNIFORM_LIGHT_CAPACITY`); frames with more read them from storage buffers.
+pub const UNIFORM_LIGHT_CAPACITY: usize = 256;
+/// Most entries of the draws' light lists in their uniform buffer (WGSL: 4 per `vec4u`).
+pub const UNIFORM_LIGHT_INDEX_CAPACITY: usize = 16_384;
+// Both fit wgpu's default 64 KiB uniform binding limit.
+const _: () = assert!(UNIFORM_LIGHT_CAPACITY * size_of::<GpuLight>() <= 65_536);
+const _: () = assert!(UNIFORM_LIGHT_INDEX_CAPACITY * size_of::<u32>() <= 65_536);
+
 impl GpuLight {
     /// The GPU form of a world-space light.
     #[must_use]

@@ -10,11 +10,11 @@ use crate::camera::View;
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::{
-    DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE, mat4,
-    plane,
+    DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE,
+    UNIFORM_LIGHT_CAPACITY, UNIFORM_LIGHT_INDEX_CAPACITY, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
-use crate::settings::{ColorOutput, RenderSettings};
+use crate::settings::{ColorOutput, LightBuffers, RenderSettings};
 use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
 
 /// Format of the output the renderer draws into (what egui can show as a native texture).
@@ -24,11 +24,12 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Shadow mask format: one light per channel.
 const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// WGSL of the lit geometry: lighting.wgsl followed by mesh.wgsl.
+/// WGSL of the lit geometry: the uniform light capacities, lighting.wgsl, mesh.wgsl.
 #[must_use]
 pub fn mesh_shader_source() -> String {
     format!(
-        "{}\n{}",
+        "const UNIFORM_LIGHT_CAPACITY: u32 = {UNIFORM_LIGHT_CAPACITY}u;\n\
+         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {UNIFORM_LIGHT_INDEX_CAPACITY}u;\n{}\n{}",
         include_str!("shaders/lighting.wgsl"),
         include_str!("shaders/mesh.wgsl")
     )
@@ -56,6 +57,8 @@ pub struct FrameReport {
     pub culled_light_draws: usize,
     /// Pipeline features used.
     pub specialization: Option<Specialization>,
+    /// Whether the lights were read from uniform buffers (else storage buffers).
+    pub uniform_lights: bool,
     /// Things the user should know (a light in the shadow plane, ...).
     pub warnings: Vec<String>,
 }
@@ -63,6 +66,7 @@ pub struct FrameReport {
 #[derive(Clone, Copy, PartialEq, Eq, Hash)]
 struct MeshPipelineKey {
     spec: Specialization,
+    uniform_lights: bool,
     is_ground: bool,
     blended: bool,
     alpha_mask: bool,
@@ -101,6 +105,116 @@ pub struct Renderer {
     /// needed: a layer where some channels are kept and others redrawn).
     mask_clear_pipelines: [Option<wgpu::RenderPipeline>; 4],
     targets: Option<Targets>,
+    light_placeholders: LightPlaceholders,
+}
+
+/// Bytes of the uniform buffer of lights (WGSL `uniform_lights`).
+const UNIFORM_LIGHTS_BYTES: u64 = (UNIFORM_LIGHT_CAPACITY * size_of::<GpuLight>()) as u64;
+/// Bytes of the uniform buffer of light lists (WGSL `uniform_light_indices`).
+const UNIFORM_LIGHT_INDICES_BYTES: u64 = (UNIFORM_LIGHT_INDEX_CAPACITY * size_of::<u32>()) as u64;
+
+/// Zero-filled buffers bound in place of the pair of light buffers a frame does not read.
+struct LightPlaceholders {
+    storage_lights: wgpu::Buffer,
+    storage_indices: wgpu::Buffer,
+    uniform_lights: wgpu::Buffer,
+    uniform_indices: wgpu::Buffer,
+}
+
+impl LightPlaceholders {
+    fn new(device: &wgpu::Device) -> Self {
+        let zeros = |label, size, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE;
+        let uniform = wgpu::BufferUsages::UNIFORM;
+        Self {
+            storage_lights: zeros(
+                "phong lights (unused)",
+                size_of::<GpuLight>() as u64,
+                storage,
+            ),
+            storage_indices: zeros("phong light lists (unused)", 16, storage),
+            uniform_lights: zeros(
+                "phong uniform lights (unused)",
+                UNIFORM_LIGHTS_BYTES,
+                uniform,
+            ),
+            uniform_indices: zeros(
+                "phong uniform light lists (unused)",
+                UNIFORM_LIGHT_INDICES_BYTES,
+                uniform,
+            ),
+        }
+    }
+}
+
+/// A frame's lights and light lists: in the uniform pair or the storage pair, with
+/// placeholders in the other.
+struct FrameLights {
+    storage_lights: wgpu::Buffer,
+    storage_indices: wgpu::Buffer,
+    uniform_lights: wgpu::Buffer,
+    uniform_indices: wgpu::Buffer,
+}
+
+impl FrameLights {
+    fn new(
+        device: &wgpu::Device,
+        placeholders: &LightPlaceholders,
+        plan: &FramePlan,
+        uniform: bool,
+    ) -> Self {
+        let init = |label, contents: &[u8], usage| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage,
+            })
+        };
+        if uniform {
+            // Uniform bindings are read at their full declared size: zero-padded.
+            let mut lights = vec![0u8; UNIFORM_LIGHTS_BYTES as usize];
+            let light_bytes: &[u8] = bytemuck::cast_slice(&plan.lights);
+            lights[..light_bytes.len()].copy_from_slice(light_bytes);
+            let mut indices = vec![0u8; UNIFORM_LIGHT_INDICES_BYTES as usize];
+            let index_bytes: &[u8] = bytemuck::cast_slice(&plan.light_indices);
+            indices[..index_bytes.len()].copy_from_slice(index_bytes);
+            Self {
+                storage_lights: placeholders.storage_lights.clone(),
+                storage_indices: placeholders.storage_indices.clone(),
+                uniform_lights: init("phong lights", &lights, wgpu::BufferUsages::UNIFORM),
+                uniform_indices: init("phong light lists", &indices, wgpu::BufferUsages::UNIFORM),
+            }
+        } else {
+            let storage = |label, bytes: &[u8], placeholder: &wgpu::Buffer| {
+                if bytes.is_empty() {
+                    placeholder.clone()
+                } else {
+                    init(label, bytes, wgpu::BufferUsages::STORAGE)
+                }
+            };
+            Self {
+                storage_lights: storage(
+                    "phong lights",
+                    bytemuck::cast_slice(&plan.lights),
+                    &placeholders.storage_lights,
+                ),
+                storage_indices: storage(
+                    "phong light lists",
+                    bytemuck::cast_slice(&plan.light_indices),
+                    &placeholders.storage_indices,
+                ),
+                uniform_lights: placeholders.uniform_lights.clone(),
+                uniform_indices: placeholders.uniform_indices.clone(),
+            }
+        }
+    }
 }
 
 fn uniform_entry(binding: u32, dynamic: bool, size: u64) -> wgpu::BindGroupLayoutEntry {
@@ -162,6 +276,8 @@ impl Renderer {
                     },
                     count: None,
                 },
+                uniform_entry(4, false, UNIFORM_LIGHTS_BYTES),
+                uniform_entry(5, false, UNIFORM_LIGHT_INDICES_BYTES),
             ],
         });
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -201,6 +317,7 @@ impl Renderer {
             mesh_pipelines: HashMap::new(),
             shadow_pipelines: HashMap::new(),
             mask_clear_pipelines: [None, None, None, None],
+            light_placeholders: LightPlaceholders::new(device),
             targets: None,
         }
     }
@@ -263,7 +380,8 @@ impl Renderer {
     }
 
     fn build_mesh_pipeline(&self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
-        let constants = key.spec.constants(key.is_ground, key.alpha_mask);
+        let mut constants = key.spec.constants(key.is_ground, key.alpha_mask);
+        constants.push(("UNIFORM_LIGHTS", f64::from(u8::from(key.uniform_lights))));
         let options = wgpu::PipelineCompilationOptions {
             constants: &constants,
             zero_initialize_workgroup_memory: false,
@@ -614,26 +732,11 @@ impl Renderer {
             contents: bytemuck::bytes_of(&frame),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let lights: Vec<GpuLight> = if plan.lights.is_empty() {
-            vec![bytemuck::Zeroable::zeroed()]
-        } else {
-            plan.lights.clone()
-        };
-        let light_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("phong lights"),
-            contents: bytemuck::cast_slice(&lights),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
-        let indices = if plan.light_indices.is_empty() {
-            vec![0u32]
-        } else {
-            plan.light_indices.clone()
-        };
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("phong light lists"),
-            contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::STORAGE,
-        });
+        let uniform_lights = settings.light_buffers == LightBuffers::Auto
+            && plan.lights.len() <= UNIFORM_LIGHT_CAPACITY
+            && plan.light_indices.len() <= UNIFORM_LIGHT_INDEX_CAPACITY;
+        let frame_lights =
+            FrameLights::new(device, &self.light_placeholders, &plan, uniform_lights);
         let draw_bytes = draw_uniform_bytes(&plan);
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong draws"),
@@ -681,6 +784,7 @@ impl Renderer {
             .iter()
             .map(|d| MeshPipelineKey {
                 spec,
+                uniform_lights,
                 is_ground: false,
                 blended: d.blended,
                 alpha_mask: d.alpha_mask,
@@ -695,6 +799,7 @@ impl Renderer {
             } else {
                 g.specialization.generic()
             },
+            uniform_lights,
             is_ground: true,
             blended: false,
             alpha_mask: false,
@@ -748,15 +853,23 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: light_buffer.as_entire_binding(),
+                    resource: frame_lights.storage_lights.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: index_buffer.as_entire_binding(),
+                    resource: frame_lights.storage_indices.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: wgpu::BindingResource::TextureView(&targets.mask_array),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: frame_lights.uniform_lights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: frame_lights.uniform_indices.as_entire_binding(),
                 },
             ],
         });
@@ -955,6 +1068,7 @@ impl Renderer {
             shadows_redrawn,
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
+            uniform_lights,
             warnings: plan.warnings,
         })
     }

@@ -24,6 +24,22 @@ pub enum ColorOutput {
     LegacyGl,
 }
 
+/// Which buffers the shaders read the lights and the draws' light lists from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightBuffers {
+    /// Uniform buffers when the frame's lights and light lists fit them
+    /// ([`UNIFORM_LIGHT_CAPACITY`](crate::gpu_types::UNIFORM_LIGHT_CAPACITY) lights,
+    /// [`UNIFORM_LIGHT_INDEX_CAPACITY`](crate::gpu_types::UNIFORM_LIGHT_INDEX_CAPACITY)
+    /// entries), storage buffers otherwise. CPU drivers load a storage buffer lane by
+    /// lane; lavapipe's per-fragment lighting ran 2.5x faster from uniform buffers
+    /// (docs/PERFORMANCE.md).
+    #[default]
+    Auto,
+    /// Always storage buffers (no limit on the number of lights), for comparison: the
+    /// pixels are the same.
+    Storage,
+}
+
 /// The material of the ground drawn on the shadow plane.
 pub const GROUND_MATERIAL: Material = Material {
     emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
@@ -61,6 +77,8 @@ pub struct RenderSettings {
     pub specialize: bool,
     /// 4x multisampling where the adapter supports it.
     pub msaa: bool,
+    /// Uniform or storage buffers for the lights (the same pixels either way).
+    pub light_buffers: LightBuffers,
     /// Draw the simplified geometry the scene was given for previews
     /// ([`GpuScene::add_preview_lod`](crate::upload::GpuScene::add_preview_lod)), where
     /// it has any: the viewer's moving previews. Off for snapshots and full quality.
@@ -85,6 +103,7 @@ impl Default for RenderSettings {
             color: ColorOutput::Srgb,
             specialize: true,
             msaa: true,
+            light_buffers: LightBuffers::Auto,
             preview_geometry: false,
             background: Vec4::new(0.05, 0.05, 0.06, 1.0),
             cull_threshold: 0.0,

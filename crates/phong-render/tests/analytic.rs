@@ -507,6 +507,72 @@ fn specialised_and_generic_pipelines_agree_exactly() {
     }
 }
 
+/// Lights read from uniform buffers (the default where they fit) and from storage buffers
+/// give the same pixels, in both shading modes, on lit geometry and on the shadowed
+/// ground; a frame with more lights than the uniform buffer holds reads storage buffers.
+#[test]
+fn uniform_and_storage_light_buffers_agree_exactly() {
+    use phong_render::LightBuffers;
+    use phong_render::gpu_types::UNIFORM_LIGHT_CAPACITY;
+    let Some(ctx) = context() else { return };
+    let kinds: Vec<Light> = light_kinds().into_iter().map(|(_, l)| l).collect();
+    // Beyond the capacity: the kinds repeated, dimmed so that the sum stays in range.
+    let many: Vec<Light> = (0..=UNIFORM_LIGHT_CAPACITY)
+        .map(|k| {
+            let mut light = kinds[k % kinds.len()];
+            light.diffuse *= 0.01;
+            light.specular *= 0.01;
+            light
+        })
+        .collect();
+    let mut off: Option<Offscreen> = None;
+    for (lights, expect_uniform) in [(kinds, true), (many, false)] {
+        let s = scene(
+            vec![quad(0.3, 0.4, 3, 0), quad(0.0, 1.0, 3, 0)],
+            vec![material(plastic(), true)],
+            lights,
+        );
+        let mut o = match off.take() {
+            Some(mut o) => {
+                o.gpu_scene = o.renderer.upload(&o.ctx, &s).expect("upload");
+                o
+            }
+            None => Offscreen::with_context(ctx.clone(), &s).expect("upload"),
+        };
+        for shading in [Shading::Fragment, Shading::Vertex] {
+            let view = top_view(false);
+            let auto = RenderSettings {
+                shadows: true,
+                show_ground: true,
+                shadow_plane: Some(DVec4::new(0.0, 0.0, 1.0, 0.2)),
+                ..settings(shading, LightModel::GL_DEFAULT)
+            };
+            let (uniform, report) = o.render_view(&s, &view, &auto, SIZE, SIZE).expect("render");
+            assert_eq!(
+                report.uniform_lights, expect_uniform,
+                "{} lights",
+                report.lights
+            );
+            assert!(report.shadow_lights > 0, "the ground shows shadows");
+            let storage_settings = RenderSettings {
+                light_buffers: LightBuffers::Storage,
+                ..auto
+            };
+            let (storage, report) = o
+                .render_view(&s, &view, &storage_settings, SIZE, SIZE)
+                .expect("render");
+            assert!(!report.uniform_lights);
+            assert!(
+                uniform == storage,
+                "{} lights, {shading:?}: {} pixels differ between uniform and storage buffers",
+                report.lights,
+                phong_render::snapshot::differing_pixels(&uniform, &storage, 0)
+            );
+        }
+        off = Some(o);
+    }
+}
+
 /// A tessellated sphere, per fragment: each pixel against the reference at the point and
 /// interpolated normal of the triangle it shows (found on the CPU).
 #[test]

@@ -31,10 +31,28 @@ struct Draw {
     _pad1: u32,
 }
 
+// The lights and the draws' light lists come from uniform buffers when they fit
+// (UNIFORM_LIGHTS; the capacities are prepended by `mesh_shader_source`), else from the
+// storage buffers, which have no limit. CPU drivers load storage buffers lane by lane and
+// uniform buffers once per draw, the difference of most of the fragment shading time on
+// lavapipe. The unused pair is bound to small placeholders.
+override UNIFORM_LIGHTS: bool = false;
+
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(0) @binding(2) var<storage, read> light_indices: array<u32>;
 @group(0) @binding(3) var shadow_masks: texture_2d_array<f32>;
+@group(0) @binding(4) var<uniform> uniform_lights: array<Light, UNIFORM_LIGHT_CAPACITY>;
+@group(0) @binding(5) var<uniform> uniform_light_indices: array<vec4u, UNIFORM_LIGHT_INDEX_CAPACITY / 4>;
+
+// Light k of the current draw's list.
+fn draw_light(k: u32) -> Light {
+    let entry = draw.light_offset + k;
+    if UNIFORM_LIGHTS {
+        return uniform_lights[uniform_light_indices[entry / 4u][entry % 4u]];
+    }
+    return lights[light_indices[entry]];
+}
 
 @group(1) @binding(0) var<uniform> draw: Draw;
 
@@ -108,7 +126,7 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u) -> Side {
     var specular = vec3f(0.0);
     let to_eye = to_eye_at(p);
     for (var k = 0u; k < draw.light_count; k++) {
-        let light = lights[light_indices[draw.light_offset + k]];
+        let light = draw_light(k);
         var direct = 1.0;
         if IS_GROUND {
             direct = 1.0 - shadow_coverage(light.shadow_slot, pixel);
