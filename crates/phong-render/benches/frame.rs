@@ -1,6 +1,7 @@
 //! Frame time of the renderer on lavapipe (or whatever adapter wgpu finds) at 1280x720:
 //! against the number of lights (1, 8, 64, 256), per-vertex and per-fragment, with the
-//! pipelines specialised to the scene and with the one generic pipeline. The scene is a
+//! pipelines specialised to the scene and with the one generic pipeline, and (specialised)
+//! with the lights read from storage instead of uniform buffers. The scene is a
 //! 6 x 6 grid of spheres (36 x 2,304 triangles) lit by directional lights, so that the
 //! specialised pipelines leave out the distance, attenuation, spot and texture work.
 //!
@@ -12,7 +13,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use phong_render::camera::View;
 use phong_render::workload::{LightKind, sphere_grid};
-use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings, Shading};
+use phong_render::{CameraChoice, LightBuffers, Offscreen, Orbit, RenderSettings, Shading};
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -35,22 +36,25 @@ fn frames(c: &mut Criterion) {
         let view =
             View::new(&scene, CameraChoice::Orbit(Orbit::default()), WIDTH, HEIGHT).expect("view");
         for shading in [Shading::Vertex, Shading::Fragment] {
-            for specialize in [true, false] {
+            let variants = [
+                ("specialised", true, LightBuffers::Auto),
+                ("generic", false, LightBuffers::Auto),
+                ("specialised-storage", true, LightBuffers::Storage),
+            ];
+            for (variant, specialize, light_buffers) in variants {
                 let settings = RenderSettings {
                     shading,
                     specialize,
+                    light_buffers,
                     shadows: false,
                     ..RenderSettings::default()
                 };
-                let name = format!(
-                    "{lights}_lights/{}/{}",
-                    if shading == Shading::Vertex {
-                        "vertex"
-                    } else {
-                        "fragment"
-                    },
-                    if specialize { "specialised" } else { "generic" }
-                );
+                let shading_name = if shading == Shading::Vertex {
+                    "vertex"
+                } else {
+                    "fragment"
+                };
+                let name = format!("{lights}_lights/{shading_name}/{variant}");
                 group.bench_function(name, |b| {
                     b.iter(|| {
                         off.render_and_wait(&scene, &view, &settings, WIDTH, HEIGHT)
