@@ -190,7 +190,7 @@ pub struct GpuFrame {
     pub global_ambient: [f32; 4],
     /// The shadow plane, normalised.
     pub ground_plane: [f32; 4],
-    /// Number of lights in the storage buffer.
+    /// Number of lights in the frame's light buffer.
     pub light_count: u32,
     /// Number of shadow mask slots in use.
     pub shadow_count: u32,
