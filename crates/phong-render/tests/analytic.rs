@@ -466,6 +466,22 @@ fn per_vertex_quad_interpolates_the_reference_at_the_vertices() {
     );
 }
 
+/// An offscreen renderer with `s` uploaded: `earlier`'s device and pipelines when there
+/// is one (creating them is the slow part on lavapipe), else new ones on `ctx`.
+fn offscreen_for(
+    earlier: Option<Offscreen>,
+    ctx: &phong_render::GpuContext,
+    s: &Scene,
+) -> Offscreen {
+    match earlier {
+        Some(mut o) => {
+            o.gpu_scene = o.renderer.upload(&o.ctx, s).expect("upload");
+            o
+        }
+        None => Offscreen::with_context(ctx.clone(), s).expect("upload"),
+    }
+}
+
 /// The specialised pipelines give exactly the pixels of the one generic pipeline.
 #[test]
 fn specialised_and_generic_pipelines_agree_exactly() {
@@ -478,13 +494,7 @@ fn specialised_and_generic_pipelines_agree_exactly() {
             vec![material(plastic(), false)],
             subset.to_vec(),
         );
-        let mut o = match off.take() {
-            Some(mut o) => {
-                o.gpu_scene = o.renderer.upload(&o.ctx, &s).expect("upload");
-                o
-            }
-            None => Offscreen::with_context(ctx.clone(), &s).expect("upload"),
-        };
+        let mut o = offscreen_for(off.take(), &ctx, &s);
         for shading in [Shading::Fragment, Shading::Vertex] {
             let view = top_view(false);
             let base = settings(shading, LightModel::GL_DEFAULT);
@@ -532,13 +542,7 @@ fn uniform_and_storage_light_buffers_agree_exactly() {
             vec![material(plastic(), true)],
             lights,
         );
-        let mut o = match off.take() {
-            Some(mut o) => {
-                o.gpu_scene = o.renderer.upload(&o.ctx, &s).expect("upload");
-                o
-            }
-            None => Offscreen::with_context(ctx.clone(), &s).expect("upload"),
-        };
+        let mut o = offscreen_for(off.take(), &ctx, &s);
         for shading in [Shading::Fragment, Shading::Vertex] {
             let view = top_view(false);
             let auto = RenderSettings {
