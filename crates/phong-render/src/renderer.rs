@@ -157,6 +157,8 @@ impl LightPlaceholders {
 /// A frame's lights and light lists: in the uniform pair or the storage pair, with
 /// placeholders in the other.
 struct FrameLights {
+    /// Whether they are in the uniform pair (the pipelines' `UNIFORM_LIGHTS`).
+    uniform: bool,
     storage_lights: wgpu::Buffer,
     storage_indices: wgpu::Buffer,
     uniform_lights: wgpu::Buffer,
@@ -164,12 +166,16 @@ struct FrameLights {
 }
 
 impl FrameLights {
+    /// The uniform pair when `wanted` allows it and the plan's lights and lists fit.
     fn new(
         device: &wgpu::Device,
         placeholders: &LightPlaceholders,
         plan: &FramePlan,
-        uniform: bool,
+        wanted: LightBuffers,
     ) -> Self {
+        let uniform = wanted == LightBuffers::Auto
+            && plan.lights.len() <= UNIFORM_LIGHT_CAPACITY
+            && plan.light_indices.len() <= UNIFORM_LIGHT_INDEX_CAPACITY;
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
@@ -186,6 +192,7 @@ impl FrameLights {
             let index_bytes: &[u8] = bytemuck::cast_slice(&plan.light_indices);
             indices[..index_bytes.len()].copy_from_slice(index_bytes);
             Self {
+                uniform,
                 storage_lights: placeholders.storage_lights.clone(),
                 storage_indices: placeholders.storage_indices.clone(),
                 uniform_lights: init("phong lights", &lights, wgpu::BufferUsages::UNIFORM),
@@ -200,6 +207,7 @@ impl FrameLights {
                 }
             };
             Self {
+                uniform,
                 storage_lights: storage(
                     "phong lights",
                     bytemuck::cast_slice(&plan.lights),
@@ -732,11 +740,13 @@ impl Renderer {
             contents: bytemuck::bytes_of(&frame),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let uniform_lights = settings.light_buffers == LightBuffers::Auto
-            && plan.lights.len() <= UNIFORM_LIGHT_CAPACITY
-            && plan.light_indices.len() <= UNIFORM_LIGHT_INDEX_CAPACITY;
-        let frame_lights =
-            FrameLights::new(device, &self.light_placeholders, &plan, uniform_lights);
+        let frame_lights = FrameLights::new(
+            device,
+            &self.light_placeholders,
+            &plan,
+            settings.light_buffers,
+        );
+        let uniform_lights = frame_lights.uniform;
         let draw_bytes = draw_uniform_bytes(&plan);
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong draws"),
