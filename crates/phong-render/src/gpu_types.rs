@@ -70,14 +70,55 @@ pub struct GpuLight {
 }
 const _: () = assert!(size_of::<GpuLight>() == 128);
 
-/// Most lights a frame reads from its uniform buffer of lights (WGSL
-/// `UNIFORM_LIGHT_CAPACITY`); frames with more read them from storage buffers.
+/// The most lights a frame reads from its uniform buffer of lights; frames with more read
+/// them from storage buffers. Devices whose uniform bindings are smaller than wgpu's
+/// default 64 KiB hold fewer ([`UniformLightCapacity::for_limits`]).
 pub const UNIFORM_LIGHT_CAPACITY: usize = 256;
-/// Most entries of the draws' light lists in their uniform buffer (WGSL: 4 per `vec4u`).
+/// The most entries of the draws' light lists in their uniform buffer (4 per `vec4u`).
 pub const UNIFORM_LIGHT_INDEX_CAPACITY: usize = 16_384;
-// Both fit wgpu's default 64 KiB uniform binding limit.
 const _: () = assert!(UNIFORM_LIGHT_CAPACITY * size_of::<GpuLight>() <= 65_536);
 const _: () = assert!(UNIFORM_LIGHT_INDEX_CAPACITY * size_of::<u32>() <= 65_536);
+
+/// How many lights and light-list entries the uniform light buffers hold on one device
+/// (the WGSL array sizes `UNIFORM_LIGHT_CAPACITY` and `UNIFORM_LIGHT_INDEX_CAPACITY`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UniformLightCapacity {
+    /// Lights.
+    pub lights: usize,
+    /// Light-list entries (a multiple of 4).
+    pub entries: usize,
+}
+
+impl UniformLightCapacity {
+    /// What a device with wgpu's default limits holds.
+    pub const DEFAULT: Self = Self {
+        lights: UNIFORM_LIGHT_CAPACITY,
+        entries: UNIFORM_LIGHT_INDEX_CAPACITY,
+    };
+
+    /// What fits the device's uniform binding size (at least 128 lights and 4,096
+    /// entries: wgpu guarantees 16 KiB).
+    #[must_use]
+    pub fn for_limits(limits: &wgpu::Limits) -> Self {
+        let bytes = limits.max_uniform_buffer_binding_size as usize;
+        Self {
+            lights: (bytes / size_of::<GpuLight>()).clamp(1, UNIFORM_LIGHT_CAPACITY),
+            entries: (bytes / size_of::<u32>() / 4 * 4).clamp(4, UNIFORM_LIGHT_INDEX_CAPACITY),
+        }
+    }
+
+    /// Bytes of the uniform buffer of lights.
+    #[must_use]
+    pub fn light_bytes(self) -> u64 {
+        (self.lights * size_of::<GpuLight>()) as u64
+    }
+
+    /// Bytes of the uniform buffer of light lists.
+    #[must_use]
+    pub fn entry_bytes(self) -> u64 {
+        (self.entries * size_of::<u32>()) as u64
+    }
+}
 
 impl GpuLight {
     /// The GPU form of a world-space light.
@@ -310,4 +351,29 @@ pub fn plane(p: DVec4) -> [f32; 4] {
 #[must_use]
 pub fn vec4(v: Vec4) -> [f32; 4] {
     v.to_array()
+}
+
+#[cfg(test)]
+mod capacity_tests {
+    use super::UniformLightCapacity;
+
+    #[test]
+    fn uniform_light_capacity_follows_the_uniform_binding_limit() {
+        assert_eq!(
+            UniformLightCapacity::for_limits(&wgpu::Limits::default()),
+            UniformLightCapacity::DEFAULT
+        );
+        // WebGL2-class devices bind 16 KiB of uniforms.
+        let small = UniformLightCapacity::for_limits(&wgpu::Limits::downlevel_webgl2_defaults());
+        assert_eq!((small.lights, small.entries), (128, 4096));
+        assert!(small.light_bytes() <= 16_384 && small.entry_bytes() <= 16_384);
+        let huge = wgpu::Limits {
+            max_uniform_buffer_binding_size: 1 << 30,
+            ..wgpu::Limits::default()
+        };
+        assert_eq!(
+            UniformLightCapacity::for_limits(&huge),
+            UniformLightCapacity::DEFAULT
+        );
+    }
 }

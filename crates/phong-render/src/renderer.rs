@@ -11,7 +11,7 @@ use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::{
     DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE,
-    UNIFORM_LIGHT_CAPACITY, UNIFORM_LIGHT_INDEX_CAPACITY, mat4, plane,
+    UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
 use crate::settings::{ColorOutput, LightBuffers, RenderSettings};
@@ -24,12 +24,14 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Shadow mask format: one light per channel.
 const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
-/// WGSL of the lit geometry: the uniform light capacities, lighting.wgsl, mesh.wgsl.
+/// WGSL of the lit geometry: the uniform light buffers' sizes, lighting.wgsl, mesh.wgsl.
 #[must_use]
-pub fn mesh_shader_source() -> String {
+pub fn mesh_shader_source(capacity: UniformLightCapacity) -> String {
     format!(
-        "const UNIFORM_LIGHT_CAPACITY: u32 = {UNIFORM_LIGHT_CAPACITY}u;\n\
-         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {UNIFORM_LIGHT_INDEX_CAPACITY}u;\n{}\n{}",
+        "const UNIFORM_LIGHT_CAPACITY: u32 = {}u;\n\
+         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {}u;\n{}\n{}",
+        capacity.lights,
+        capacity.entries,
         include_str!("shaders/lighting.wgsl"),
         include_str!("shaders/mesh.wgsl")
     )
@@ -108,13 +110,10 @@ pub struct Renderer {
     light_placeholders: LightPlaceholders,
 }
 
-/// Bytes of the uniform buffer of lights (WGSL `uniform_lights`).
-const UNIFORM_LIGHTS_BYTES: u64 = (UNIFORM_LIGHT_CAPACITY * size_of::<GpuLight>()) as u64;
-/// Bytes of the uniform buffer of light lists (WGSL `uniform_light_indices`).
-const UNIFORM_LIGHT_INDICES_BYTES: u64 = (UNIFORM_LIGHT_INDEX_CAPACITY * size_of::<u32>()) as u64;
-
-/// Zero-filled buffers bound in place of the pair of light buffers a frame does not read.
+/// Zero-filled buffers bound in place of the pair of light buffers a frame does not read,
+/// and the uniform pair's size on this device.
 struct LightPlaceholders {
+    capacity: UniformLightCapacity,
     storage_lights: wgpu::Buffer,
     storage_indices: wgpu::Buffer,
     uniform_lights: wgpu::Buffer,
@@ -122,7 +121,7 @@ struct LightPlaceholders {
 }
 
 impl LightPlaceholders {
-    fn new(device: &wgpu::Device) -> Self {
+    fn new(device: &wgpu::Device, capacity: UniformLightCapacity) -> Self {
         let zeros = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -134,6 +133,7 @@ impl LightPlaceholders {
         let storage = wgpu::BufferUsages::STORAGE;
         let uniform = wgpu::BufferUsages::UNIFORM;
         Self {
+            capacity,
             storage_lights: zeros(
                 "phong lights (unused)",
                 size_of::<GpuLight>() as u64,
@@ -142,12 +142,12 @@ impl LightPlaceholders {
             storage_indices: zeros("phong light lists (unused)", 16, storage),
             uniform_lights: zeros(
                 "phong uniform lights (unused)",
-                UNIFORM_LIGHTS_BYTES,
+                capacity.light_bytes(),
                 uniform,
             ),
             uniform_indices: zeros(
                 "phong uniform light lists (unused)",
-                UNIFORM_LIGHT_INDICES_BYTES,
+                capacity.entry_bytes(),
                 uniform,
             ),
         }
@@ -174,8 +174,8 @@ impl FrameLights {
         wanted: LightBuffers,
     ) -> Self {
         let uniform = wanted == LightBuffers::Auto
-            && plan.lights.len() <= UNIFORM_LIGHT_CAPACITY
-            && plan.light_indices.len() <= UNIFORM_LIGHT_INDEX_CAPACITY;
+            && plan.lights.len() <= placeholders.capacity.lights
+            && plan.light_indices.len() <= placeholders.capacity.entries;
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some(label),
@@ -185,10 +185,10 @@ impl FrameLights {
         };
         if uniform {
             // Uniform bindings are read at their full declared size: zero-padded.
-            let mut lights = vec![0u8; UNIFORM_LIGHTS_BYTES as usize];
+            let mut lights = vec![0u8; placeholders.capacity.light_bytes() as usize];
             let light_bytes: &[u8] = bytemuck::cast_slice(&plan.lights);
             lights[..light_bytes.len()].copy_from_slice(light_bytes);
-            let mut indices = vec![0u8; UNIFORM_LIGHT_INDICES_BYTES as usize];
+            let mut indices = vec![0u8; placeholders.capacity.entry_bytes() as usize];
             let index_bytes: &[u8] = bytemuck::cast_slice(&plan.light_indices);
             indices[..index_bytes.len()].copy_from_slice(index_bytes);
             Self {
@@ -260,9 +260,10 @@ impl Renderer {
     #[must_use]
     pub fn new(ctx: &GpuContext) -> Self {
         let device = &ctx.device;
+        let capacity = UniformLightCapacity::for_limits(&device.limits());
         let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("phong mesh.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(mesh_shader_source().into()),
+            source: wgpu::ShaderSource::Wgsl(mesh_shader_source(capacity).into()),
         });
         let shadow_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("phong shadow.wgsl"),
@@ -284,8 +285,8 @@ impl Renderer {
                     },
                     count: None,
                 },
-                uniform_entry(4, false, UNIFORM_LIGHTS_BYTES),
-                uniform_entry(5, false, UNIFORM_LIGHT_INDICES_BYTES),
+                uniform_entry(4, false, capacity.light_bytes()),
+                uniform_entry(5, false, capacity.entry_bytes()),
             ],
         });
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -325,7 +326,7 @@ impl Renderer {
             mesh_pipelines: HashMap::new(),
             shadow_pipelines: HashMap::new(),
             mask_clear_pipelines: [None, None, None, None],
-            light_placeholders: LightPlaceholders::new(device),
+            light_placeholders: LightPlaceholders::new(device, capacity),
             targets: None,
         }
     }

@@ -27,11 +27,11 @@ pub enum ColorOutput {
 /// Which buffers the shaders read the lights and the draws' light lists from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum LightBuffers {
-    /// Uniform buffers when the frame's lights and light lists fit them
-    /// ([`UNIFORM_LIGHT_CAPACITY`](crate::gpu_types::UNIFORM_LIGHT_CAPACITY) lights,
-    /// [`UNIFORM_LIGHT_INDEX_CAPACITY`](crate::gpu_types::UNIFORM_LIGHT_INDEX_CAPACITY)
-    /// entries), storage buffers otherwise. CPU drivers load a storage buffer lane by
-    /// lane; lavapipe's per-fragment lighting ran 2.5x faster from uniform buffers
+    /// Uniform buffers when the frame's lights and light lists fit them (256 lights and
+    /// 16,384 entries with wgpu's default limits:
+    /// [`UniformLightCapacity`](crate::gpu_types::UniformLightCapacity)), storage buffers
+    /// otherwise. CPU drivers load a storage buffer lane by lane; on lavapipe a 1080p
+    /// frame of 2CylinderEngine without MSAA and shadows took 95 instead of 210 ms
     /// (docs/PERFORMANCE.md).
     #[default]
     Auto,

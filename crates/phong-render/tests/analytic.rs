@@ -523,11 +523,12 @@ fn specialised_and_generic_pipelines_agree_exactly() {
 #[test]
 fn uniform_and_storage_light_buffers_agree_exactly() {
     use phong_render::LightBuffers;
-    use phong_render::gpu_types::UNIFORM_LIGHT_CAPACITY;
+    use phong_render::gpu_types::UniformLightCapacity;
     let Some(ctx) = context() else { return };
+    let capacity = UniformLightCapacity::for_limits(&ctx.device.limits()).lights;
     let kinds: Vec<Light> = light_kinds().into_iter().map(|(_, l)| l).collect();
     // Beyond the capacity: the kinds repeated, dimmed so that the sum stays in range.
-    let many: Vec<Light> = (0..=UNIFORM_LIGHT_CAPACITY)
+    let many: Vec<Light> = (0..=capacity)
         .map(|k| {
             let mut light = kinds[k % kinds.len()];
             light.diffuse *= 0.01;

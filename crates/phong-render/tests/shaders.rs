@@ -26,7 +26,9 @@ fn struct_size(module: &naga::Module, name: &str) -> u32 {
 
 #[test]
 fn mesh_shader_validates_and_matches_the_rust_structs() {
-    let source = phong_render::renderer::mesh_shader_source();
+    let source = phong_render::renderer::mesh_shader_source(
+        phong_render::gpu_types::UniformLightCapacity::DEFAULT,
+    );
     let m = module(&source, "lighting.wgsl + mesh.wgsl");
     assert_eq!(struct_size(&m, "Light") as usize, size_of::<GpuLight>());
     assert_eq!(
