@@ -30,61 +30,76 @@ fn component_count(d: Dimensions) -> usize {
     }
 }
 
-/// Decodes `out.len()` elements of `N` components of `SIZE` bytes, element `i` at
+/// Appends `count` elements of `N` components of `SIZE` bytes to `out`, element `i` at
 /// `offset + i * stride` of `bytes` (checked by the caller), each component by `convert`.
+/// Tightly packed elements (the usual layout) go through one pass over fixed-size chunks,
+/// which the compiler vectorises.
 #[inline(always)]
 fn fill<const N: usize, const SIZE: usize>(
-    out: &mut [[f32; N]],
+    out: &mut Vec<[f32; N]>,
     bytes: &[u8],
     offset: usize,
     stride: usize,
+    count: usize,
     convert: impl Fn([u8; SIZE]) -> f32,
 ) {
-    for (i, element) in out.iter_mut().enumerate() {
-        let start = offset + i * stride;
-        let (raw, _) = bytes[start..start + N * SIZE].as_chunks::<SIZE>();
-        for (c, component) in element.iter_mut().zip(raw) {
+    let element = |raw: &[[u8; SIZE]]| {
+        let mut e = [0.0f32; N];
+        for (c, component) in e.iter_mut().zip(raw) {
             *c = convert(*component);
         }
+        e
+    };
+    if stride == N * SIZE {
+        let (components, _) = bytes[offset..offset + count * stride].as_chunks::<SIZE>();
+        out.extend(components.chunks_exact(N).map(element));
+    } else {
+        out.extend((0..count).map(|i| {
+            let start = offset + i * stride;
+            element(bytes[start..start + N * SIZE].as_chunks::<SIZE>().0)
+        }));
     }
 }
 
-/// Decodes elements into `out` (see [`fill`]) with the component type chosen once:
-/// floats as they are, integers normalized to [0, 1] or [-1, 1] when `normalized`, else
-/// converted as integers.
+/// Appends `count` decoded elements to `out` (see [`fill`]) with the component type
+/// chosen once: floats as they are, integers normalized to [0, 1] or [-1, 1] when
+/// `normalized`, else converted as integers.
 fn decode_into<const N: usize>(
-    out: &mut [[f32; N]],
+    out: &mut Vec<[f32; N]>,
     bytes: &[u8],
-    offset: usize,
-    stride: usize,
+    (offset, stride, count): (usize, usize, usize),
     t: DataType,
     normalized: bool,
 ) {
     match (t, normalized) {
-        (DataType::F32, _) => fill(out, bytes, offset, stride, f32::from_le_bytes),
-        (DataType::U8, false) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| f32::from(b)),
-        (DataType::U8, true) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+        (DataType::F32, _) => fill(out, bytes, offset, stride, count, f32::from_le_bytes),
+        (DataType::U8, false) => fill(out, bytes, offset, stride, count, |[b]: [u8; 1]| {
+            f32::from(b)
+        }),
+        (DataType::U8, true) => fill(out, bytes, offset, stride, count, |[b]: [u8; 1]| {
             f32::from(b) / 255.0
         }),
-        (DataType::I8, false) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+        (DataType::I8, false) => fill(out, bytes, offset, stride, count, |[b]: [u8; 1]| {
             f32::from(b as i8)
         }),
-        (DataType::I8, true) => fill(out, bytes, offset, stride, |[b]: [u8; 1]| {
+        (DataType::I8, true) => fill(out, bytes, offset, stride, count, |[b]: [u8; 1]| {
             (f32::from(b as i8) / 127.0).max(-1.0)
         }),
-        (DataType::U16, false) => fill(out, bytes, offset, stride, |b| {
+        (DataType::U16, false) => fill(out, bytes, offset, stride, count, |b| {
             f32::from(u16::from_le_bytes(b))
         }),
-        (DataType::U16, true) => fill(out, bytes, offset, stride, |b| {
+        (DataType::U16, true) => fill(out, bytes, offset, stride, count, |b| {
             f32::from(u16::from_le_bytes(b)) / 65535.0
         }),
-        (DataType::I16, false) => fill(out, bytes, offset, stride, |b| {
+        (DataType::I16, false) => fill(out, bytes, offset, stride, count, |b| {
             f32::from(i16::from_le_bytes(b))
         }),
-        (DataType::I16, true) => fill(out, bytes, offset, stride, |b| {
+        (DataType::I16, true) => fill(out, bytes, offset, stride, count, |b| {
             (f32::from(i16::from_le_bytes(b)) / 32767.0).max(-1.0)
         }),
-        (DataType::U32, _) => fill(out, bytes, offset, stride, |b| u32::from_le_bytes(b) as f32),
+        (DataType::U32, _) => fill(out, bytes, offset, stride, count, |b| {
+            u32::from_le_bytes(b) as f32
+        }),
     }
 }
 
@@ -189,7 +204,7 @@ pub(crate) fn read_floats<const N: usize>(
     let size = component_size(t);
     let element_size = size * N;
     let normalized = accessor.normalized();
-    let mut out = vec![[0.0f32; N]; count];
+    let mut out = Vec::with_capacity(count);
     if let Some(view) = accessor.view() {
         let bytes = view_bytes(&view, buffers, index)?;
         let stride = view.stride().unwrap_or(element_size);
@@ -208,7 +223,16 @@ pub(crate) fn read_floats<const N: usize>(
             stride,
             bytes.len(),
         )?;
-        decode_into(&mut out, bytes, accessor.offset(), stride, t, normalized);
+        decode_into(
+            &mut out,
+            bytes,
+            (accessor.offset(), stride, count),
+            t,
+            normalized,
+        );
+    } else {
+        // No buffer view: zeros (sparse substitution may follow).
+        out.resize(count, [0.0; N]);
     }
     if let Some(sparse) = accessor.sparse() {
         let n = sparse.count();
@@ -245,7 +269,15 @@ pub(crate) fn read_floats<const N: usize>(
             element_size,
             value_bytes.len(),
         )?;
-        for j in 0..n {
+        let mut substitutes = Vec::with_capacity(n);
+        decode_into(
+            &mut substitutes,
+            value_bytes,
+            (values.offset(), element_size, n),
+            t,
+            normalized,
+        );
+        for (j, substitute) in substitutes.into_iter().enumerate() {
             let at = indices.offset() + j * index_size;
             let target = match index_size {
                 1 => usize::from(index_bytes[at]),
@@ -263,18 +295,14 @@ pub(crate) fn read_floats<const N: usize>(
                     format!("sparse index {target} is out of range for {count} elements"),
                 )
             })?;
-            let start = values.offset() + j * element_size;
-            decode_into(
-                std::slice::from_mut(element),
-                value_bytes,
-                start,
-                element_size,
-                t,
-                normalized,
-            );
+            *element = substitute;
         }
     }
-    if let Some(bad) = out.iter().flatten().find(|v| !v.is_finite()) {
+    // A branch-free pass over the exponent bits (vectorised), the search only on failure.
+    let any_non_finite = out.as_flattened().iter().fold(false, |any, v| {
+        any | (v.to_bits() & 0x7f80_0000 == 0x7f80_0000)
+    });
+    if any_non_finite && let Some(bad) = out.iter().flatten().find(|v| !v.is_finite()) {
         return Err(err(index, format!("contains the non-finite value {bad}")));
     }
     Ok(out)
