@@ -32,7 +32,7 @@ pub use source::decode_texture;
 use std::collections::HashSet;
 use std::path::Path;
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 use phong_scene::{
     Bounds, Camera, Instance, Mesh, Primitive, Projection, PunctualKind, PunctualSource, Scene,
     SceneLight,
@@ -189,29 +189,13 @@ pub fn import_slice(
         ),
         ..Scene::default()
     };
-    // Converted on this thread: splitting materials and meshes over rayon's threads was
-    // measured slower (2.3 against 1.6 ms on 2CylinderEngine), the vectors allocated on
-    // a worker and freed here costing more than the work they shared.
-    let mut mapping_cache = material::MappingCache::new();
-    scene.materials = document
-        .materials()
-        .map(|m| material::convert(&m, &scene.images, &mut mapping_cache, &mut report.warnings))
-        .collect();
-    // A mesh whose data cannot be read is an error only if the scene draws it.
-    let mut mesh_errors = Vec::new();
-    scene.meshes = document
-        .meshes()
-        .map(|m| {
-            convert_mesh(&m, &buffers, &options.limits, &mut report.warnings).unwrap_or_else(|e| {
-                mesh_errors.push((m.index(), e));
-                Mesh::default()
-            })
-        })
-        .collect();
     // Every camera and light of the file, placed ones updated by the traversal below.
+    // These come before the materials and meshes, since the meshes' world bounds need
+    // the instances, but their warnings are reported after those of the meshes.
+    let mut placement_warnings = Vec::new();
     scene.cameras = document
         .cameras()
-        .map(|c| convert_camera(document, &c, &mut report.warnings))
+        .map(|c| convert_camera(document, &c, &mut placement_warnings))
         .collect();
     let sources: Vec<(Option<String>, PunctualSource, Option<phong_core::Light>)> = document
         .lights()
@@ -261,10 +245,15 @@ pub fn import_slice(
             &mut scene,
             &mut light_placement,
             &options.limits,
-            &mut report.warnings,
+            &mut placement_warnings,
         )?;
     }
-    for (mesh, error) in mesh_errors {
+    let converted = convert_materials_and_meshes(document, &buffers, &scene, options);
+    scene.materials = converted.materials;
+    report.warnings.extend(converted.warnings);
+    report.warnings.extend(placement_warnings);
+    scene.meshes = converted.meshes;
+    for (mesh, error) in converted.mesh_errors {
         if scene.instances.iter().any(|i| i.mesh == mesh) {
             return Err(error);
         }
@@ -339,9 +328,121 @@ pub fn import_slice(
             }
         }
     }
-    scene.bounds = world_bounds(&scene);
+    scene.bounds = converted.bounds;
     scene.shadow_plane = scene.bounds.ground_plane();
     Ok(Import { scene, report })
+}
+
+/// What [`convert_materials_and_meshes`] gives.
+struct Converted {
+    materials: Vec<phong_scene::SceneMaterial>,
+    meshes: Vec<Mesh>,
+    /// The world bounds of every instance's used vertices.
+    bounds: Bounds,
+    /// Meshes that could not be read (an error only if the scene draws them).
+    mesh_errors: Vec<(usize, ImportError)>,
+    /// The materials' warnings, then the meshes', in file order.
+    warnings: Vec<String>,
+}
+
+/// Meshes converted with at least this many vertices in all share the work between two
+/// threads; smaller scenes are not worth a thread's start.
+const PARALLEL_MIN_VERTICES: usize = 10_000;
+
+/// Maps the materials and converts the meshes, each mesh followed at once by the world
+/// bounds of its instances in `scene` (its vertices still in the cache). On large scenes
+/// a second thread maps the materials (their BRDF fits are pure arithmetic) and then
+/// takes meshes from the same counter as this thread, so that neither waits for the
+/// other; results and warnings are put back in file order.
+fn convert_materials_and_meshes(
+    document: &gltf::Document,
+    buffers: &accessor::Buffers<'_>,
+    scene: &Scene,
+    options: &ImportOptions,
+) -> Converted {
+    let map_materials = || {
+        let mut warnings = Vec::new();
+        let mut mapping_cache = material::MappingCache::new();
+        let materials: Vec<phong_scene::SceneMaterial> = document
+            .materials()
+            .map(|m| material::convert(&m, &scene.images, &mut mapping_cache, &mut warnings))
+            .collect();
+        (materials, warnings)
+    };
+    let mut instances_of: Vec<Vec<&Instance>> = vec![Vec::new(); document.meshes().len()];
+    for instance in &scene.instances {
+        if let Some(list) = instances_of.get_mut(instance.mesh) {
+            list.push(instance);
+        }
+    }
+    let meshes: Vec<gltf::Mesh<'_>> = document.meshes().collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    // Takes meshes from the shared counter until none is left.
+    let take_meshes = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(m) = meshes.get(i) else {
+                return done;
+            };
+            let mut warnings = Vec::new();
+            let result =
+                convert_mesh(m, buffers, &options.limits, &mut warnings).map(|(mesh, used)| {
+                    let bounds = instances_bounds(&mesh, &used, &instances_of[i]);
+                    (mesh, bounds)
+                });
+            done.push((i, result, warnings));
+        }
+    };
+    let vertices: usize = meshes
+        .iter()
+        .flat_map(|m| m.primitives())
+        .filter_map(|p| p.get(&gltf::mesh::Semantic::Positions))
+        .map(|a| a.count())
+        .sum();
+    let ((materials, material_warnings), mut done) =
+        if vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1 {
+            std::thread::scope(|scope| {
+                let helper = scope.spawn(|| {
+                    let materials = map_materials();
+                    (materials, take_meshes())
+                });
+                let mut done = take_meshes();
+                // A panic on the helper is a bug; re-raised here rather than hidden.
+                let (materials, more) = helper
+                    .join()
+                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+                done.extend(more);
+                (materials, done)
+            })
+        } else {
+            (map_materials(), take_meshes())
+        };
+    done.sort_unstable_by_key(|(i, ..)| *i);
+    let mut converted = Converted {
+        materials,
+        meshes: Vec::with_capacity(done.len()),
+        bounds: Bounds::EMPTY,
+        mesh_errors: Vec::new(),
+        warnings: material_warnings,
+    };
+    for (i, result, warnings) in done {
+        converted.warnings.extend(warnings);
+        match result {
+            Ok((mesh, bounds)) => {
+                converted.meshes.push(mesh);
+                if let Some(b) = bounds {
+                    converted.bounds.add(b.min);
+                    converted.bounds.add(b.max);
+                }
+            }
+            Err(e) => {
+                converted.meshes.push(Mesh::default());
+                converted.mesh_errors.push((i, e));
+            }
+        }
+    }
+    converted
 }
 
 /// Parses the JSON (from a GLB's JSON chunk or the whole file) into a validated document
@@ -836,43 +937,78 @@ fn convert_camera(
     }
 }
 
-/// The world bounds of every vertex an instance draws (vertices no index refers to do
-/// not count). Which vertices a primitive uses is found once per mesh, and each used
-/// vertex transformed once per instance, not once per index.
-fn world_bounds(scene: &Scene) -> Bounds {
-    let mut used: Vec<Option<Vec<UsedVertices>>> = vec![None; scene.meshes.len()];
-    let mut bounds = Bounds::EMPTY;
-    for instance in &scene.instances {
-        let Some(mesh) = scene.meshes.get(instance.mesh) else {
-            continue;
-        };
-        let used = used[instance.mesh]
-            .get_or_insert_with(|| mesh.primitives.iter().map(UsedVertices::of).collect());
-        // The box in registers (Vec3A), added once per instance.
+/// The world bounds of the vertices `mesh` draws (`used`, per primitive) under every
+/// one of `instances`; `None` when they draw nothing. Each used vertex is transformed
+/// once per instance, not once per index.
+fn instances_bounds(mesh: &Mesh, used: &[UsedVertices], instances: &[&Instance]) -> Option<Bounds> {
+    let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+    for instance in instances {
         let world = glam::Affine3A::from_mat4(instance.world_from_local);
-        let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
-        let mut add = |p: &[f32; 3]| {
-            let w = world.transform_point3a(glam::Vec3A::from_array(*p));
-            lo = lo.min(w);
-            hi = hi.max(w);
-        };
-        for (primitive, used) in mesh.primitives.iter().zip(used.iter()) {
-            match used {
-                UsedVertices::All => primitive.positions.iter().for_each(&mut add),
-                UsedVertices::Some(mask) => primitive
-                    .positions
-                    .iter()
-                    .zip(mask)
-                    .filter(|(_, used)| **used)
-                    .for_each(|(p, _)| add(p)),
-            }
-        }
-        if lo.cmple(hi).all() {
-            bounds.add(lo.into());
-            bounds.add(hi.into());
+        for (primitive, used) in mesh.primitives.iter().zip(used) {
+            let (l, h) = match used {
+                UsedVertices::All => transformed_box(&world, &primitive.positions),
+                UsedVertices::Some(mask) => {
+                    let (mut l, mut h) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+                    for (p, _) in primitive
+                        .positions
+                        .iter()
+                        .zip(mask)
+                        .filter(|(_, m)| **m != 0)
+                    {
+                        let w = world.transform_point3a(glam::Vec3A::from_array(*p));
+                        l = l.min(w);
+                        h = h.max(w);
+                    }
+                    (l, h)
+                }
+            };
+            lo = lo.min(l);
+            hi = hi.max(h);
         }
     }
-    bounds
+    lo.cmple(hi).all().then(|| Bounds {
+        min: lo.into(),
+        max: hi.into(),
+    })
+}
+
+/// The box of `positions` under `world`, exactly as transforming each point with
+/// `Affine3A::transform_point3a` and taking the componentwise min and max would give it
+/// (the same products and sums in the same order), four points at a time in SIMD lanes.
+fn transformed_box(world: &glam::Affine3A, positions: &[[f32; 3]]) -> (glam::Vec3A, glam::Vec3A) {
+    let m = world.matrix3;
+    let t = world.translation;
+    let (quads, rest) = positions.as_chunks::<4>();
+    let (mut lo, mut hi) = ([Vec4::INFINITY; 3], [Vec4::NEG_INFINITY; 3]);
+    let rows = [
+        (m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x),
+        (m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y),
+        (m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z),
+    ];
+    for quad in quads {
+        let (x, y, z) = lanes(quad);
+        for (axis, &(a, b, c, d)) in rows.iter().enumerate() {
+            let w = x * a + y * b + z * c + d;
+            lo[axis] = lo[axis].min(w);
+            hi[axis] = hi[axis].max(w);
+        }
+    }
+    let mut l = glam::Vec3A::new(
+        lo[0].min_element(),
+        lo[1].min_element(),
+        lo[2].min_element(),
+    );
+    let mut h = glam::Vec3A::new(
+        hi[0].max_element(),
+        hi[1].max_element(),
+        hi[2].max_element(),
+    );
+    for p in rest {
+        let w = world.transform_point3a(glam::Vec3A::from_array(*p));
+        l = l.min(w);
+        h = h.max(w);
+    }
+    (l, h)
 }
 
 /// Which of a primitive's vertices its indices refer to.
@@ -880,43 +1016,65 @@ fn world_bounds(scene: &Scene) -> Bounds {
 enum UsedVertices {
     /// Every one (the common case: no mask to consult).
     All,
-    /// Those marked.
-    Some(Vec<bool>),
+    /// Those marked non-zero.
+    Some(Vec<u8>),
 }
 
 impl UsedVertices {
-    fn of(p: &Primitive) -> Self {
-        let mut seen = vec![false; p.positions.len()];
-        for &i in &p.indices {
-            if let Some(s) = seen.get_mut(i as usize) {
-                *s = true;
-            }
-        }
-        if seen.iter().all(|&s| s) {
-            Self::All
+    /// From a mark per vertex (non-zero: used).
+    fn from_marks(marks: Vec<u8>) -> Self {
+        // Bytes, so that the search for an unmarked vertex is a memchr.
+        if marks.contains(&0) {
+            Self::Some(marks)
         } else {
-            Self::Some(seen)
+            Self::All
         }
+    }
+
+    /// Which vertices the primitive's indices use.
+    fn of(p: &Primitive) -> Self {
+        Self::from_marks(mark_used(&p.indices, p.positions.len()).0)
     }
 }
 
+/// A mark per vertex of `n` (1: some index refers to it), and whether every index is
+/// below `n` (those that are not mark nothing). One independent store per index: a bit
+/// set's read-modify-write of the same word by neighbouring indices was measured twice
+/// as slow.
+fn mark_used(indices: &[u32], n: usize) -> (Vec<u8>, bool) {
+    let mut marks = vec![0u8; n];
+    let mut in_range = true;
+    for &i in indices {
+        match marks.get_mut(i as usize) {
+            Some(m) => *m = 1,
+            None => in_range = false,
+        }
+    }
+    (marks, in_range)
+}
+
+/// The mesh and, per primitive, which of its vertices it draws.
 fn convert_mesh(
     mesh: &gltf::Mesh<'_>,
     buffers: &accessor::Buffers<'_>,
     limits: &Limits,
     warnings: &mut Vec<String>,
-) -> Result<Mesh, ImportError> {
+) -> Result<(Mesh, Vec<UsedVertices>), ImportError> {
     let mut primitives = Vec::new();
+    let mut used = Vec::new();
     for (pi, primitive) in mesh.primitives().enumerate() {
-        if let Some(p) = convert_primitive(mesh.index(), pi, &primitive, buffers, limits, warnings)?
+        if let Some((p, u)) =
+            convert_primitive(mesh.index(), pi, &primitive, buffers, limits, warnings)?
         {
             primitives.push(p);
+            used.push(u);
         }
     }
-    Ok(Mesh {
+    let mesh = Mesh {
         name: mesh.name().map(str::to_owned),
         primitives,
-    })
+    };
+    Ok((mesh, used))
 }
 
 fn convert_primitive(
@@ -926,7 +1084,7 @@ fn convert_primitive(
     buffers: &accessor::Buffers<'_>,
     limits: &Limits,
     warnings: &mut Vec<String>,
-) -> Result<Option<Primitive>, ImportError> {
+) -> Result<Option<(Primitive, UsedVertices)>, ImportError> {
     use gltf::mesh::{Mode, Semantic};
     let fail = |reason: String| ImportError::Primitive {
         mesh,
@@ -996,13 +1154,21 @@ fn convert_primitive(
         Some(a) => accessor::read_indices(&a, buffers, max)?,
         None => (0..n as u32).collect(),
     };
-    // One vectorised pass; the error names the largest index.
-    let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
-    if !raw_indices.is_empty() && largest as usize >= n {
+    // One pass checks the indices and marks the vertices they use; the error names the
+    // largest index.
+    let (marks, in_range) = mark_used(&raw_indices, n);
+    if !in_range {
+        let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
         return Err(fail(format!(
             "index {largest} is out of range for {n} vertices"
         )));
     }
+    // The triangles below use every index of the list, except a trailing partial
+    // triangle or a list too short for one.
+    let marks_hold = match mode {
+        Mode::Triangles => raw_indices.len().is_multiple_of(3),
+        _ => raw_indices.len() >= 3,
+    };
     let mut indices = Vec::new();
     match mode {
         Mode::Triangles => {
@@ -1049,15 +1215,71 @@ fn convert_primitive(
         generated_normals: false,
     };
     match normals {
-        Some(normals) => {
-            out.normals = normals
-                .into_iter()
-                .map(|v| Vec3::from(v).normalize_or_zero().to_array())
-                .collect()
+        Some(mut normals) => {
+            normalize_all(&mut normals);
+            out.normals = normals;
         }
         None => flat_normals(&mut out),
     }
-    Ok(Some(out))
+    let used = if marks_hold && !out.generated_normals {
+        UsedVertices::from_marks(marks)
+    } else {
+        UsedVertices::of(&out)
+    };
+    Ok(Some((out, used)))
+}
+
+/// The x, y and z components of four points, one point per lane.
+#[inline(always)]
+fn lanes(quad: &[[f32; 3]; 4]) -> (Vec4, Vec4, Vec4) {
+    let [a, b, c, d] = *quad;
+    (
+        Vec4::new(a[0], b[0], c[0], d[0]),
+        Vec4::new(a[1], b[1], c[1], d[1]),
+        Vec4::new(a[2], b[2], c[2], d[2]),
+    )
+}
+
+/// Squared lengths within this of 1 (lengths within about 2e-6 of 1, some 16 ulp)
+/// count as unit: f32 normalisation itself leaves lengths off by up to an ulp or two,
+/// exporters write normals normalised that well or better (2CylinderEngine: every one
+/// within 1.5e-6 of unit squared length, half within 1.2e-7), and so small a deviation
+/// changes n.l by less than the 1e-5 lighting error bound.
+const UNIT_SQUARED_LENGTH_TOLERANCE: f32 = 4e-6;
+
+/// Makes every normal unit length (zero stays zero, as `Vec3::normalize_or_zero`
+/// gives), keeping those already unit within [`UNIT_SQUARED_LENGTH_TOLERANCE`] as they
+/// are. Four normals at a time in SIMD lanes (glam's `Vec4`), the square root and
+/// division only for a group with a normal that needs them.
+fn normalize_all(normals: &mut [[f32; 3]]) {
+    let (quads, rest) = normals.as_chunks_mut::<4>();
+    for quad in quads {
+        let (x, y, z) = lanes(quad);
+        let squared = x * x + y * y + z * z;
+        let unit = (squared - Vec4::ONE)
+            .abs()
+            .cmple(Vec4::splat(UNIT_SQUARED_LENGTH_TOLERANCE));
+        if unit.all() {
+            continue;
+        }
+        let recip = Vec4::ONE / squared.sqrt();
+        // Finite and positive, else zero: normalize_or_zero's rule per lane.
+        let usable = recip.is_finite_mask() & recip.cmpgt(Vec4::ZERO);
+        let scaled = |c: Vec4| Vec4::select(unit, c, Vec4::select(usable, c * recip, Vec4::ZERO));
+        let (x, y, z) = (scaled(x), scaled(y), scaled(z));
+        *quad = [
+            [x.x, y.x, z.x],
+            [x.y, y.y, z.y],
+            [x.z, y.z, z.z],
+            [x.w, y.w, z.w],
+        ];
+    }
+    for n in rest {
+        let v = Vec3::from(*n);
+        if (v.length_squared() - 1.0).abs() > UNIT_SQUARED_LENGTH_TOLERANCE {
+            *n = v.normalize_or_zero().to_array();
+        }
+    }
 }
 
 /// Splits vertices per triangle and gives each the triangle's normal.
@@ -1174,7 +1396,71 @@ mod tests {
         }
     }
 
-    /// A mesh of two primitives, one of which has a vertex no index refers to, drawn by
+    /// Points spread over many magnitudes and signs, `n` of them (deterministic).
+    fn spread_points(n: usize) -> Vec<[f32; 3]> {
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state as f32 / u32::MAX as f32 - 0.5) * 10f32.powi((state % 7) as i32 - 3)
+        };
+        (0..n).map(|_| [next(), next(), next()]).collect()
+    }
+
+    /// The four-lane box equals the per-point `transform_point3a` box bit for bit, for a
+    /// count that leaves a remainder for the scalar tail.
+    #[test]
+    fn the_lane_box_equals_the_per_point_box() {
+        let world = glam::Affine3A::from_scale_rotation_translation(
+            Vec3::new(2.5, -0.75, 1e3),
+            Quat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0),
+            Vec3::new(-1e4, 3.25, 7e-3),
+        );
+        for n in [0, 1, 3, 4, 5, 1023] {
+            let points = spread_points(n);
+            let (lo, hi) = transformed_box(&world, &points);
+            let (mut l, mut h) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+            for p in &points {
+                let w = world.transform_point3a(glam::Vec3A::from_array(*p));
+                l = l.min(w);
+                h = h.max(w);
+            }
+            assert_eq!((lo, hi), (l, h), "{n} points");
+        }
+    }
+
+    /// Normals far from unit length (and zero) come out as `normalize_or_zero` makes
+    /// them, in the lanes and in the tail alike; those within the tolerance stay as
+    /// written.
+    #[test]
+    fn normals_are_made_unit_and_unit_ones_kept() {
+        let nearly_unit = [0.6 * (1.0 + 1e-6), 0.8, 0.0];
+        let inputs = [
+            [0.0, 0.0, 2.0],
+            [3.0, 4.0, 0.0],
+            [0.0, 0.0, 0.0],
+            nearly_unit,
+            [1e-30, 0.0, 0.0],
+            [0.0, 1.0 + 1e-3, 0.0],
+            [1e30, 1e30, 0.0],
+        ];
+        // Every input in a lane and in the tail (7 = one group of four and three more).
+        for shift in 0..inputs.len() {
+            let mut normals = inputs;
+            normals.rotate_left(shift);
+            normalize_all(&mut normals);
+            for (n, input) in normals.iter().zip(inputs.iter().cycle().skip(shift)) {
+                let expected = if *input == nearly_unit {
+                    *input
+                } else {
+                    Vec3::from(*input).normalize_or_zero().to_array()
+                };
+                assert_eq!(*n, expected, "input {input:?}, shift {shift}");
+            }
+        }
+    }
+
     /// two instances: the bounds are those of the used vertices, transformed exactly.
     #[test]
     fn world_bounds_count_used_vertices_of_every_instance() {
@@ -1214,7 +1500,10 @@ mod tests {
                 Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
                 Vec3::new(10.0, 0.0, 0.0),
             )));
-        let bounds = world_bounds(&scene);
+        let mesh = &scene.meshes[0];
+        let used: Vec<UsedVertices> = mesh.primitives.iter().map(UsedVertices::of).collect();
+        let instances: Vec<&Instance> = scene.instances.iter().collect();
+        let bounds = instances_bounds(mesh, &used, &instances).expect("draws vertices");
         // Identity: x 0..1, y 0..2, z 0..3. Turned: x 10-2..10, y 0..1, z 0..3.
         assert!(
             bounds.min.abs_diff_eq(Vec3::new(0.0, 0.0, 0.0), 1e-5),

@@ -80,3 +80,64 @@ fn an_index_past_the_vertices_names_itself_and_the_vertex_count() {
         );
     }
 }
+
+/// Four vertices with normals, the last far from the others, drawn by `indices` in glTF
+/// primitive `mode` (4 triangles, 5 strip, 6 fan), u32 indices.
+fn far_corner(mode: u32, indices: &[u32]) -> String {
+    let positions = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [5., 5., 5.]];
+    let normals = [[0., 0., 1.]; 4];
+    let mut bytes: Vec<u8> = positions
+        .iter()
+        .chain(&normals)
+        .flatten()
+        .flat_map(|v: &f32| v.to_le_bytes())
+        .collect();
+    for &i in indices {
+        bytes.extend_from_slice(&i.to_le_bytes());
+    }
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1}},
+                                         "indices": 2, "mode": {mode}}}]}}],
+            "accessors": [
+              {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                "min": [0, 0, 0], "max": [5, 5, 5]}},
+              {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"}},
+              {{"bufferView": 2, "componentType": 5125, "count": {}, "type": "SCALAR"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 48}},
+                            {{"buffer": 0, "byteOffset": 48, "byteLength": 48}},
+                            {{"buffer": 0, "byteOffset": 96, "byteLength": {}}}],
+            "buffers": [{{"byteLength": {}, "uri": "{}"}}]}}"#,
+        indices.len(),
+        indices.len() * 4,
+        bytes.len(),
+        data_uri(&bytes)
+    )
+}
+
+/// The scene bounds count exactly the vertices the drawn triangles use: not one named
+/// only by a trailing partial triangle, nor one no index names; every vertex of a strip
+/// or fan.
+#[test]
+fn bounds_count_the_vertices_the_triangles_use() {
+    let near = [1.0, 1.0, 0.0];
+    let far = [5.0, 5.0, 5.0];
+    for (mode, indices, max) in [
+        (4, &[0, 1, 2, 3][..], near),
+        (4, &[0, 1, 2][..], near),
+        (4, &[0, 1, 2, 3, 2, 1][..], far),
+        (5, &[0, 1, 2, 3][..], far),
+        (6, &[0, 1, 2, 3][..], far),
+    ] {
+        let import = import_slice(
+            far_corner(mode, indices).as_bytes(),
+            None,
+            &ImportOptions::default(),
+        )
+        .unwrap_or_else(|e| panic!("mode {mode} {indices:?}: {e}"));
+        let bounds = import.scene.bounds;
+        assert_eq!(bounds.max.to_array(), max, "mode {mode} {indices:?}");
+        assert_eq!(bounds.min.to_array(), [0.0; 3], "mode {mode} {indices:?}");
+    }
+}
