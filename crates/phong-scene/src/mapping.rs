@@ -465,17 +465,34 @@ fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
         .zip(&residuals)
         .map(|(s, r)| s.weight * r.dot(*r))
         .sum();
-    // (n.H)^n as exp(n ln n.H) with the logarithms taken once: the search evaluates
-    // about 26 shininesses (ln 0 = -inf gives the lobe 0 for n > 0).
-    let log_n_dot_h: Vec<f64> = samples.iter().map(|s| s.n_dot_h.max(0.0).ln()).collect();
-    let fit_at = |n: f64| -> (f64, f64) {
-        let (mut rb, mut bb) = (0.0, 0.0);
-        for ((s, r), ln_nh) in samples.iter().zip(&residuals).zip(&log_n_dot_h) {
-            let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
-            let basis = f0 * lobe;
-            rb += s.weight * r.dot(basis);
-            bb += s.weight * basis.dot(basis);
+    // With the basis b = F0 (n.H)^n, r.b = (r.F0) (n.H)^n and b.b = |F0|^2 (n.H)^2n: per
+    // distinct n.H (39 of the grid's 89 samples) the weights and r.F0 are summed once,
+    // and (n.H)^n = exp(n ln n.H) with the logarithm taken once (ln 0 = -inf gives the
+    // lobe 0 for n > 0). The search evaluates about 26 shininesses.
+    let mut lobes: Vec<(f64, f64, f64)> = Vec::new(); // (ln n.H, sum w r.F0, sum w)
+    for (s, r) in samples.iter().zip(&residuals) {
+        let ln_nh = s.n_dot_h.max(0.0).ln();
+        let (rf, w) = (s.weight * r.dot(f0), s.weight);
+        match lobes
+            .iter_mut()
+            .find(|(l, ..)| l.to_bits() == ln_nh.to_bits())
+        {
+            Some(group) => {
+                group.1 += rf;
+                group.2 += w;
+            }
+            None => lobes.push((ln_nh, rf, w)),
         }
+    }
+    let f0_squared = f0.dot(f0);
+    let fit_at = |n: f64| -> (f64, f64) {
+        let (mut rb, mut ww) = (0.0, 0.0);
+        for &(ln_nh, rf, w) in &lobes {
+            let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
+            rb += rf * lobe;
+            ww += w * lobe * lobe;
+        }
+        let bb = f0_squared * ww;
         if bb > 0.0 && rb > 0.0 {
             (rb / bb, rr - rb * rb / bb)
         } else {
