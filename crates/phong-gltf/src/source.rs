@@ -212,9 +212,17 @@ pub(crate) fn load_buffers<'a>(
         .collect()
 }
 
+/// An image decoded to RGBA8 (width, height, texels), or why it could not be.
+type Decoded = Result<(u32, u32, Vec<u8>), String>;
+
 /// Decodes every image; one that is missing, refused, too large or undecodable is
 /// replaced by a 1x1 white image with a warning (materials then drop nothing, and the
 /// texture modulates by 1).
+///
+/// Each image may take what is left of the file's total texel budget, in file order:
+/// the sizes are read from the headers first, then the admitted images decoded in
+/// parallel, one per core at a time, so that at most that many encoded files are held
+/// at once.
 pub(crate) fn load_images(
     document: &gltf::Document,
     buffers: &Buffers<'_>,
@@ -223,63 +231,122 @@ pub(crate) fn load_images(
     warnings: &mut Vec<String>,
 ) -> Vec<Image> {
     let mut remaining = limits.max_total_image_texels;
-    document
-        .images()
-        .map(|image| {
-            let index = image.index();
-            let uri = document.as_json().images[index].uri.as_deref();
-            let name = image
-                .name()
-                .map(str::to_owned)
-                .or_else(|| uri.filter(|u| !u.starts_with("data:")).map(str::to_owned));
-            // Each image may take what is left of the file's total.
-            let image_limits = Limits {
-                max_image_texels: limits.max_image_texels.min(remaining),
-                ..*limits
-            };
-            match decode_image(document, &image, buffers, base, &image_limits) {
-                Ok((width, height, rgba8)) => {
-                    remaining = remaining.saturating_sub(u64::from(width) * u64::from(height));
-                    Image {
-                        name,
-                        width,
-                        height,
-                        rgba8,
-                    }
-                }
-                Err(reason) => {
-                    let reason = if image_limits.max_image_texels < limits.max_image_texels {
-                        format!(
-                            "{reason} (what is left of the file's total of {} texels)",
-                            limits.max_total_image_texels
-                        )
-                    } else {
-                        reason
-                    };
-                    let label = match &name {
-                        Some(n) => format!("image {index} ({n})"),
-                        None => format!("image {index}"),
-                    };
-                    warnings.push(format!("{label}: {reason}; a white texel is used instead"));
-                    Image {
-                        name,
-                        width: 1,
-                        height: 1,
-                        rgba8: vec![255; 4],
-                    }
-                }
+    let images: Vec<gltf::Image<'_>> = document.images().collect();
+    let window = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let mut out = Vec::with_capacity(images.len());
+    for chunk in images.chunks(window) {
+        // Sources and sizes in file order, each image's limit what is left of the total.
+        let admitted: Vec<(Limits, Result<Vec<u8>, String>)> = chunk
+            .iter()
+            .map(|image| {
+                let image_limits = Limits {
+                    max_image_texels: limits.max_image_texels.min(remaining),
+                    ..*limits
+                };
+                let bytes = encoded_image(document, image, buffers, base, &image_limits).and_then(
+                    |bytes| {
+                        let (width, height) = texture_size(&bytes, &image_limits)?;
+                        remaining = remaining.saturating_sub(u64::from(width) * u64::from(height));
+                        Ok(bytes)
+                    },
+                );
+                (image_limits, bytes)
+            })
+            .collect();
+        let decode = |(image_limits, bytes): &(Limits, Result<Vec<u8>, String>)| {
+            bytes
+                .as_ref()
+                .map_err(Clone::clone)
+                .and_then(|bytes| decode_texture(bytes, image_limits))
+        };
+        // Scoped threads, not a pool: nothing keeps spinning once the images are done
+        // (rayon's idle workers were measured to slow the rendering that follows).
+        let decoded: Vec<Decoded> = std::thread::scope(|scope| {
+            let (first, others) = admitted.split_first()?;
+            let others: Vec<_> = others
+                .iter()
+                .map(|a| scope.spawn(move || decode(a)))
+                .collect();
+            let mut decoded = vec![decode(first)];
+            for other in others {
+                decoded.push(
+                    other
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                );
             }
+            Some(decoded)
         })
-        .collect()
+        .unwrap_or_default();
+        for ((image, (image_limits, _)), result) in chunk.iter().zip(&admitted).zip(decoded) {
+            out.push(image_or_white(
+                document,
+                image,
+                image_limits,
+                limits,
+                result,
+                warnings,
+            ));
+        }
+    }
+    out
 }
 
-fn decode_image(
+/// The decoded image, or for a failure a 1x1 white one and a warning naming the image
+/// and the reason.
+fn image_or_white(
+    document: &gltf::Document,
+    image: &gltf::Image<'_>,
+    image_limits: &Limits,
+    limits: &Limits,
+    result: Decoded,
+    warnings: &mut Vec<String>,
+) -> Image {
+    let index = image.index();
+    let uri = document.as_json().images[index].uri.as_deref();
+    let name = image
+        .name()
+        .map(str::to_owned)
+        .or_else(|| uri.filter(|u| !u.starts_with("data:")).map(str::to_owned));
+    match result {
+        Ok((width, height, rgba8)) => Image {
+            name,
+            width,
+            height,
+            rgba8,
+        },
+        Err(reason) => {
+            let reason = if image_limits.max_image_texels < limits.max_image_texels {
+                format!(
+                    "{reason} (what is left of the file's total of {} texels)",
+                    limits.max_total_image_texels
+                )
+            } else {
+                reason
+            };
+            let label = match &name {
+                Some(n) => format!("image {index} ({n})"),
+                None => format!("image {index}"),
+            };
+            warnings.push(format!("{label}: {reason}; a white texel is used instead"));
+            Image {
+                name,
+                width: 1,
+                height: 1,
+                rgba8: vec![255; 4],
+            }
+        }
+    }
+}
+
+/// The encoded bytes of an image (from its buffer view, data URI or file).
+fn encoded_image(
     document: &gltf::Document,
     image: &gltf::Image<'_>,
     buffers: &Buffers<'_>,
     base: Option<&Path>,
     limits: &Limits,
-) -> Result<(u32, u32, Vec<u8>), String> {
+) -> Result<Vec<u8>, String> {
     // Read the source from the JSON: `gltf::Image::source` unwraps a missing mimeType or uri.
     let json = &document.as_json().images[image.index()];
     let bytes: Vec<u8> = if let Some(view_index) = json.buffer_view.as_ref() {
@@ -315,7 +382,22 @@ fn decode_image(
     } else {
         return Err("it has neither a uri nor a bufferView".to_owned());
     };
-    decode_texture(&bytes, limits)
+    Ok(bytes)
+}
+
+/// The width and height in an encoded texture's header, refused over
+/// `limits.max_image_texels`.
+fn texture_size(bytes: &[u8], limits: &Limits) -> Result<(u32, u32), String> {
+    let (width, height) = bounded_reader(bytes, limits)?
+        .into_dimensions()
+        .map_err(|e| format!("cannot decode it: {e}"))?;
+    if u64::from(width) * u64::from(height) > limits.max_image_texels {
+        return Err(format!(
+            "{width}x{height} texels is over the limit of {}",
+            limits.max_image_texels
+        ));
+    }
+    Ok((width, height))
 }
 
 /// A reader of encoded image `bytes` (format guessed from the content) whose
@@ -341,15 +423,7 @@ fn bounded_reader<'a>(
 /// decoder's allocations are bounded, so a hostile image costs at most about
 /// `8 * max_image_texels` bytes.
 pub fn decode_texture(bytes: &[u8], limits: &Limits) -> Result<(u32, u32, Vec<u8>), String> {
-    let (width, height) = bounded_reader(bytes, limits)?
-        .into_dimensions()
-        .map_err(|e| format!("cannot decode it: {e}"))?;
-    if u64::from(width) * u64::from(height) > limits.max_image_texels {
-        return Err(format!(
-            "{width}x{height} texels is over the limit of {}",
-            limits.max_image_texels
-        ));
-    }
+    texture_size(bytes, limits)?;
     let decoded = bounded_reader(bytes, limits)?
         .decode()
         .map_err(|e| format!("cannot decode it: {e}"))?;
