@@ -310,7 +310,10 @@ fn main() -> ExitCode {
             }
         }
         Command::Snapshot { args, import } => {
-            match load_scene(&args.file, &import).and_then(|scene| snapshot::run(&args, scene)) {
+            let device = snapshot::PendingDevice::start();
+            match load_scene(&args.file, &import)
+                .and_then(|scene| snapshot::run(&args, scene, device))
+            {
                 Ok(text) => print(&text),
                 Err(e) => {
                     eprintln!("phong snapshot: {}", report(&e));

@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use phong_render::{CameraChoice, ColorOutput, Offscreen, Orbit, RenderSettings, Shading};
+use phong_render::{
+    CameraChoice, ColorOutput, GpuContext, Offscreen, Orbit, RenderError, RenderSettings, Shading,
+};
 use phong_scene::Scene;
 
 /// `phong snapshot` arguments.
@@ -138,7 +140,39 @@ fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
 }
 
 /// Runs `phong snapshot`; returns the lines to print.
-pub fn run(args: &SnapshotArgs, mut scene: Scene) -> anyhow::Result<String> {
+/// A device being set up on its own thread (on lavapipe some 50 ms of CPU work: the
+/// Vulkan loader, the driver and LLVM), so that it overlaps reading the scene. Dropped
+/// unused (the scene failed to load), it waits for the thread, so that the process never
+/// exits while the driver is still starting.
+pub struct PendingDevice(Option<std::thread::JoinHandle<Result<GpuContext, RenderError>>>);
+
+impl PendingDevice {
+    /// Starts setting up the headless device.
+    pub fn start() -> Self {
+        Self(Some(std::thread::spawn(GpuContext::headless)))
+    }
+
+    /// Waits for the device.
+    fn wait(mut self) -> anyhow::Result<GpuContext> {
+        let thread = self.0.take().context("the device was already taken")?;
+        let ctx = thread
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
+        Ok(ctx)
+    }
+}
+
+impl Drop for PendingDevice {
+    fn drop(&mut self) {
+        if let Some(thread) = self.0.take() {
+            // Unused: only the wait matters, the device (or its error) is dropped.
+            drop(thread.join());
+        }
+    }
+}
+
+/// Renders the PNG file(s) `args` asks for of `scene`, on the device from `device`.
+pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyhow::Result<String> {
     let is_png = args
         .output
         .extension()
@@ -192,7 +226,8 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene) -> anyhow::Result<String> {
         );
     }
 
-    let mut offscreen = Offscreen::new(&scene).context("cannot set up rendering")?;
+    let ctx = device.wait().context("cannot set up rendering")?;
+    let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;
     let progress = args.turntable.map(|n| {
         let bar = indicatif::ProgressBar::new(u64::from(n));
         bar.set_style(
