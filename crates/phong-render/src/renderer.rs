@@ -107,12 +107,15 @@ pub struct Renderer {
     /// needed: a layer where some channels are kept and others redrawn).
     mask_clear_pipelines: [Option<wgpu::RenderPipeline>; 4],
     targets: Option<Targets>,
-    light_placeholders: LightPlaceholders,
+    light_bindings: LightBindings,
 }
 
-/// Zero-filled buffers bound in place of the pair of light buffers a frame does not read,
-/// and the uniform pair's size on this device.
-struct LightPlaceholders {
+/// The lights and light lists of the frame being drawn, in buffers kept from frame to
+/// frame: the uniform pair at the capacity's size (created once), the storage pair grown
+/// when a frame needs more. Each frame writes only its own bytes into the pair it uses;
+/// the other pair keeps what it holds, bound but never read (the pipelines'
+/// `UNIFORM_LIGHTS` picks the pair), as do the entries past a frame's own in either.
+struct LightBindings {
     capacity: UniformLightCapacity,
     storage_lights: wgpu::Buffer,
     storage_indices: wgpu::Buffer,
@@ -120,13 +123,13 @@ struct LightPlaceholders {
     uniform_indices: wgpu::Buffer,
 }
 
-impl LightPlaceholders {
+impl LightBindings {
     fn new(device: &wgpu::Device, capacity: UniformLightCapacity) -> Self {
         let zeros = |label, size, usage| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size,
-                usage,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
         };
@@ -134,94 +137,63 @@ impl LightPlaceholders {
         let uniform = wgpu::BufferUsages::UNIFORM;
         Self {
             capacity,
-            storage_lights: zeros(
-                "phong lights (unused)",
-                size_of::<GpuLight>() as u64,
-                storage,
-            ),
-            storage_indices: zeros("phong light lists (unused)", 16, storage),
-            uniform_lights: zeros(
-                "phong uniform lights (unused)",
-                capacity.light_bytes(),
-                uniform,
-            ),
-            uniform_indices: zeros(
-                "phong uniform light lists (unused)",
-                capacity.entry_bytes(),
-                uniform,
-            ),
+            storage_lights: zeros("phong lights", size_of::<GpuLight>() as u64, storage),
+            storage_indices: zeros("phong light lists", 16, storage),
+            uniform_lights: zeros("phong uniform lights", capacity.light_bytes(), uniform),
+            uniform_indices: zeros("phong uniform light lists", capacity.entry_bytes(), uniform),
         }
+    }
+
+    /// Writes the plan's lights and lists into the uniform pair when `wanted` allows it
+    /// and they fit, else into the storage pair; returns whether the uniform pair holds
+    /// them.
+    fn write(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        plan: &FramePlan,
+        wanted: LightBuffers,
+    ) -> bool {
+        let uniform = wanted == LightBuffers::Auto
+            && plan.lights.len() <= self.capacity.lights
+            && plan.light_indices.len() <= self.capacity.entries;
+        let lights: &[u8] = bytemuck::cast_slice(&plan.lights);
+        let indices: &[u8] = bytemuck::cast_slice(&plan.light_indices);
+        let (light_buffer, index_buffer) = if uniform {
+            (&mut self.uniform_lights, &mut self.uniform_indices)
+        } else {
+            grow_storage(
+                device,
+                &mut self.storage_lights,
+                lights.len(),
+                "phong lights",
+            );
+            grow_storage(
+                device,
+                &mut self.storage_indices,
+                indices.len(),
+                "phong light lists",
+            );
+            (&mut self.storage_lights, &mut self.storage_indices)
+        };
+        for (buffer, bytes) in [(light_buffer, lights), (index_buffer, indices)] {
+            if !bytes.is_empty() {
+                queue.write_buffer(buffer, 0, bytes);
+            }
+        }
+        uniform
     }
 }
 
-/// A frame's lights and light lists: in the uniform pair or the storage pair, with
-/// placeholders in the other.
-struct FrameLights {
-    /// Whether they are in the uniform pair (the pipelines' `UNIFORM_LIGHTS`).
-    uniform: bool,
-    storage_lights: wgpu::Buffer,
-    storage_indices: wgpu::Buffer,
-    uniform_lights: wgpu::Buffer,
-    uniform_indices: wgpu::Buffer,
-}
-
-impl FrameLights {
-    /// The uniform pair when `wanted` allows it and the plan's lights and lists fit.
-    fn new(
-        device: &wgpu::Device,
-        placeholders: &LightPlaceholders,
-        plan: &FramePlan,
-        wanted: LightBuffers,
-    ) -> Self {
-        let uniform = wanted == LightBuffers::Auto
-            && plan.lights.len() <= placeholders.capacity.lights
-            && plan.light_indices.len() <= placeholders.capacity.entries;
-        let init = |label, contents: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage,
-            })
-        };
-        if uniform {
-            // Uniform bindings are read at their full declared size: zero-padded.
-            let mut lights = vec![0u8; placeholders.capacity.light_bytes() as usize];
-            let light_bytes: &[u8] = bytemuck::cast_slice(&plan.lights);
-            lights[..light_bytes.len()].copy_from_slice(light_bytes);
-            let mut indices = vec![0u8; placeholders.capacity.entry_bytes() as usize];
-            let index_bytes: &[u8] = bytemuck::cast_slice(&plan.light_indices);
-            indices[..index_bytes.len()].copy_from_slice(index_bytes);
-            Self {
-                uniform,
-                storage_lights: placeholders.storage_lights.clone(),
-                storage_indices: placeholders.storage_indices.clone(),
-                uniform_lights: init("phong lights", &lights, wgpu::BufferUsages::UNIFORM),
-                uniform_indices: init("phong light lists", &indices, wgpu::BufferUsages::UNIFORM),
-            }
-        } else {
-            let storage = |label, bytes: &[u8], placeholder: &wgpu::Buffer| {
-                if bytes.is_empty() {
-                    placeholder.clone()
-                } else {
-                    init(label, bytes, wgpu::BufferUsages::STORAGE)
-                }
-            };
-            Self {
-                uniform,
-                storage_lights: storage(
-                    "phong lights",
-                    bytemuck::cast_slice(&plan.lights),
-                    &placeholders.storage_lights,
-                ),
-                storage_indices: storage(
-                    "phong light lists",
-                    bytemuck::cast_slice(&plan.light_indices),
-                    &placeholders.storage_indices,
-                ),
-                uniform_lights: placeholders.uniform_lights.clone(),
-                uniform_indices: placeholders.uniform_indices.clone(),
-            }
-        }
+/// Replaces a storage `buffer` smaller than `len` bytes by one of the next power of two.
+fn grow_storage(device: &wgpu::Device, buffer: &mut wgpu::Buffer, len: usize, label: &str) {
+    if buffer.size() < len as u64 {
+        *buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: (len as u64).next_power_of_two(),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
     }
 }
 
@@ -326,7 +298,7 @@ impl Renderer {
             mesh_pipelines: HashMap::new(),
             shadow_pipelines: HashMap::new(),
             mask_clear_pipelines: [None, None, None, None],
-            light_placeholders: LightPlaceholders::new(device, capacity),
+            light_bindings: LightBindings::new(device, capacity),
             targets: None,
         }
     }
@@ -741,13 +713,9 @@ impl Renderer {
             contents: bytemuck::bytes_of(&frame),
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let frame_lights = FrameLights::new(
-            device,
-            &self.light_placeholders,
-            &plan,
-            settings.light_buffers,
-        );
-        let uniform_lights = frame_lights.uniform;
+        let uniform_lights =
+            self.light_bindings
+                .write(device, &ctx.queue, &plan, settings.light_buffers);
         let draw_bytes = draw_uniform_bytes(&plan);
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong draws"),
@@ -864,11 +832,11 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: frame_lights.storage_lights.as_entire_binding(),
+                    resource: self.light_bindings.storage_lights.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: frame_lights.storage_indices.as_entire_binding(),
+                    resource: self.light_bindings.storage_indices.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
@@ -876,11 +844,11 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 4,
-                    resource: frame_lights.uniform_lights.as_entire_binding(),
+                    resource: self.light_bindings.uniform_lights.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 5,
-                    resource: frame_lights.uniform_indices.as_entire_binding(),
+                    resource: self.light_bindings.uniform_indices.as_entire_binding(),
                 },
             ],
         });
