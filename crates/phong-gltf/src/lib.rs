@@ -345,8 +345,9 @@ struct Converted {
     warnings: Vec<String>,
 }
 
-/// Meshes converted with at least this many vertices in all share the work between two
-/// threads; smaller scenes are not worth a thread's start.
+/// Scenes whose meshes have at least this many vertices in all, or that have several
+/// materials, share the conversion between two threads; smaller ones are not worth a
+/// thread's start (about 50 us on the 2-vCPU benchmark machine).
 const PARALLEL_MIN_VERTICES: usize = 10_000;
 
 /// Maps the materials and converts the meshes, each mesh followed at once by the world
