@@ -259,8 +259,10 @@ pub(crate) fn load_images(
                 .map_err(Clone::clone)
                 .and_then(|bytes| decode_texture(bytes, image_limits))
         };
-        // Scoped threads, not a pool: nothing keeps spinning once the images are done
-        // (rayon's idle workers were measured to slow the rendering that follows).
+        // Scoped threads, not a pool, so that nothing is left spinning once the images
+        // are done: with rayon's pool a FlightHelmet snapshot measured 672 against 635
+        // ms (12 runs each, a noisy machine), its idle workers likely competing with
+        // the device set-up.
         let decoded: Vec<Decoded> = std::thread::scope(|scope| {
             let (first, others) = admitted.split_first()?;
             let others: Vec<_> = others
