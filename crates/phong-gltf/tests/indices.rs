@@ -1,5 +1,7 @@
 //! Index accessors are read in their own integer type (u8, u16, u32: every value exact,
-//! u32 beyond 2^24 too), and an index past the vertex count is one clear error.
+//! u32 beyond 2^24 too), and an index past the vertex count is one clear error; the
+//! bounds count exactly the vertices the triangles use; non-finite coordinates are
+//! refused.
 
 mod common;
 
@@ -85,6 +87,11 @@ fn an_index_past_the_vertices_names_itself_and_the_vertex_count() {
 /// primitive `mode` (4 triangles, 5 strip, 6 fan), u32 indices.
 fn far_corner(mode: u32, indices: &[u32]) -> String {
     let positions = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [5., 5., 5.]];
+    with_positions(positions, mode, indices)
+}
+
+/// Four vertices at `positions` with normals, drawn by `indices` in glTF primitive `mode`.
+fn with_positions(positions: [[f32; 3]; 4], mode: u32, indices: &[u32]) -> String {
     let normals = [[0., 0., 1.]; 4];
     let mut bytes: Vec<u8> = positions
         .iter()
@@ -102,7 +109,7 @@ fn far_corner(mode: u32, indices: &[u32]) -> String {
                                          "indices": 2, "mode": {mode}}}]}}],
             "accessors": [
               {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
-                "min": [0, 0, 0], "max": [5, 5, 5]}},
+                "min": [-1, -1, -1], "max": [1, 1, 1]}},
               {{"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC3"}},
               {{"bufferView": 2, "componentType": 5125, "count": {}, "type": "SCALAR"}}],
             "bufferViews": [{{"buffer": 0, "byteLength": 48}},
@@ -140,4 +147,37 @@ fn bounds_count_the_vertices_the_triangles_use() {
         assert_eq!(bounds.max.to_array(), max, "mode {mode} {indices:?}");
         assert_eq!(bounds.min.to_array(), [0.0; 3], "mode {mode} {indices:?}");
     }
+}
+
+/// A coordinate that is NaN or infinite is refused naming itself; the largest finite
+/// values and subnormals load (the check looks at the exponent bits only).
+#[test]
+fn non_finite_coordinates_are_refused_and_extreme_finite_ones_load() {
+    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let json = with_positions(
+            [[0., 0., 0.], [1., 0., 0.], [1., bad, 0.], [0., 1., 0.]],
+            4,
+            &[0, 1, 2],
+        );
+        let err =
+            import_slice(json.as_bytes(), None, &ImportOptions::default()).expect_err("non-finite");
+        let text = err.to_string();
+        assert!(
+            text.contains(&format!("contains the non-finite value {bad}")),
+            "{bad}: {text}"
+        );
+    }
+    let extreme = [
+        [f32::MAX, 0., 0.],
+        [-f32::MAX, 0., 0.],
+        [0., 1e-40, 0.],
+        [0., 1., 0.],
+    ];
+    let import = import_slice(
+        with_positions(extreme, 4, &[0, 1, 2]).as_bytes(),
+        None,
+        &ImportOptions::default(),
+    )
+    .expect("finite extremes load");
+    assert_eq!(import.scene.meshes[0].primitives[0].positions, extreme);
 }
