@@ -466,9 +466,9 @@ fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
         .map(|(s, r)| s.weight * r.dot(*r))
         .sum();
     // With the basis b = F0 (n.H)^n, r.b = (r.F0) (n.H)^n and b.b = |F0|^2 (n.H)^2n: per
-    // distinct n.H (39 of the grid's 89 samples) the weights and r.F0 are summed once,
-    // and (n.H)^n = exp(n ln n.H) with the logarithm taken once (ln 0 = -inf gives the
-    // lobe 0 for n > 0). The search evaluates about 26 shininesses.
+    // distinct n.H (49 of the grid's 89 samples, bit for bit) the weights and r.F0 are
+    // summed once, and (n.H)^n = exp(n ln n.H) with the logarithm taken once (ln 0 = -inf
+    // gives the lobe 0 for n > 0). The search evaluates about 26 shininesses.
     let mut lobes: Vec<(f64, f64, f64)> = Vec::new(); // (ln n.H, sum w r.F0, sum w)
     for (s, r) in samples.iter().zip(&residuals) {
         let ln_nh = s.n_dot_h.max(0.0).ln();
