@@ -1222,7 +1222,10 @@ fn convert_primitive(
         }
         None => flat_normals(&mut out),
     }
-    let used = if marks_hold && !out.generated_normals {
+    let used = if out.generated_normals {
+        // flat_normals gave every triangle its own three vertices.
+        UsedVertices::All
+    } else if marks_hold {
         UsedVertices::from_marks(marks)
     } else {
         UsedVertices::of(&out)
