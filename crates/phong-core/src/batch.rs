@@ -517,19 +517,25 @@ fn evaluate_block<const LOCAL: bool, const TWO: bool>(
     const FMA: bool = multiversion::target::selected_target!().supports_feature_str("fma");
     let Workspace {
         block,
+        to_eye,
         acc,
         scratch,
     } = ws;
     let sides = &evaluator.sides;
-    block.load(vertices, start, count, evaluator.lighting.normalize);
-    if !block.coordinates_are_safe() {
+    let Some((p, n)) =
+        block.positions_and_normals(vertices, start, count, evaluator.lighting.normalize)
+    else {
+        return false;
+    };
+    if !coordinates_are_safe(p, n) {
         return false;
     }
     acc.reset(sides, TWO);
     if LOCAL {
-        block.compute_to_eye();
+        compute_to_eye(p, to_eye);
     }
-    accumulate_all::<LOCAL, TWO, FMA>(&evaluator.lights, sides, block, acc, scratch);
+    let view = BlockView { p, n, to_eye };
+    accumulate_all::<LOCAL, TWO, FMA>(&evaluator.lights, sides, &view, acc, scratch);
     match (
         evaluator.lighting.model.separate_specular,
         evaluator.options.clamp,
@@ -646,68 +652,134 @@ pub fn sin2_deg(degrees: f32) -> f32 {
     }
 }
 
-/// One block of vertices, padded with zeros (a zero normal lights nothing).
+/// Storage for the blocks that cannot be read in place: a short last block (padded with
+/// zeros, and a zero normal lights nothing) and normals to be normalised.
 struct Block {
     p: [[f32; BLOCK]; 3],
     n: [[f32; BLOCK]; 3],
+}
+
+/// The arrays of one block as the loops read them: borrowed from the caller's vertices
+/// where a whole block is there as given, else from [`Block`]'s copies.
+#[derive(Clone, Copy)]
+struct BlockView<'a> {
+    p: [&'a [f32; BLOCK]; 3],
+    n: [&'a [f32; BLOCK]; 3],
     /// Unit vector to the eye (local viewer only); NaN where undefined (vertex at the eye),
     /// which makes every specular test below fail.
-    to_eye: [[f32; BLOCK]; 3],
+    to_eye: &'a [[f32; BLOCK]; 3],
+}
+
+/// `BLOCK` elements of `axis` from `start`, in place, when there are that many.
+#[inline(always)]
+fn whole_block(axis: &[f32], start: usize) -> Option<&[f32; BLOCK]> {
+    axis.get(start..start + BLOCK)?.try_into().ok()
 }
 
 impl Block {
-    /// Copies vertices `start..start + count` in, zero-padding a short last block.
+    /// The positions and normals of vertices `start..start + count`: read in place where a
+    /// whole block of them is there and needs no normalising (no copy: the first pass
+    /// reading them is their first touch), otherwise copied in, normalised and
+    /// zero-padded. `None` only where the arrays are shorter than `start + count`.
     #[inline(always)]
-    fn load(&mut self, vertices: &VertexBatch<'_>, start: usize, count: usize, normalize: bool) {
-        for k in 0..3 {
-            self.p[k][..count].copy_from_slice(&vertices.positions[k][start..start + count]);
-            self.n[k][..count].copy_from_slice(&vertices.normals[k][start..start + count]);
-            self.p[k][count..].fill(0.0);
-            self.n[k][count..].fill(0.0);
-        }
-        if normalize {
-            let [nx, ny, nz] = &mut self.n;
-            for i in 0..BLOCK {
-                let len2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
-                let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
-                nx[i] *= inv;
-                ny[i] *= inv;
-                nz[i] *= inv;
+    #[allow(clippy::type_complexity)]
+    fn positions_and_normals<'a>(
+        &'a mut self,
+        vertices: &VertexBatch<'a>,
+        start: usize,
+        count: usize,
+        normalize: bool,
+    ) -> Option<([&'a [f32; BLOCK]; 3], [&'a [f32; BLOCK]; 3])> {
+        let in_place = |arrays: &[&'a [f32]; 3]| -> Option<[&'a [f32; BLOCK]; 3]> {
+            Some([
+                whole_block(arrays[0], start)?,
+                whole_block(arrays[1], start)?,
+                whole_block(arrays[2], start)?,
+            ])
+        };
+        let whole = count == BLOCK;
+        let Self { p, n } = self;
+        let p = match in_place(&vertices.positions).filter(|_| whole) {
+            Some(p) => p,
+            None => {
+                copy_padded(p, &vertices.positions, start, count)?;
+                [&p[0], &p[1], &p[2]]
             }
+        };
+        let n = match in_place(&vertices.normals).filter(|_| whole && !normalize) {
+            Some(n) => n,
+            None => {
+                copy_padded(n, &vertices.normals, start, count)?;
+                if normalize {
+                    normalize_all(n);
+                }
+                [&n[0], &n[1], &n[2]]
+            }
+        };
+        Some((p, n))
+    }
+}
+
+/// Copies elements `start..start + count` of each axis into `into`, zero-padding the rest.
+#[inline(always)]
+fn copy_padded(
+    into: &mut [[f32; BLOCK]; 3],
+    axes: &[&[f32]; 3],
+    start: usize,
+    count: usize,
+) -> Option<()> {
+    for (to, from) in into.iter_mut().zip(axes) {
+        to[..count].copy_from_slice(from.get(start..start + count)?);
+        to[count..].fill(0.0);
+    }
+    Some(())
+}
+
+/// Scales every non-zero normal to unit length.
+#[inline(always)]
+fn normalize_all(n: &mut [[f32; BLOCK]; 3]) {
+    let [nx, ny, nz] = n;
+    for i in 0..BLOCK {
+        let len2 = nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i];
+        let inv = if len2 > 0.0 { 1.0 / len2.sqrt() } else { 0.0 };
+        nx[i] *= inv;
+        ny[i] *= inv;
+        nz[i] *= inv;
+    }
+}
+
+/// Whether every coordinate of `p` and `n` is finite and below [`F32_SAFE_COORDINATE`]
+/// in magnitude.
+///
+/// Compared as the bits of `|x|`, which order like the values and put NaN above
+/// infinity: an integer maximum, which vectorises (a float maximum that keeps NaN does
+/// not), catches NaN too.
+#[inline(always)]
+fn coordinates_are_safe(p: [&[f32; BLOCK]; 3], n: [&[f32; BLOCK]; 3]) -> bool {
+    let mut max = 0u32;
+    for axis in p.iter().chain(&n) {
+        for &x in axis.iter() {
+            max = max.max(x.to_bits() & 0x7fff_ffff);
         }
     }
+    max < F32_SAFE_COORDINATE.to_bits()
+}
 
-    /// Whether every coordinate is finite and below [`F32_SAFE_COORDINATE`] in magnitude.
-    ///
-    /// Compared as the bits of `|x|`, which order like the values and put NaN above
-    /// infinity: an integer maximum, which vectorises (a float maximum that keeps NaN
-    /// does not), catches NaN too.
-    #[inline(always)]
-    fn coordinates_are_safe(&self) -> bool {
-        let mut max = 0u32;
-        for axis in self.p.iter().chain(&self.n) {
-            for &x in axis {
-                max = max.max(x.to_bits() & 0x7fff_ffff);
-            }
-        }
-        max < F32_SAFE_COORDINATE.to_bits()
-    }
-
-    #[inline(always)]
-    fn compute_to_eye(&mut self) {
-        let [px, py, pz] = &self.p;
-        let [ex, ey, ez] = &mut self.to_eye;
-        for i in 0..BLOCK {
-            let len2 = px[i] * px[i] + py[i] * py[i] + pz[i] * pz[i];
-            let inv = if len2 > 0.0 {
-                -1.0 / len2.sqrt()
-            } else {
-                f32::NAN
-            };
-            ex[i] = px[i] * inv;
-            ey[i] = py[i] * inv;
-            ez[i] = pz[i] * inv;
-        }
+/// The unit vectors from the positions `p` to the eye at the origin, into `to_eye`.
+#[inline(always)]
+fn compute_to_eye(p: [&[f32; BLOCK]; 3], to_eye: &mut [[f32; BLOCK]; 3]) {
+    let [px, py, pz] = p;
+    let [ex, ey, ez] = to_eye;
+    for i in 0..BLOCK {
+        let len2 = px[i] * px[i] + py[i] * py[i] + pz[i] * pz[i];
+        let inv = if len2 > 0.0 {
+            -1.0 / len2.sqrt()
+        } else {
+            f32::NAN
+        };
+        ex[i] = px[i] * inv;
+        ey[i] = py[i] * inv;
+        ez[i] = pz[i] * inv;
     }
 }
 
@@ -715,6 +787,8 @@ impl Block {
 /// and reused for every block.
 struct Workspace {
     block: Block,
+    /// Unit vectors to the eye (local viewer only): see [`BlockView::to_eye`].
+    to_eye: [[f32; BLOCK]; 3],
     acc: Accumulators,
     scratch: Scratch,
 }
@@ -725,8 +799,8 @@ impl Workspace {
             block: Block {
                 p: [[0.0; BLOCK]; 3],
                 n: [[0.0; BLOCK]; 3],
-                to_eye: [[0.0; BLOCK]; 3],
             },
+            to_eye: [[0.0; BLOCK]; 3],
             acc: Accumulators {
                 primary: [[[0.0; BLOCK]; 3]; 2],
                 specular: [[[0.0; BLOCK]; 3]; 2],
@@ -838,7 +912,7 @@ impl Accumulators {
 fn accumulate_all<const LOCAL: bool, const TWO: bool, const FMA: bool>(
     lights: &[PreparedLight],
     sides: &[SideConstants; 2],
-    block: &Block,
+    block: &BlockView<'_>,
     acc: &mut Accumulators,
     scratch: &mut Scratch,
 ) {
@@ -971,13 +1045,13 @@ fn light_loop<
 >(
     light: &PreparedLight,
     sides: &[SideConstants; 2],
-    block: &Block,
+    block: &BlockView<'_>,
     acc: &mut Accumulators,
     scratch: &mut Scratch,
 ) {
-    let [px, py, pz] = &block.p;
-    let [nx, ny, nz] = &block.n;
-    let [ex, ey, ez] = &block.to_eye;
+    let [px, py, pz] = block.p;
+    let [nx, ny, nz] = block.n;
+    let [ex, ey, ez] = block.to_eye;
     let [lpx, lpy, lpz] = light.position;
     let [a0, a1, a2] = light.attenuation;
     let [sx, sy, sz] = light.neg_axis;
