@@ -492,8 +492,9 @@ impl BatchEvaluator {
     }
 }
 
-/// Evaluates one block of vertices into `out`: loads and normalises them, runs every
-/// light through its specialised loop and writes the colours. Returns `false`, writing
+/// Evaluates one block of vertices into `out`: reads them (in place, or copied where they
+/// must be padded or normalised), runs every light through its specialised loop and
+/// writes the colours. Returns `false`, writing
 /// nothing, when a coordinate is too large (or NaN) for f32: the caller then uses the
 /// f64 reference.
 ///
@@ -659,12 +660,14 @@ struct Block {
     n: [[f32; BLOCK]; 3],
 }
 
+/// x, y and z of one block's positions or normals, borrowed.
+type BlockAxes<'a> = [&'a [f32; BLOCK]; 3];
+
 /// The arrays of one block as the loops read them: borrowed from the caller's vertices
 /// where a whole block is there as given, else from [`Block`]'s copies.
-#[derive(Clone, Copy)]
 struct BlockView<'a> {
-    p: [&'a [f32; BLOCK]; 3],
-    n: [&'a [f32; BLOCK]; 3],
+    p: BlockAxes<'a>,
+    n: BlockAxes<'a>,
     /// Unit vector to the eye (local viewer only); NaN where undefined (vertex at the eye),
     /// which makes every specular test below fail.
     to_eye: &'a [[f32; BLOCK]; 3],
@@ -682,15 +685,14 @@ impl Block {
     /// reading them is their first touch), otherwise copied in, normalised and
     /// zero-padded. `None` only where the arrays are shorter than `start + count`.
     #[inline(always)]
-    #[allow(clippy::type_complexity)]
     fn positions_and_normals<'a>(
         &'a mut self,
         vertices: &VertexBatch<'a>,
         start: usize,
         count: usize,
         normalize: bool,
-    ) -> Option<([&'a [f32; BLOCK]; 3], [&'a [f32; BLOCK]; 3])> {
-        let in_place = |arrays: &[&'a [f32]; 3]| -> Option<[&'a [f32; BLOCK]; 3]> {
+    ) -> Option<(BlockAxes<'a>, BlockAxes<'a>)> {
+        let in_place = |arrays: &[&'a [f32]; 3]| -> Option<BlockAxes<'a>> {
             Some([
                 whole_block(arrays[0], start)?,
                 whole_block(arrays[1], start)?,
@@ -755,7 +757,7 @@ fn normalize_all(n: &mut [[f32; BLOCK]; 3]) {
 /// infinity: an integer maximum, which vectorises (a float maximum that keeps NaN does
 /// not), catches NaN too.
 #[inline(always)]
-fn coordinates_are_safe(p: [&[f32; BLOCK]; 3], n: [&[f32; BLOCK]; 3]) -> bool {
+fn coordinates_are_safe(p: BlockAxes<'_>, n: BlockAxes<'_>) -> bool {
     let mut max = 0u32;
     for axis in p.iter().chain(&n) {
         for &x in axis.iter() {
@@ -767,7 +769,7 @@ fn coordinates_are_safe(p: [&[f32; BLOCK]; 3], n: [&[f32; BLOCK]; 3]) -> bool {
 
 /// The unit vectors from the positions `p` to the eye at the origin, into `to_eye`.
 #[inline(always)]
-fn compute_to_eye(p: [&[f32; BLOCK]; 3], to_eye: &mut [[f32; BLOCK]; 3]) {
+fn compute_to_eye(p: BlockAxes<'_>, to_eye: &mut [[f32; BLOCK]; 3]) {
     let [px, py, pz] = p;
     let [ex, ey, ez] = to_eye;
     for i in 0..BLOCK {

@@ -91,6 +91,8 @@ fn far_corner(mode: u32, indices: &[u32]) -> String {
 }
 
 /// Four vertices at `positions` with normals, drawn by `indices` in glTF primitive `mode`.
+/// The accessor's `min`/`max` stay [-1, 1] whatever the positions: phong takes bounds
+/// and the finiteness check from the vertices themselves, never from these claims.
 fn with_positions(positions: [[f32; 3]; 4], mode: u32, indices: &[u32]) -> String {
     let normals = [[0., 0., 1.]; 4];
     let mut bytes: Vec<u8> = positions
