@@ -232,7 +232,13 @@ pub(crate) fn load_images(
 ) -> Vec<Image> {
     let mut remaining = limits.max_total_image_texels;
     let images: Vec<gltf::Image<'_>> = document.images().collect();
-    let window = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    // Asking for the core count reads cgroup files (some 50 us, a tenth of a small
+    // file's import), so only when there is more than one image to share out.
+    let window = if images.len() > 1 {
+        std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+    } else {
+        1
+    };
     let mut out = Vec::with_capacity(images.len());
     for chunk in images.chunks(window) {
         // Sources and sizes in file order, each image's limit what is left of the total.
