@@ -32,6 +32,9 @@ pub const DRAW_EMISSIVE_TEXTURE: u32 = 8;
 pub const DRAW_MR_TEXTURE: u32 = 16;
 /// `Draw.flags`: the mesh has vertex colours.
 pub const DRAW_VERTEX_COLORS: u32 = 32;
+/// `Draw.flags`: the draw reaches the shadow plane, so its fragments lying on the plane
+/// (within `Frame.plane_tolerance`) receive the shadows there.
+pub const DRAW_ON_SHADOW_PLANE: u32 = 64;
 
 /// WGSL `Light`.
 #[repr(C)]
@@ -235,8 +238,10 @@ pub struct GpuFrame {
     pub light_count: u32,
     /// Number of shadow mask slots in use.
     pub shadow_count: u32,
+    /// Distance from the shadow plane within which a fragment lies on it.
+    pub plane_tolerance: f32,
     /// Padding.
-    pub pad: [u32; 2],
+    pub pad: u32,
 }
 const _: () = assert!(size_of::<GpuFrame>() == 144);
 
@@ -300,8 +305,10 @@ pub struct GpuShadowPass {
     pub plane: [f32; 4],
     /// Point light height above the plane, `f32::MAX` for directional lights.
     pub light_height: f32,
+    /// Only points at least this high above the plane cast (those lying on it do not).
+    pub min_height: f32,
     /// Padding.
-    pub pad: [f32; 3],
+    pub pad: [f32; 2],
 }
 const _: () = assert!(size_of::<GpuShadowPass>() == 112);
 

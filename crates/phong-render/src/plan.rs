@@ -11,8 +11,8 @@ use crate::camera::{View, bounding_radius};
 use crate::error::RenderError;
 use crate::gpu_types::{
     DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE,
-    DRAW_VERTEX_COLORS, GpuDraw, GpuLight, GpuMaterial, GpuShadowPass, IDENTITY_UV, mat3_columns,
-    mat4,
+    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuLight, GpuMaterial, GpuShadowPass,
+    IDENTITY_UV, mat3_columns, mat4,
 };
 use crate::settings::{MAX_SHADOW_LIGHTS, RenderSettings, Shading};
 
@@ -46,6 +46,9 @@ pub struct Specialization {
     pub has_gltf_falloff: bool,
     /// Some material has a texture.
     pub has_textures: bool,
+    /// Some draw reaches the shadow plane of a frame with shadows (its fragments on the
+    /// plane receive them).
+    pub plane_receivers: bool,
 }
 
 impl Specialization {
@@ -60,6 +63,7 @@ impl Specialization {
             has_specular: true,
             has_gltf_falloff: true,
             has_textures: true,
+            plane_receivers: true,
             ..self
         }
     }
@@ -83,6 +87,7 @@ impl Specialization {
             ("HAS_SPECULAR", b(self.has_specular)),
             ("HAS_GLTF_FALLOFF", b(self.has_gltf_falloff)),
             ("HAS_TEXTURES", b(self.has_textures)),
+            ("PLANE_RECEIVERS", b(self.plane_receivers)),
         ]
     }
 }
@@ -219,6 +224,8 @@ pub struct FramePlan {
     pub shadows: Vec<ShadowPlan>,
     /// The normalised shadow plane, oriented so that its normal is the scene's up side.
     pub plane: DVec4,
+    /// How far from the plane a point still lies on it ([`plane_tolerance`]).
+    pub plane_tolerance: f32,
     /// Pipeline features.
     pub specialization: Specialization,
     /// Light entries skipped by culling, summed over draws.
@@ -324,6 +331,7 @@ pub fn plan_frame(
 
     // Shadows: the brightest lights at the scene's centre first.
     let origin = scene.bounds.center().as_dvec3();
+    let tolerance = plane_tolerance(&scene.bounds, plane);
     let mut shadows = Vec::new();
     let mut slots: Vec<Option<u32>> = vec![None; enabled.len()];
     if settings.shadows {
@@ -350,7 +358,7 @@ pub fn plan_frame(
                     shadows.push(ShadowPlan {
                         light: k,
                         slot,
-                        uniform: shadow_uniform(&shadow, origin, clip_from_world),
+                        uniform: shadow_uniform(&shadow, origin, clip_from_world, tolerance),
                     });
                 }
                 Err(ShadowError::LightInPlane { .. }) => warnings.push(format!(
@@ -396,6 +404,7 @@ pub fn plan_frame(
         has_specular: false,
         has_gltf_falloff: enabled.iter().any(|(_, l)| !l.falloff.is_gl()),
         has_textures: false,
+        plane_receivers: false,
     };
     let any_light_specular = enabled
         .iter()
@@ -451,7 +460,7 @@ pub fn plan_frame(
                 }
             }
             let light_count = light_indices.len() as u32 - light_offset;
-            let (uniform, is_blended, double_sided) = draw_uniform(
+            let (mut uniform, is_blended, double_sided) = draw_uniform(
                 scene,
                 material,
                 primitive.colors.is_some(),
@@ -462,6 +471,14 @@ pub fn plan_frame(
                 &mut spec,
                 any_light_specular,
             );
+            // Fragments of this draw may lie on the plane: they receive its shadows.
+            let height = plane.truncate().dot(sphere.center.as_dvec3()) + plane.w;
+            if !shadows.is_empty()
+                && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance)
+            {
+                uniform.flags |= DRAW_ON_SHADOW_PLANE;
+                spec.plane_receivers = true;
+            }
             let plan = DrawPlan {
                 instance: instance_index,
                 primitive: primitive_index,
@@ -512,6 +529,7 @@ pub fn plan_frame(
         ground,
         shadows,
         plane,
+        plane_tolerance: tolerance,
         specialization: spec,
         culled_light_draws,
         warnings,
@@ -534,6 +552,22 @@ fn attenuation_at(light: &Light, x: DVec3) -> f64 {
     }
 }
 
+/// How far from the shadow plane (normalised) a point of a scene with `bounds` still lies
+/// on it, for receiving shadows there and casting none: a ten-thousandth of the scene's
+/// size (a floor modelled a little off the plane under the scene's lowest point is on
+/// it), or the rounding of f32 coordinates of that magnitude where larger, but at most a
+/// hundredth of the size. Zero for an empty or point-sized scene.
+#[must_use]
+pub fn plane_tolerance(bounds: &phong_scene::Bounds, plane: DVec4) -> f32 {
+    if bounds.is_empty() {
+        return 0.0;
+    }
+    let size = f64::from((bounds.max - bounds.min).length());
+    let magnitude = f64::from(bounds.min.abs().max(bounds.max.abs()).max_element()) + plane.w.abs();
+    let rounding = 16.0 * f64::from(f32::EPSILON) * magnitude;
+    rounding.min(1e-2 * size).max(1e-4 * size) as f32
+}
+
 /// The plane normalised (unit normal), or an error naming what is wrong.
 fn normalized_plane(plane: DVec4) -> Result<DVec4, RenderError> {
     let bad = |reason: &str| RenderError::ShadowPlane {
@@ -552,7 +586,12 @@ fn normalized_plane(plane: DVec4) -> Result<DVec4, RenderError> {
 
 /// The shadow pass uniform of one light: the rebased matrix combined with the camera in
 /// f64, so that f32 keeps the precision of coordinates near the scene's centre.
-fn shadow_uniform(shadow: &PlanarShadow, origin: DVec3, clip_from_world: DMat4) -> GpuShadowPass {
+fn shadow_uniform(
+    shadow: &PlanarShadow,
+    origin: DVec3,
+    clip_from_world: DMat4,
+    min_height: f32,
+) -> GpuShadowPass {
     let clip_from_rebased =
         clip_from_world * DMat4::from_translation(origin) * shadow.matrix_about(origin);
     let plane = shadow.plane();
@@ -568,7 +607,8 @@ fn shadow_uniform(shadow: &PlanarShadow, origin: DVec3, clip_from_world: DMat4) 
         origin: origin.as_vec3().extend(1.0).to_array(),
         plane: rebased_plane.as_vec4().to_array(),
         light_height,
-        pad: [0.0; 3],
+        min_height,
+        pad: [0.0; 2],
     }
 }
 
@@ -753,6 +793,22 @@ fn ground_plan(
 mod tests {
     use super::*;
     use glam::{Vec3, Vec4};
+
+    /// A ten-thousandth of the scene's size; the rounding of f32 coordinates far from the
+    /// origin, up to a hundredth of the size; nothing for an empty scene.
+    #[test]
+    fn plane_tolerance_follows_size_and_coordinates() {
+        let bounds = |min: Vec3, max: Vec3| phong_scene::Bounds { min, max };
+        let plane = DVec4::new(0.0, 1.0, 0.0, 0.0);
+        let unit = plane_tolerance(&bounds(Vec3::ZERO, Vec3::new(3.0, 4.0, 0.0)), plane);
+        assert!((unit - 5e-4).abs() < 1e-9, "{unit}");
+        let far = bounds(Vec3::splat(1e4), Vec3::splat(1e4) + Vec3::new(3.0, 4.0, 0.0));
+        let rounding = 16.0 * f32::EPSILON * (1e4 + 4.0);
+        assert!((plane_tolerance(&far, plane) - rounding).abs() < 1e-6);
+        let very_far = bounds(Vec3::splat(1e6), Vec3::splat(1e6) + Vec3::new(3.0, 4.0, 0.0));
+        assert!((plane_tolerance(&very_far, plane) - 5e-2).abs() < 1e-6);
+        assert_eq!(plane_tolerance(&phong_scene::Bounds::EMPTY, plane), 0.0);
+    }
 
     fn point_light(position: Vec3) -> Light {
         Light {

@@ -397,7 +397,11 @@ impl Renderer {
                     depth_write_enabled: Some(!key.blended),
                     depth_compare: Some(wgpu::CompareFunction::Less),
                     stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
+                    bias: if key.is_ground {
+                        GROUND_DEPTH_BIAS
+                    } else {
+                        wgpu::DepthBiasState::default()
+                    },
                 }),
                 multisample: wgpu::MultisampleState {
                     count: key.samples,
@@ -706,7 +710,8 @@ impl Renderer {
             ground_plane: plane(plan.plane),
             light_count: plan.lights.len() as u32,
             shadow_count: plan.shadows.len() as u32,
-            pad: [0; 2],
+            plane_tolerance: plan.plane_tolerance,
+            pad: 0,
         };
         let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong frame"),
@@ -1052,6 +1057,16 @@ impl Renderer {
         })
     }
 }
+
+/// Pushes the ground a little behind whatever lies in its plane, so that a floor of the
+/// scene's own (usually at the bottom of the bounds, where the ground goes) always wins
+/// the depth test instead of z-fighting with it: a few steps of the depth format's
+/// precision, more at grazing angles.
+const GROUND_DEPTH_BIAS: wgpu::DepthBiasState = wgpu::DepthBiasState {
+    constant: 8,
+    slope_scale: 2.0,
+    clamp: 0.0,
+};
 
 /// The colour write mask of mask channel `channel` (0 to 3).
 fn channel_writes(channel: u32) -> wgpu::ColorWrites {

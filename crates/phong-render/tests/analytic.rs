@@ -808,6 +808,203 @@ fn shadows_match_the_cpu_projection() {
     );
 }
 
+/// A floor of the scene's own lying on the shadow plane (here 1e-4 above it, within the
+/// plane's tolerance) shows the shadows as the ground does, in both shading modes: every
+/// floor pixel away from the outline is within 1/255 of the reference lit without the
+/// light's direct terms inside the projected square and with them outside; and the floor
+/// itself casts nothing.
+#[test]
+fn a_floor_on_the_shadow_plane_receives_the_shadows() {
+    let Some(ctx) = context() else { return };
+    let light = Light {
+        position: Vec4::new(0.5, 0.3, 2.0, 1.0),
+        diffuse: Vec4::new(0.8, 0.8, 0.8, 1.0),
+        specular: Vec4::new(0.5, 0.5, 0.5, 1.0),
+        ambient: Vec4::new(0.1, 0.1, 0.1, 1.0),
+        ..Light::gl_default(1)
+    };
+    let floor_z = 1e-4f32;
+    let (x, y, z, half) = (-0.35, -0.2, 0.8, 0.15);
+    let mut caster = quad(z, half, 1, 1);
+    for p in &mut caster.positions {
+        p[0] += x;
+        p[1] += y;
+    }
+    let floor = || quad(floor_z, 1.0, 4, 0);
+    let materials = || vec![material(plastic(), true), material(plastic(), true)];
+    let s = scene(vec![floor(), caster], materials(), vec![light]);
+    let tolerance = phong_render::plan::plane_tolerance(&s.bounds, s.shadow_plane);
+    assert!(
+        tolerance > floor_z,
+        "tolerance {tolerance} does not cover the floor's {floor_z}"
+    );
+    let view = top_view(false);
+    let shadow = PlanarShadow::new(s.shadow_plane, light.position.as_dvec4()).expect("above");
+    let in_shadow = |p: DVec3| {
+        let [lo, hi] = [(-1.0, -1.0), (1.0, 1.0)].map(|(a, b)| {
+            shadow
+                .project(DVec3::new(
+                    f64::from(x) + a * f64::from(half),
+                    f64::from(y) + b * f64::from(half),
+                    f64::from(z),
+                ))
+                .expect("casts")
+        });
+        p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y
+    };
+    let lit = eye_lighting(
+        &[light],
+        Materials::both(plastic()),
+        LightModel::GL_DEFAULT,
+        &view,
+    );
+    let unlit_light = Light {
+        diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        ..light
+    };
+    let shadowed = eye_lighting(
+        &[unlit_light],
+        Materials::both(plastic()),
+        LightModel::GL_DEFAULT,
+        &view,
+    );
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    for shading in [Shading::Fragment, Shading::Vertex] {
+        let with_shadows = RenderSettings {
+            shadows: true,
+            ..settings(shading, LightModel::GL_DEFAULT)
+        };
+        let (image, report) = off
+            .render_view(&s, &view, &with_shadows, SIZE, SIZE)
+            .expect("render");
+        assert_eq!(report.shadow_lights, 1);
+        let (mut dark, mut edge, mut worst) = (0, 0, 0.0f64);
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let p = pixel_point(&view, i, j, f64::from(floor_z));
+                let on_caster = (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
+                    && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04;
+                let near_edge = [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
+                    .iter()
+                    .any(|(a, b)| {
+                        in_shadow(p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE)))
+                            != in_shadow(p)
+                    });
+                if on_caster || near_edge {
+                    edge += usize::from(near_edge && !on_caster);
+                    continue;
+                }
+                let expected = if in_shadow(p) {
+                    dark += 1;
+                    reference_at(&shadowed, &view, p, DVec3::Z, false)
+                } else {
+                    reference_at(&lit, &view, p, DVec3::Z, false)
+                };
+                let observed = image.get_pixel(i, j).0;
+                for c in 0..3 {
+                    worst = worst.max((f64::from(observed[c]) - expected[c]).abs());
+                }
+            }
+        }
+        eprintln!(
+            "{shading:?}: {dark} floor pixels in shadow, {edge} on the outline left out, worst {worst}"
+        );
+        assert!(dark > 40, "{shading:?}: only {dark} shadowed floor pixels");
+        assert!(
+            worst <= 1.0,
+            "{shading:?}: a floor pixel is {worst}/255 off the reference"
+        );
+    }
+
+    // The floor alone casts nothing onto itself.
+    let alone = scene(vec![floor()], materials(), vec![light]);
+    off.gpu_scene = off.renderer.upload(&off.ctx, &alone).expect("upload");
+    let base = settings(Shading::Fragment, LightModel::GL_DEFAULT);
+    let (with, _) = off
+        .render_view(
+            &alone,
+            &view,
+            &RenderSettings {
+                shadows: true,
+                ..base
+            },
+            SIZE,
+            SIZE,
+        )
+        .expect("render");
+    let (without, _) = off
+        .render_view(&alone, &view, &base, SIZE, SIZE)
+        .expect("render");
+    let differing = with
+        .pixels()
+        .zip(without.pixels())
+        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(u, v)| u.abs_diff(v) > 1))
+        .count();
+    assert_eq!(
+        differing, 0,
+        "the floor shadowed itself in {differing} pixels"
+    );
+}
+
+/// The ground never shows through a floor of the scene's own lying exactly in its
+/// plane (z-fighting): seen at an angle, every pixel the floor covers is the same with
+/// and without the ground.
+#[test]
+fn the_ground_stays_behind_a_floor_in_its_plane() {
+    let Some(ctx) = context() else { return };
+    let light = Light {
+        position: Vec4::new(0.5, 0.3, 2.0, 1.0),
+        ..Light::gl_default(1)
+    };
+    let s = scene(
+        vec![quad(0.0, 1.0, 7, 0)],
+        vec![material(plastic(), true)],
+        vec![light],
+    );
+    let eye = Vec3::new(0.4, -2.6, 0.9);
+    let view = View {
+        view_from_world: glam::camera::rh::view::look_at_mat4(eye, Vec3::ZERO, Vec3::Z),
+        clip_from_view: glam::camera::rh::proj::directx::perspective(0.8, 1.0, 0.1, 100.0),
+        eye,
+        orthographic: false,
+    };
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let base = RenderSettings {
+        ground_scale: 40.0,
+        ..settings(Shading::Fragment, LightModel::GL_DEFAULT)
+    };
+    let size = 2 * SIZE;
+    let (without, _) = off
+        .render_view(&s, &view, &base, size, size)
+        .expect("render");
+    let (with, _) = off
+        .render_view(
+            &s,
+            &view,
+            &RenderSettings {
+                show_ground: true,
+                ..base
+            },
+            size,
+            size,
+        )
+        .expect("render");
+    let (mut covered, mut differing) = (0, 0);
+    for (a, b) in without.pixels().zip(with.pixels()) {
+        if a.0[3] == 0 {
+            continue; // background: the floor does not cover it
+        }
+        covered += 1;
+        differing += usize::from(a.0.iter().zip(b.0).any(|(u, v)| u.abs_diff(v) > 1));
+    }
+    assert!(covered > 2000, "the floor covers only {covered} pixels");
+    assert_eq!(
+        differing, 0,
+        "the ground shows through the floor in {differing} of {covered} pixels"
+    );
+}
+
 /// The red channel of the unshadowed ground at `p` (GL default light model, the
 /// renderer's ground material), 8-bit sRGB.
 fn ground_lit(light: &Light, p: DVec3, view: &View) -> f64 {

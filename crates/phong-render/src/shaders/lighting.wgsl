@@ -75,7 +75,8 @@ struct Frame {
     ground_plane: vec4f,
     light_count: u32,
     shadow_count: u32,
-    _pad0: u32,
+    // Fragments within this distance of the plane lie on it (they receive its shadows).
+    plane_tolerance: f32,
     _pad1: u32,
 }
 

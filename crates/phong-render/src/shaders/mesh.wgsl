@@ -8,6 +8,7 @@ const DRAW_BASE_TEXTURE: u32 = 4u;
 const DRAW_EMISSIVE_TEXTURE: u32 = 8u;
 const DRAW_MR_TEXTURE: u32 = 16u;
 const DRAW_VERTEX_COLORS: u32 = 32u;
+const DRAW_ON_SHADOW_PLANE: u32 = 64u;
 
 struct Draw {
     world_from_local: mat4x4f,
@@ -37,6 +38,11 @@ struct Draw {
 // uniform buffers once per draw, the difference of most of the fragment shading time on
 // lavapipe. The unused pair is bound to small placeholders.
 override UNIFORM_LIGHTS: bool = false;
+
+// Some draw reaches the shadow plane of a frame with shadows: its fragments that lie on
+// the plane (a floor of the scene's own, say) read the shadow masks as the ground does,
+// and are lit per fragment to do so in per-vertex mode too.
+override PLANE_RECEIVERS: bool = false;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
@@ -117,8 +123,9 @@ fn shadow_coverage(slot: i32, pixel: vec2u) -> f32 {
 }
 
 // emission (unless an emissive texture adds it later) + global ambient * ambient + the
-// sum over the draw's lights; unclamped.
-fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u) -> Side {
+// sum over the draw's lights; unclamped. On the shadow plane (`on_plane`) a light's
+// direct terms are scaled by the share of the pixel outside its shadow.
+fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bool) -> Side {
     var primary = material.ambient.rgb * frame.global_ambient.rgb;
     if (draw.flags & DRAW_EMISSIVE_TEXTURE) == 0u {
         primary += material.emission.rgb;
@@ -128,7 +135,7 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u) -> Side {
     for (var k = 0u; k < draw.light_count; k++) {
         let light = draw_light(k);
         var direct = 1.0;
-        if IS_GROUND {
+        if on_plane {
             direct = 1.0 - shadow_coverage(light.shadow_slot, pixel);
         }
         let c = light_side(light, material, p, n, to_eye, direct);
@@ -161,12 +168,12 @@ fn vs_main(in: VertexIn) -> VertexOut {
     out.color = in.color;
     if !PER_FRAGMENT && !IS_GROUND {
         let front_material = colored(draw.front, in.color);
-        let front = shade_side(front_material, out.world_position, out.normal, vec2u(0u));
+        let front = shade_side(front_material, out.world_position, out.normal, vec2u(0u), false);
         out.front_primary = vec4f(clamp(front.primary, vec3f(0.0), vec3f(1.0)), front_material.diffuse.a);
         out.front_secondary = clamp(front.secondary, vec3f(0.0), vec3f(1.0));
         if TWO_SIDED {
             let back_material = colored(draw.back, in.color);
-            let back = shade_side(back_material, out.world_position, -out.normal, vec2u(0u));
+            let back = shade_side(back_material, out.world_position, -out.normal, vec2u(0u), false);
             out.back_primary = vec4f(clamp(back.primary, vec3f(0.0), vec3f(1.0)), back_material.diffuse.a);
             out.back_secondary = clamp(back.secondary, vec3f(0.0), vec3f(1.0));
         }
@@ -219,7 +226,12 @@ fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0)
     var secondary: vec3f;
     // GL_MODULATE: the lit primary colour times the base colour texel.
     var modulate = base_texel;
-    if PER_FRAGMENT || IS_GROUND {
+    var on_plane = IS_GROUND;
+    if !IS_GROUND && PLANE_RECEIVERS && (draw.flags & DRAW_ON_SHADOW_PLANE) != 0u {
+        let height = dot(frame.ground_plane.xyz, in.world_position) + frame.ground_plane.w;
+        on_plane = abs(height) <= frame.plane_tolerance;
+    }
+    if PER_FRAGMENT || on_plane {
         var material = draw.front;
         if back {
             material = draw.back;
@@ -236,7 +248,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0)
             material = colored(material, in.color);
         }
         let n = select(1.0, -1.0, back) * safe_normalize(in.normal);
-        let side = shade_side(material, in.world_position, n, vec2u(in.clip.xy));
+        let side = shade_side(material, in.world_position, n, vec2u(in.clip.xy), on_plane);
         primary = vec4f(clamp(side.primary, vec3f(0.0), vec3f(1.0)), material.diffuse.a);
         secondary = clamp(side.secondary, vec3f(0.0), vec3f(1.0));
     } else {

@@ -13,7 +13,9 @@ struct ShadowPass {
     plane: vec4f,
     // Height of a point light above the plane; a huge value for directional lights.
     light_height: f32,
-    _pad0: f32,
+    // Points lower than this lie on the plane and cast nothing (a floor of the scene's
+    // own would otherwise shadow itself).
+    min_height: f32,
     _pad1: f32,
     _pad2: f32,
 }
@@ -31,7 +33,8 @@ struct VertexIn {
 
 struct VertexOut {
     @builtin(position) clip: vec4f,
-    // Height of the casting point above the plane: only 0 <= h < light height casts.
+    // Height of the casting point above the plane: only min_height <= h < light height
+    // casts.
     @location(0) height: f32,
 }
 
@@ -47,9 +50,9 @@ fn vs_shadow(in: VertexIn) -> VertexOut {
 
 @fragment
 fn fs_shadow(in: VertexOut) -> @location(0) vec4f {
-    // Geometry below the plane casts nothing; above the light the projected homogeneous
-    // w is negative and the rasteriser's clipping has already removed it.
-    if in.height < 0.0 || in.height >= pass_.light_height {
+    // Geometry below or on the plane casts nothing; above the light the projected
+    // homogeneous w is negative and the rasteriser's clipping has already removed it.
+    if in.height < pass_.min_height || in.height >= pass_.light_height {
         discard;
     }
     return vec4f(1.0);
