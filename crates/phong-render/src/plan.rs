@@ -182,6 +182,8 @@ pub struct DrawPlan {
     pub alpha_mask: bool,
     /// The instance's transform flips the winding.
     pub flips_winding: bool,
+    /// It reaches the shadow plane of a frame with shadows (`DRAW_ON_SHADOW_PLANE`).
+    pub on_plane: bool,
 }
 
 /// One light's shadow pass.
@@ -473,9 +475,9 @@ pub fn plan_frame(
             );
             // Fragments of this draw may lie on the plane: they receive its shadows.
             let height = plane.truncate().dot(sphere.center.as_dvec3()) + plane.w;
-            if !shadows.is_empty()
-                && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance)
-            {
+            let on_plane = !shadows.is_empty()
+                && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance);
+            if on_plane {
                 uniform.flags |= DRAW_ON_SHADOW_PLANE;
                 spec.plane_receivers = true;
             }
@@ -488,6 +490,7 @@ pub fn plan_frame(
                 double_sided,
                 alpha_mask: uniform.flags & DRAW_ALPHA_MASK != 0,
                 flips_winding: instance.flips_winding,
+                on_plane,
             };
             let distance = sphere.center.distance_squared(eye);
             if is_blended {
@@ -802,10 +805,16 @@ mod tests {
         let plane = DVec4::new(0.0, 1.0, 0.0, 0.0);
         let unit = plane_tolerance(&bounds(Vec3::ZERO, Vec3::new(3.0, 4.0, 0.0)), plane);
         assert!((unit - 5e-4).abs() < 1e-9, "{unit}");
-        let far = bounds(Vec3::splat(1e4), Vec3::splat(1e4) + Vec3::new(3.0, 4.0, 0.0));
+        let far = bounds(
+            Vec3::splat(1e4),
+            Vec3::splat(1e4) + Vec3::new(3.0, 4.0, 0.0),
+        );
         let rounding = 16.0 * f32::EPSILON * (1e4 + 4.0);
         assert!((plane_tolerance(&far, plane) - rounding).abs() < 1e-6);
-        let very_far = bounds(Vec3::splat(1e6), Vec3::splat(1e6) + Vec3::new(3.0, 4.0, 0.0));
+        let very_far = bounds(
+            Vec3::splat(1e6),
+            Vec3::splat(1e6) + Vec3::new(3.0, 4.0, 0.0),
+        );
         assert!((plane_tolerance(&very_far, plane) - 5e-2).abs() < 1e-6);
         assert_eq!(plane_tolerance(&phong_scene::Bounds::EMPTY, plane), 0.0);
     }

@@ -763,11 +763,21 @@ impl Renderer {
         });
 
         // Pipelines first (they borrow self mutably).
+        // Only draws reaching the plane get the on-plane test: CPU drivers run both sides
+        // of a branch whose condition varies over the pixels, the shadow mask loads of
+        // every light included (5 % of 2CylinderEngine's frame when all had it).
         let draw_keys: Vec<MeshPipelineKey> = plan
             .draws
             .iter()
             .map(|d| MeshPipelineKey {
-                spec,
+                spec: if settings.specialize {
+                    Specialization {
+                        plane_receivers: d.on_plane,
+                        ..spec
+                    }
+                } else {
+                    spec
+                },
                 uniform_lights,
                 is_ground: false,
                 blended: d.blended,

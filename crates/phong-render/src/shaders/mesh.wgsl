@@ -114,9 +114,14 @@ fn colored(material: Material, color: vec4f) -> Material {
     return m;
 }
 
-fn shadow_coverage(slot: i32, pixel: vec2u) -> f32 {
+// The share of the pixel in the shadow of the light with mask slot `slot` (none: -1);
+// `first_layer` is the pixel's texel of layer 0 (slots 0 to 3), loaded once for all lights.
+fn shadow_coverage(slot: i32, pixel: vec2u, first_layer: vec4f) -> f32 {
     if slot < 0 {
         return 0.0;
+    }
+    if slot < 4 {
+        return first_layer[slot];
     }
     let texel = textureLoad(shadow_masks, pixel, slot / 4, 0);
     return texel[slot % 4];
@@ -132,11 +137,17 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
     }
     var specular = vec3f(0.0);
     let to_eye = to_eye_at(p);
+    // One load for the first four shadow-casting lights (CPU drivers run a branch's body
+    // for every pixel, so a load per light would cost every light).
+    var first_layer = vec4f(0.0);
+    if on_plane && frame.shadow_count > 0u {
+        first_layer = textureLoad(shadow_masks, pixel, 0, 0);
+    }
     for (var k = 0u; k < draw.light_count; k++) {
         let light = draw_light(k);
         var direct = 1.0;
         if on_plane {
-            direct = 1.0 - shadow_coverage(light.shadow_slot, pixel);
+            direct = 1.0 - shadow_coverage(light.shadow_slot, pixel, first_layer);
         }
         let c = light_side(light, material, p, n, to_eye, direct);
         primary += c.primary;
