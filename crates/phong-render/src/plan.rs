@@ -46,8 +46,8 @@ pub struct Specialization {
     pub has_gltf_falloff: bool,
     /// Some material has a texture.
     pub has_textures: bool,
-    /// Some draw reaches the shadow plane of a frame with shadows (its fragments on the
-    /// plane receive them).
+    /// Some draw of the frame (in a draw's pipeline key: that draw) reaches the shadow
+    /// plane of a frame with shadows; its fragments lying on the plane receive them.
     pub plane_receivers: bool,
 }
 

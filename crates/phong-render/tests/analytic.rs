@@ -655,6 +655,34 @@ fn per_fragment_sphere_matches_the_reference() {
     }
 }
 
+/// Whether `p` lies in the shadow that `shadow` casts of the square of half side `half`
+/// centred at (x, y) at height z, parallel to the plane z = 0 (its projection is a
+/// square: scaled by h / (h - z) about the light's foot).
+fn in_projected_square(
+    shadow: &PlanarShadow,
+    p: DVec3,
+    (x, y, z, half): (f32, f32, f32, f32),
+) -> bool {
+    let [lo, hi] = [(-1.0, -1.0), (1.0, 1.0)].map(|(a, b)| {
+        shadow
+            .project(DVec3::new(
+                f64::from(x) + a * f64::from(half),
+                f64::from(y) + b * f64::from(half),
+                f64::from(z),
+            ))
+            .expect("casts")
+    });
+    p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y
+}
+
+/// Whether a pixel's step from `p` (seen by `top_view`) crosses the outline of `inside`:
+/// there the coverage of a pixel may go either way.
+fn near_outline(p: DVec3, inside: impl Fn(DVec3) -> bool) -> bool {
+    [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
+        .iter()
+        .any(|(a, b)| inside(p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE))) != inside(p))
+}
+
 /// The shadow of a floating square equals its silhouette projected by phong-core's
 /// matrix; a caster above the light casts none; overlapping casters darken once.
 #[test]
@@ -683,15 +711,8 @@ fn shadows_match_the_cpu_projection() {
     let view = top_view(false);
     let shadow = PlanarShadow::new(DVec4::new(0.0, 0.0, 1.0, 0.0), light.position.as_dvec4())
         .expect("light above the plane");
-    // Inside the projected square (the projection of a square parallel to the plane is a
-    // square: scale h / (h - z) about the light's foot).
-    let in_shadow = |p: DVec3, x: f64, y: f64, z: f64, half: f64| {
-        let corners = [(-1.0, -1.0), (1.0, 1.0)].map(|(a, b)| {
-            shadow
-                .project(DVec3::new(x + a * half, y + b * half, z))
-                .expect("casts")
-        });
-        p.x > corners[0].x && p.x < corners[1].x && p.y > corners[0].y && p.y < corners[1].y
+    let in_shadow = |p: DVec3, x: f32, y: f32, z: f32, half: f32| {
+        in_projected_square(&shadow, p, (x, y, z, half))
     };
     let ground_pixel = |image: &image::RgbaImage, i: u32, j: u32| image.get_pixel(i, j).0[0];
 
@@ -716,7 +737,7 @@ fn shadows_match_the_cpu_projection() {
             if on_caster {
                 continue;
             }
-            let expected = in_shadow(p, f64::from(x), f64::from(y), f64::from(z), f64::from(half));
+            let expected = in_shadow(p, x, y, z, half);
             // Lit and shadowed ground differ by far more than 40/255 here.
             let unshadowed = ground_lit(&light, p, &view);
             let observed = f64::from(ground_pixel(&image, i, j));
@@ -725,15 +746,7 @@ fn shadows_match_the_cpu_projection() {
                 shadowed += 1;
             }
             if expected != is_dark {
-                // Within a pixel of the projected outline, coverage may go either way.
-                let near_edge = [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
-                    .iter()
-                    .any(|(a, b)| {
-                        let q = p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE));
-                        in_shadow(q, f64::from(x), f64::from(y), f64::from(z), f64::from(half))
-                            != expected
-                    });
-                if near_edge {
+                if near_outline(p, |q| in_shadow(q, x, y, z, half)) {
                     edge += 1;
                 } else {
                     wrong += 1;
@@ -840,18 +853,7 @@ fn a_floor_on_the_shadow_plane_receives_the_shadows() {
     );
     let view = top_view(false);
     let shadow = PlanarShadow::new(s.shadow_plane, light.position.as_dvec4()).expect("above");
-    let in_shadow = |p: DVec3| {
-        let [lo, hi] = [(-1.0, -1.0), (1.0, 1.0)].map(|(a, b)| {
-            shadow
-                .project(DVec3::new(
-                    f64::from(x) + a * f64::from(half),
-                    f64::from(y) + b * f64::from(half),
-                    f64::from(z),
-                ))
-                .expect("casts")
-        });
-        p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y
-    };
+    let in_shadow = |p: DVec3| in_projected_square(&shadow, p, (x, y, z, half));
     let lit = eye_lighting(
         &[light],
         Materials::both(plastic()),
@@ -885,12 +887,7 @@ fn a_floor_on_the_shadow_plane_receives_the_shadows() {
                 let p = pixel_point(&view, i, j, f64::from(floor_z));
                 let on_caster = (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
                     && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04;
-                let near_edge = [(-1.0, 0.0), (1.0, 0.0), (0.0, -1.0), (0.0, 1.0)]
-                    .iter()
-                    .any(|(a, b)| {
-                        in_shadow(p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE)))
-                            != in_shadow(p)
-                    });
+                let near_edge = near_outline(p, in_shadow);
                 if on_caster || near_edge {
                     edge += usize::from(near_edge && !on_caster);
                     continue;
