@@ -39,9 +39,9 @@ struct Draw {
 // lavapipe. The unused pair is bound to small placeholders.
 override UNIFORM_LIGHTS: bool = false;
 
-// Some draw reaches the shadow plane of a frame with shadows: its fragments that lie on
-// the plane (a floor of the scene's own, say) read the shadow masks as the ground does,
-// and are lit per fragment to do so in per-vertex mode too.
+// The draw reaches the shadow plane of a frame with shadows (set per draw's pipeline):
+// its fragments that lie on the plane (a floor of the scene's own, say) read the shadow
+// masks as the ground does, and are lit per fragment to do so in per-vertex mode too.
 override PLANE_RECEIVERS: bool = false;
 
 @group(0) @binding(0) var<uniform> frame: Frame;
