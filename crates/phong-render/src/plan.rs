@@ -182,8 +182,6 @@ pub struct DrawPlan {
     pub alpha_mask: bool,
     /// The instance's transform flips the winding.
     pub flips_winding: bool,
-    /// It reaches the shadow plane of a frame with shadows (`DRAW_ON_SHADOW_PLANE`).
-    pub on_plane: bool,
 }
 
 /// One light's shadow pass.
@@ -475,9 +473,9 @@ pub fn plan_frame(
             );
             // Fragments of this draw may lie on the plane: they receive its shadows.
             let height = plane.truncate().dot(sphere.center.as_dvec3()) + plane.w;
-            let on_plane = !shadows.is_empty()
-                && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance);
-            if on_plane {
+            if !shadows.is_empty()
+                && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance)
+            {
                 uniform.flags |= DRAW_ON_SHADOW_PLANE;
                 spec.plane_receivers = true;
             }
@@ -490,7 +488,6 @@ pub fn plan_frame(
                 double_sided,
                 alpha_mask: uniform.flags & DRAW_ALPHA_MASK != 0,
                 flips_winding: instance.flips_winding,
-                on_plane,
             };
             let distance = sphere.center.distance_squared(eye);
             if is_blended {
@@ -512,6 +509,8 @@ pub fn plan_frame(
         let ground_spec = Specialization {
             has_specular: has_specular(&settings.ground_material) && any_light_specular,
             has_textures: false,
+            // The ground reads the masks anyway (IS_GROUND).
+            plane_receivers: false,
             ..spec
         };
         Some(ground_plan(

@@ -10,8 +10,8 @@ use crate::camera::View;
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::{
-    DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE,
-    UniformLightCapacity, mat4, plane,
+    DRAW_ON_SHADOW_PLANE, DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex,
+    SHADOW_PASS_STRIDE, UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
 use crate::settings::{ColorOutput, LightBuffers, RenderSettings};
@@ -772,7 +772,7 @@ impl Renderer {
             .map(|d| MeshPipelineKey {
                 spec: if settings.specialize {
                     Specialization {
-                        plane_receivers: d.on_plane,
+                        plane_receivers: d.uniform.flags & DRAW_ON_SHADOW_PLANE != 0,
                         ..spec
                     }
                 } else {

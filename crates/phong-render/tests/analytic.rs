@@ -675,6 +675,26 @@ fn in_projected_square(
     p.x > lo.x && p.x < hi.x && p.y > lo.y && p.y < hi.y
 }
 
+/// Whether `p` is under the caster square of half side `half` at (x, y), with a margin
+/// for its antialiased edge (seen from above, the caster hides the plane there).
+fn under_caster(p: DVec3, (x, y, half): (f32, f32, f32)) -> bool {
+    (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
+        && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04
+}
+
+/// How many pixels of `a` that `counted` picks differ from `b`'s by more than 1 in a
+/// channel.
+fn pixels_differing(
+    a: &image::RgbaImage,
+    b: &image::RgbaImage,
+    counted: impl Fn(&image::Rgba<u8>) -> bool,
+) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(u, v)| counted(u) && u.0.iter().zip(v.0).any(|(c, d)| c.abs_diff(d) > 1))
+        .count()
+}
+
 /// Whether a pixel's step from `p` (seen by `top_view`) crosses the outline of `inside`:
 /// there the coverage of a pixel may go either way.
 fn near_outline(p: DVec3, inside: impl Fn(DVec3) -> bool) -> bool {
@@ -732,9 +752,7 @@ fn shadows_match_the_cpu_projection() {
     for j in 0..SIZE {
         for i in 0..SIZE {
             let p = pixel_point(&view, i, j, 0.0);
-            let on_caster = (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
-                && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04;
-            if on_caster {
+            if under_caster(p, (x, y, half)) {
                 continue;
             }
             let expected = in_shadow(p, x, y, z, half);
@@ -885,8 +903,7 @@ fn a_floor_on_the_shadow_plane_receives_the_shadows() {
         for j in 0..SIZE {
             for i in 0..SIZE {
                 let p = pixel_point(&view, i, j, f64::from(floor_z));
-                let on_caster = (p.x - f64::from(x)).abs() <= f64::from(half) + 0.04
-                    && (p.y - f64::from(y)).abs() <= f64::from(half) + 0.04;
+                let on_caster = under_caster(p, (x, y, half));
                 let near_edge = near_outline(p, in_shadow);
                 if on_caster || near_edge {
                     edge += usize::from(near_edge && !on_caster);
@@ -933,11 +950,7 @@ fn a_floor_on_the_shadow_plane_receives_the_shadows() {
     let (without, _) = off
         .render_view(&alone, &view, &base, SIZE, SIZE)
         .expect("render");
-    let differing = with
-        .pixels()
-        .zip(without.pixels())
-        .filter(|(a, b)| a.0.iter().zip(b.0).any(|(u, v)| u.abs_diff(v) > 1))
-        .count();
+    let differing = pixels_differing(&with, &without, |_| true);
     assert_eq!(
         differing, 0,
         "the floor shadowed itself in {differing} pixels"
@@ -987,14 +1000,10 @@ fn the_ground_stays_behind_a_floor_in_its_plane() {
             size,
         )
         .expect("render");
-    let (mut covered, mut differing) = (0, 0);
-    for (a, b) in without.pixels().zip(with.pixels()) {
-        if a.0[3] == 0 {
-            continue; // background: the floor does not cover it
-        }
-        covered += 1;
-        differing += usize::from(a.0.iter().zip(b.0).any(|(u, v)| u.abs_diff(v) > 1));
-    }
+    // Background pixels (alpha 0) are those the floor does not cover.
+    let on_floor = |p: &image::Rgba<u8>| p.0[3] != 0;
+    let covered = without.pixels().filter(|p| on_floor(p)).count();
+    let differing = pixels_differing(&without, &with, on_floor);
     assert!(covered > 2000, "the floor covers only {covered} pixels");
     assert_eq!(
         differing, 0,
