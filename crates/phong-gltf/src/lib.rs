@@ -1042,11 +1042,17 @@ impl UsedVertices {
 /// below `n` (those that are not mark nothing). One independent store per index: a bit
 /// set's read-modify-write of the same word by neighbouring indices was measured twice
 /// as slow.
+///
+/// Not inlined: inside `convert_primitive` the compiler kept the marks' pointer in a stack
+/// slot and reloaded it after every byte store (which might alias it), twice as slow as
+/// this function's own unrolled loop.
+#[inline(never)]
 fn mark_used(indices: &[u32], n: usize) -> (Vec<u8>, bool) {
     let mut marks = vec![0u8; n];
+    let slots = marks.as_mut_slice();
     let mut in_range = true;
     for &i in indices {
-        match marks.get_mut(i as usize) {
+        match slots.get_mut(i as usize) {
             Some(m) => *m = 1,
             None => in_range = false,
         }
