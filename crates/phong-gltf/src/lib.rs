@@ -126,12 +126,40 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 ];
 
 /// Imports a `.gltf` or `.glb` file; relative URIs resolve against its folder.
+///
+/// A large GLB (over a MiB after its JSON) has its JSON chunk read first and parsed while
+/// a second thread reads the whole file; the result is the same as [`import_slice`] of
+/// the file's bytes.
 pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
-    let bytes = source::read_file_bounded(path, options.limits.max_file_bytes)?;
+    let limit = options.limits.max_file_bytes;
     let base = path
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
-    import_slice(&bytes, Some(&base), options)
+    let Some(json_ahead) = source::read_glb_json_ahead(path, limit) else {
+        let bytes = source::read_file_bounded(path, limit)?;
+        return import_slice(&bytes, Some(&base), options);
+    };
+    let mut warnings = Vec::new();
+    let (bytes, parsed_ahead) = std::thread::scope(|scope| {
+        let reader = scope.spawn(|| source::read_file_bounded(path, limit));
+        let parsed = parse_json(&json_ahead, &mut warnings);
+        // A panic on the reader is a bug; re-raised here rather than hidden.
+        let bytes = reader
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (bytes, parsed)
+    });
+    let bytes = bytes?;
+    // The container's errors come first, as in `import_slice`.
+    let (json, blob) = source::split_glb(&bytes)?;
+    let document = if json == json_ahead.as_slice() {
+        parsed_ahead?
+    } else {
+        // The file changed between the two reads: the bytes read whole are the ones used.
+        warnings.clear();
+        parse_json(json, &mut warnings)?
+    };
+    import_document(&document, blob, warnings, Some(&base), options)
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
@@ -166,9 +194,29 @@ pub fn import_slice(
     base: Option<&Path>,
     options: &ImportOptions,
 ) -> Result<Import, ImportError> {
-    let mut report = ImportReport::default();
-    let (document, blob) = parse(bytes, &mut report.warnings)?;
-    let document = &document;
+    let mut warnings = Vec::new();
+    let (json, blob) = if bytes.starts_with(b"glTF") {
+        source::split_glb(bytes)?
+    } else {
+        (bytes, None)
+    };
+    let document = parse_json(json, &mut warnings)?;
+    import_document(&document, blob, warnings, base, options)
+}
+
+/// The import of a parsed document whose GLB binary chunk, if any, is `blob`; `warnings`
+/// are the parse's.
+fn import_document(
+    document: &gltf::Document,
+    blob: Option<&[u8]>,
+    warnings: Vec<String>,
+    base: Option<&Path>,
+    options: &ImportOptions,
+) -> Result<Import, ImportError> {
+    let mut report = ImportReport {
+        warnings,
+        ..ImportReport::default()
+    };
     let ignored: Vec<&str> = document
         .extensions_used()
         .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
@@ -446,24 +494,16 @@ fn convert_materials_and_meshes(
     converted
 }
 
-/// Parses the JSON (from a GLB's JSON chunk or the whole file) into a validated document
-/// and the GLB binary chunk. Animations and skins are dropped before the `gltf` crate
+/// Parses glTF JSON (a GLB's JSON chunk or a whole `.gltf` file) into a validated
+/// document. Animations and skins are dropped before the `gltf` crate
 /// sees them: phong draws the rest pose, and the crate rejects animation channels
 /// without a `node` (which KHR_animation_pointer allows).
-fn parse<'a>(
-    bytes: &'a [u8],
-    warnings: &mut Vec<String>,
-) -> Result<(gltf::Document, Option<&'a [u8]>), ImportError> {
-    let (json, blob) = if bytes.starts_with(b"glTF") {
-        source::split_glb(bytes)?
-    } else {
-        (bytes, None)
-    };
+fn parse_json(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::Document, ImportError> {
     let root = match clean_root(json) {
         Some(root) => root,
         None => fixed_root(json, warnings)?,
     };
-    validate_root(root).map(|document| (document, blob))
+    validate_root(root)
 }
 
 /// The typed root of glTF JSON that needs none of [`fixed_root`]'s repairs or checks (the
@@ -1336,6 +1376,24 @@ mod tests {
         } else {
             bytes.to_vec()
         }
+    }
+
+    /// The read-ahead of `import_file` takes a GLB with more than a MiB after its JSON
+    /// (2CylinderEngine, 1.8 MB) and gives its JSON chunk; a small GLB is read whole.
+    #[test]
+    fn large_glb_files_are_read_ahead_and_small_ones_whole() {
+        let Some(shared) = support::shared_dir("the read-ahead test on real models") else {
+            return;
+        };
+        let limit = Limits::default().max_file_bytes;
+        let large = shared.join("gltf/real/2CylinderEngine/2CylinderEngine.glb");
+        let json = source::read_glb_json_ahead(&large, limit).expect("read ahead");
+        assert_eq!(json, json_of(&std::fs::read(&large).expect("read")));
+        let small = shared.join("gltf/real/BoxTextured/glTF-Binary/BoxTextured.glb");
+        assert!(std::fs::metadata(&small).expect("small GLB").len() < 1 << 20);
+        assert_eq!(source::read_glb_json_ahead(&small, limit), None);
+        // Nor a file over the size limit, which the whole-file read then refuses.
+        assert_eq!(source::read_glb_json_ahead(&large, 1 << 20), None);
     }
 
     /// Where the direct typed parse takes a file, it gives the root the repairing path

@@ -40,6 +40,43 @@ pub(crate) fn read_file_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, Impo
     Ok(bytes)
 }
 
+/// GLB files with at least this many bytes after their JSON chunk have that rest read on
+/// a second thread while the JSON parses ([`crate::import_file`]): reading takes about
+/// 40 us per MB on the benchmark machine, starting a thread about 30 us.
+pub(crate) const READ_AHEAD_MIN_REST: u64 = 1 << 20;
+
+/// The JSON chunk of a GLB file, read on its own (the 20 bytes of file and chunk header,
+/// then the chunk), when the rest of the file is large enough to be worth reading while
+/// that JSON parses: at least [`READ_AHEAD_MIN_REST`] bytes. `None` for anything else
+/// (not a GLB, a header that does not hold, a small file, a read error): the caller then
+/// reads the whole file, and [`split_glb`] words what is wrong with it. Nothing here is
+/// trusted: the whole file is read and split again, and this chunk used only if it is
+/// the same bytes.
+pub(crate) fn read_glb_json_ahead(path: &Path, limit: u64) -> Option<Vec<u8>> {
+    let mut file = std::fs::File::open(path).ok()?;
+    let metadata = file.metadata().ok()?;
+    let file_len = metadata.len();
+    // Nothing is read from anything but a regular file large enough to qualify (a pipe
+    // would lose what is read here).
+    if !metadata.is_file() || file_len < 20 + READ_AHEAD_MIN_REST || file_len > limit {
+        return None;
+    }
+    let mut header = [0u8; 20];
+    file.read_exact(&mut header).ok()?;
+    let word = |at: usize| {
+        u32::from_le_bytes([header[at], header[at + 1], header[at + 2], header[at + 3]])
+    };
+    let json_len = u64::from(word(12));
+    let is_glb_with_json = &header[..4] == b"glTF" && word(16) == 0x4E4F_534A;
+    let rest = file_len.checked_sub(20 + json_len)?;
+    if !is_glb_with_json || rest < READ_AHEAD_MIN_REST {
+        return None;
+    }
+    let mut json = Vec::with_capacity(json_len as usize);
+    file.take(json_len).read_to_end(&mut json).ok()?;
+    (json.len() as u64 == json_len).then_some(json)
+}
+
 /// Splits a GLB container (glTF 2.0 binary, version 2) into its JSON chunk and optional
 /// BIN chunk, checking every length: the header's total against the bytes, each chunk
 /// against what remains, 4-byte alignment, JSON first, BIN (if any) second.
