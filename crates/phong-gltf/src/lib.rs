@@ -139,17 +139,20 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         let bytes = source::read_file_bounded(path, limit)?;
         return import_slice(&bytes, Some(&base), options);
     };
+    // One helper thread for the whole import: it reads the file while this thread
+    // parses, then shares the conversion (see `convert_materials_and_meshes`).
+    let Ok(helper) = rayon::ThreadPoolBuilder::new().num_threads(1).build() else {
+        let bytes = source::read_file_bounded(path, limit)?;
+        return import_slice(&bytes, Some(&base), options);
+    };
     let mut warnings = Vec::new();
-    let (bytes, parsed_ahead) = std::thread::scope(|scope| {
-        let reader = scope.spawn(|| source::read_file_bounded(path, limit));
-        let parsed = parse_json(&json_ahead, &mut warnings);
-        // A panic on the reader is a bug; re-raised here rather than hidden.
-        let bytes = reader
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-        (bytes, parsed)
+    let mut bytes = None;
+    let parsed_ahead = helper.in_place_scope(|scope| {
+        scope.spawn(|_| bytes = Some(source::read_file_bounded(path, limit)));
+        parse_json(&json_ahead, &mut warnings)
     });
-    let bytes = bytes?;
+    // The scope ran the read to its end (a panic there is re-raised by the scope).
+    let bytes = bytes.ok_or_else(|| ImportError::Parse("the file was not read".to_owned()))??;
     // The container's errors come first, as in `import_slice`.
     let (json, blob) = source::split_glb(&bytes)?;
     let document = if json == json_ahead.as_slice() {
@@ -159,7 +162,14 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         warnings.clear();
         parse_json(json, &mut warnings)?
     };
-    import_document(&document, blob, warnings, Some(&base), options)
+    import_document(
+        &document,
+        blob,
+        warnings,
+        Some(&base),
+        options,
+        Some(&helper),
+    )
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
@@ -201,17 +211,18 @@ pub fn import_slice(
         (bytes, None)
     };
     let document = parse_json(json, &mut warnings)?;
-    import_document(&document, blob, warnings, base, options)
+    import_document(&document, blob, warnings, base, options, None)
 }
 
 /// The import of a parsed document whose GLB binary chunk, if any, is `blob`; `warnings`
-/// are the parse's.
+/// are the parse's; `helper`, a thread already started for this import, if any.
 fn import_document(
     document: &gltf::Document,
     blob: Option<&[u8]>,
     warnings: Vec<String>,
     base: Option<&Path>,
     options: &ImportOptions,
+    helper: Option<&rayon::ThreadPool>,
 ) -> Result<Import, ImportError> {
     let mut report = ImportReport {
         warnings,
@@ -296,7 +307,7 @@ fn import_document(
             &mut placement_warnings,
         )?;
     }
-    let converted = convert_materials_and_meshes(document, &buffers, &scene, options);
+    let converted = convert_materials_and_meshes(document, &buffers, &scene, options, helper);
     scene.materials = converted.materials;
     report.warnings.extend(converted.warnings);
     report.warnings.extend(placement_warnings);
@@ -400,14 +411,15 @@ const PARALLEL_MIN_VERTICES: usize = 10_000;
 
 /// Maps the materials and converts the meshes, each mesh followed at once by the world
 /// bounds of its instances in `scene` (its vertices still in the cache). On large scenes
-/// a second thread maps the materials (their BRDF fits are pure arithmetic) and then
-/// takes meshes from the same counter as this thread, so that neither waits for the
-/// other; results and warnings are put back in file order.
+/// a second thread (`helper`, or one started here) maps the materials (their BRDF fits
+/// are pure arithmetic) and then takes meshes from the same counter as this thread, so
+/// that neither waits for the other; results and warnings are put back in file order.
 fn convert_materials_and_meshes(
     document: &gltf::Document,
     buffers: &accessor::Buffers<'_>,
     scene: &Scene,
     options: &ImportOptions,
+    helper: Option<&rayon::ThreadPool>,
 ) -> Converted {
     let map_materials = || {
         let mut warnings = Vec::new();
@@ -449,24 +461,30 @@ fn convert_materials_and_meshes(
         .filter_map(|p| p.get(&gltf::mesh::Semantic::Positions))
         .map(|a| a.count())
         .sum();
-    let ((materials, material_warnings), mut done) =
-        if vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1 {
-            std::thread::scope(|scope| {
-                let helper = scope.spawn(|| {
-                    let materials = map_materials();
-                    (materials, take_meshes())
-                });
-                let mut done = take_meshes();
-                // A panic on the helper is a bug; re-raised here rather than hidden.
-                let (materials, more) = helper
-                    .join()
-                    .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
-                done.extend(more);
-                (materials, done)
-            })
-        } else {
-            (map_materials(), take_meshes())
-        };
+    let parallel = vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1;
+    // A thread of this import's own when none was started for it (small files).
+    let started = (parallel && helper.is_none())
+        .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok())
+        .flatten();
+    let helper = if parallel {
+        helper.or(started.as_ref())
+    } else {
+        None
+    };
+    let ((materials, material_warnings), mut done) = match helper {
+        Some(helper) => {
+            let mut helped = None;
+            let mut done = helper.in_place_scope(|scope| {
+                scope.spawn(|_| helped = Some((map_materials(), take_meshes())));
+                take_meshes()
+            });
+            // The scope ran the helper's share to its end (and re-raises its panic).
+            let (materials, more) = helped.unwrap_or_else(|| (map_materials(), Vec::new()));
+            done.extend(more);
+            (materials, done)
+        }
+        None => (map_materials(), take_meshes()),
+    };
     done.sort_unstable_by_key(|(i, ..)| *i);
     let mut converted = Converted {
         materials,

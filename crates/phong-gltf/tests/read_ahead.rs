@@ -1,5 +1,5 @@
-//! `import_file` on large GLB files, whose JSON chunk is parsed while a second thread
-//! reads the whole file: the same scene, warnings and errors as `import_slice` of the
+//! `import_file` on large GLB files, whose JSON chunk is parsed while the import's
+//! helper thread reads the whole file: the same scene, warnings and errors as `import_slice` of the
 //! file's bytes, for well-formed files and for containers that lie about their lengths.
 
 use phong_gltf::{ImportOptions, import_file, import_slice};
