@@ -1,6 +1,7 @@
 //! One import in a fresh process, for timing imports the way the command line runs them
 //! (`phong inspect`, `convert` and `snapshot` import once and exit), where every page the
-//! import touches is new to the process.
+//! import touches is new to the process; or, given a count, that many imports in one
+//! process with their best and median times.
 //!
 //! In-process loops (the criterion benchmark) measure a warm allocator instead, and there
 //! `gltf::import` changes regime with what ran before it: glibc's adaptive mmap threshold
@@ -13,18 +14,22 @@
 //! hyperfine -N -w 5 -r 100 "target/release/examples/import_once none FILE" \
 //!   "target/release/examples/import_once gltf FILE" "target/release/examples/import_once phong FILE"
 //! ```
+//!
+//! Warm, with glibc's thresholds pinned so that both importers reuse their memory (one
+//! regime for both, whatever ran before), alternating the two:
+//!
+//! ```sh
+//! export GLIBC_TUNABLES=glibc.malloc.mmap_threshold=268435456:glibc.malloc.trim_threshold=1073741824
+//! for r in 1 2 3 4 5; do for i in gltf phong; do target/release/examples/import_once $i FILE 1000; done; done
+//! ```
 
 use std::path::Path;
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().collect();
-    let [_, which, file] = args.as_slice() else {
-        eprintln!("usage: import_once none|gltf|phong FILE");
-        return ExitCode::from(2);
-    };
-    let path = Path::new(file);
-    let result = match which.as_str() {
+/// One import of `path` by `which`, dropped at once.
+fn import(which: &str, path: &Path) -> Result<(), String> {
+    match which {
         "none" => Ok(()),
         "gltf" => gltf::import(path)
             .map(|imported| drop(std::hint::black_box(imported)))
@@ -33,12 +38,50 @@ fn main() -> ExitCode {
             .map(|imported| drop(std::hint::black_box(imported)))
             .map_err(|e| e.to_string()),
         other => Err(format!("unknown importer {other:?}: none, gltf or phong")),
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::FAILURE
-        }
     }
+}
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().collect();
+    let (which, file, count) = match args.as_slice() {
+        [_, which, file] => (which, file, None),
+        [_, which, file, count] => match count.parse::<usize>() {
+            Ok(n) if n > 0 => (which, file, Some(n)),
+            _ => {
+                eprintln!("error: the count {count:?} is not a positive whole number");
+                return ExitCode::from(2);
+            }
+        },
+        _ => {
+            eprintln!("usage: import_once none|gltf|phong FILE [COUNT]");
+            return ExitCode::from(2);
+        }
+    };
+    let path = Path::new(file);
+    let Some(count) = count else {
+        return match import(which, path) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    };
+    let mut times: Vec<Duration> = Vec::with_capacity(count);
+    for _ in 0..count {
+        let start = Instant::now();
+        if let Err(e) = import(which, path) {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+        times.push(start.elapsed());
+    }
+    times.sort_unstable();
+    let ms = |d: Duration| d.as_secs_f64() * 1e3;
+    println!(
+        "{which}: {count} imports, best {:.3} ms, median {:.3} ms",
+        ms(times[0]),
+        ms(times[count / 2])
+    );
+    ExitCode::SUCCESS
 }
