@@ -135,13 +135,16 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
     let base = path
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
-    let Some(json_ahead) = source::read_glb_json_ahead(path, limit) else {
-        let bytes = source::read_file_bounded(path, limit)?;
-        return import_slice(&bytes, Some(&base), options);
-    };
     // One helper thread for the whole import: it reads the file while this thread
     // parses, then shares the conversion (see `convert_materials_and_meshes`).
-    let Ok(helper) = rayon::ThreadPoolBuilder::new().num_threads(1).build() else {
+    let ahead = source::read_glb_json_ahead(path, limit).and_then(|json| {
+        let helper = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .ok()?;
+        Some((json, helper))
+    });
+    let Some((json_ahead, helper)) = ahead else {
         let bytes = source::read_file_bounded(path, limit)?;
         return import_slice(&bytes, Some(&base), options);
     };
