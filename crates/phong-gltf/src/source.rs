@@ -40,6 +40,12 @@ pub(crate) fn read_file_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, Impo
     Ok(bytes)
 }
 
+/// The chunk type of a GLB's JSON chunk ("JSON", little-endian).
+const GLB_JSON_CHUNK: u32 = 0x4E4F_534A;
+
+/// The chunk type of a GLB's binary chunk ("BIN\0", little-endian).
+const GLB_BIN_CHUNK: u32 = 0x004E_4942;
+
 /// GLB files with at least this many bytes after their JSON chunk have that rest read on
 /// a second thread while the JSON parses ([`crate::import_file`]): reading takes about
 /// 40 us per MB on the benchmark machine, starting a thread about 30 us.
@@ -67,7 +73,7 @@ pub(crate) fn read_glb_json_ahead(path: &Path, limit: u64) -> Option<Vec<u8>> {
         u32::from_le_bytes([header[at], header[at + 1], header[at + 2], header[at + 3]])
     };
     let json_len = u64::from(word(12));
-    let is_glb_with_json = &header[..4] == b"glTF" && word(16) == 0x4E4F_534A;
+    let is_glb_with_json = &header[..4] == b"glTF" && word(16) == GLB_JSON_CHUNK;
     let rest = file_len.checked_sub(20 + json_len)?;
     if !is_glb_with_json || rest < READ_AHEAD_MIN_REST {
         return None;
@@ -123,10 +129,10 @@ pub(crate) fn split_glb(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), ImportEr
             )));
         }
         match kind {
-            0x4E4F_534A if json.is_none() && at == 12 => json = Some(&bytes[start..end]),
+            GLB_JSON_CHUNK if json.is_none() && at == 12 => json = Some(&bytes[start..end]),
             // The BIN chunk, if any, is the second.
-            0x004E_4942 if chunk == 1 => bin = Some(&bytes[start..end]),
-            0x4E4F_534A | 0x004E_4942 => {
+            GLB_BIN_CHUNK if chunk == 1 => bin = Some(&bytes[start..end]),
+            GLB_JSON_CHUNK | GLB_BIN_CHUNK => {
                 return Err(bad(format!("unexpected or duplicate chunk at byte {at}")));
             }
             _ => {} // unknown chunk types are skipped, as the specification says
