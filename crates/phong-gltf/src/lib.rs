@@ -154,8 +154,8 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         scope.spawn(|_| bytes = Some(source::read_file_bounded(path, limit)));
         parse_json(&json_ahead, &mut warnings)
     });
-    // The scope ran the read to its end (a panic there is re-raised by the scope).
-    let bytes = bytes.ok_or_else(|| ImportError::Parse("the file was not read".to_owned()))??;
+    // `in_place_scope` returns only once its spawned read has run (re-raising its panic).
+    let bytes = bytes.expect("the scope ran the read")?;
     // The container's errors come first, as in `import_slice`.
     let (json, blob) = source::split_glb(&bytes)?;
     let document = if json == json_ahead.as_slice() {
@@ -466,14 +466,10 @@ fn convert_materials_and_meshes(
         .sum();
     let parallel = vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1;
     // A thread of this import's own when none was started for it (small files).
-    let started = (parallel && helper.is_none())
+    let own = (parallel && helper.is_none())
         .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok())
         .flatten();
-    let helper = if parallel {
-        helper.or(started.as_ref())
-    } else {
-        None
-    };
+    let helper = helper.or(own.as_ref()).filter(|_| parallel);
     let ((materials, material_warnings), mut done) = match helper {
         Some(helper) => {
             let mut helped = None;
@@ -481,8 +477,9 @@ fn convert_materials_and_meshes(
                 scope.spawn(|_| helped = Some((map_materials(), take_meshes())));
                 take_meshes()
             });
-            // The scope ran the helper's share to its end (and re-raises its panic).
-            let (materials, more) = helped.unwrap_or_else(|| (map_materials(), Vec::new()));
+            // `in_place_scope` returns only once the helper's share has run (re-raising
+            // its panic).
+            let (materials, more) = helped.expect("the scope ran the helper's share");
             done.extend(more);
             (materials, done)
         }
@@ -1110,10 +1107,9 @@ impl UsedVertices {
 #[inline(never)]
 fn mark_used(indices: &[u32], n: usize) -> (Vec<u8>, bool) {
     let mut marks = vec![0u8; n];
-    let slots = marks.as_mut_slice();
     let mut in_range = true;
     for &i in indices {
-        match slots.get_mut(i as usize) {
+        match marks.get_mut(i as usize) {
             Some(m) => *m = 1,
             None => in_range = false,
         }
