@@ -128,22 +128,16 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 /// Imports a `.gltf` or `.glb` file; relative URIs resolve against its folder.
 ///
 /// A large GLB (over a MiB after its JSON) has its JSON chunk read first and parsed while
-/// a second thread reads the whole file; the result is the same as [`import_slice`] of
-/// the file's bytes.
+/// a helper thread (one for the process, started by the first import that needs it)
+/// reads the whole file; the result is the same as [`import_slice`] of the file's bytes.
 pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
     let limit = options.limits.max_file_bytes;
     let base = path
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
-    // One helper thread for the whole import: it reads the file while this thread
-    // parses, then shares the conversion (see `convert_materials_and_meshes`).
-    let ahead = source::read_glb_json_ahead(path, limit).and_then(|json| {
-        let helper = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .ok()?;
-        Some((json, helper))
-    });
+    // The helper thread reads the file while this thread parses, then shares the
+    // conversion (see `convert_materials_and_meshes`).
+    let ahead = source::read_glb_json_ahead(path, limit).zip(helper_thread());
     let Some((json_ahead, helper)) = ahead else {
         let bytes = source::read_file_bounded(path, limit)?;
         return import_slice(&bytes, Some(&base), options);
@@ -165,14 +159,24 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         warnings.clear();
         parse_json(json, &mut warnings)?
     };
-    import_document(
-        &document,
-        blob,
-        warnings,
-        Some(&base),
-        options,
-        Some(&helper),
-    )
+    import_document(&document, blob, warnings, Some(&base), options)
+}
+
+/// The one thread imports share their work with: started by the first import that needs
+/// it and kept, parked, for the life of the process, since waking a parked thread costs a
+/// small part of what starting one does (measured in docs/PERFORMANCE.md). `None` where
+/// the system cannot start a thread; imports then run on the calling thread alone.
+fn helper_thread() -> Option<&'static rayon::ThreadPool> {
+    static HELPER: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    HELPER
+        .get_or_init(|| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .thread_name(|_| "phong-import".to_owned())
+                .build()
+                .ok()
+        })
+        .as_ref()
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
@@ -214,18 +218,17 @@ pub fn import_slice(
         (bytes, None)
     };
     let document = parse_json(json, &mut warnings)?;
-    import_document(&document, blob, warnings, base, options, None)
+    import_document(&document, blob, warnings, base, options)
 }
 
 /// The import of a parsed document whose GLB binary chunk, if any, is `blob`; `warnings`
-/// are the parse's; `helper`, a thread already started for this import, if any.
+/// are the parse's.
 fn import_document(
     document: &gltf::Document,
     blob: Option<&[u8]>,
     warnings: Vec<String>,
     base: Option<&Path>,
     options: &ImportOptions,
-    helper: Option<&rayon::ThreadPool>,
 ) -> Result<Import, ImportError> {
     let mut report = ImportReport {
         warnings,
@@ -310,7 +313,7 @@ fn import_document(
             &mut placement_warnings,
         )?;
     }
-    let converted = convert_materials_and_meshes(document, &buffers, &scene, options, helper);
+    let converted = convert_materials_and_meshes(document, &buffers, &scene, options);
     scene.materials = converted.materials;
     report.warnings.extend(converted.warnings);
     report.warnings.extend(placement_warnings);
@@ -408,13 +411,13 @@ struct Converted {
 }
 
 /// Scenes whose meshes have at least this many vertices in all, or that have several
-/// materials, share the conversion between two threads; smaller ones are not worth a
-/// thread's start (about 50 us on the 2-vCPU benchmark machine).
+/// materials, share the conversion with the helper thread; smaller ones are not worth
+/// waking it (about 20 us on the 2-vCPU benchmark machines).
 const PARALLEL_MIN_VERTICES: usize = 10_000;
 
 /// Maps the materials and converts the meshes, each mesh followed at once by the world
 /// bounds of its instances in `scene` (its vertices still in the cache). On large scenes
-/// a second thread (`helper`, or one started here) maps the materials (their BRDF fits
+/// the helper thread ([`helper_thread`]) maps the materials (their BRDF fits
 /// are pure arithmetic) and then takes meshes from the same counter as this thread, so
 /// that neither waits for the other; results and warnings are put back in file order.
 fn convert_materials_and_meshes(
@@ -422,7 +425,6 @@ fn convert_materials_and_meshes(
     buffers: &accessor::Buffers<'_>,
     scene: &Scene,
     options: &ImportOptions,
-    helper: Option<&rayon::ThreadPool>,
 ) -> Converted {
     let map_materials = || {
         let mut warnings = Vec::new();
@@ -465,11 +467,7 @@ fn convert_materials_and_meshes(
         .map(|a| a.count())
         .sum();
     let parallel = vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1;
-    // A thread of this import's own when none was started for it (small files).
-    let own = (parallel && helper.is_none())
-        .then(|| rayon::ThreadPoolBuilder::new().num_threads(1).build().ok())
-        .flatten();
-    let helper = helper.or(own.as_ref()).filter(|_| parallel);
+    let helper = helper_thread().filter(|_| parallel);
     let ((materials, material_warnings), mut done) = match helper {
         Some(helper) => {
             let mut helped = None;
@@ -998,32 +996,27 @@ fn convert_camera(
 
 /// The world bounds of the vertices `mesh` draws (`used`, per primitive) under every
 /// one of `instances`; `None` when they draw nothing. Each used vertex is transformed
-/// once per instance, not once per index.
+/// once per distinct linear part of the instances' transforms, not once per index nor
+/// once per instance: instances that differ only in translation (a wheel's bolts, an
+/// engine's valves) share the box of the rotated vertices, the translation added after.
+/// That box is the one translating each vertex would give, bit for bit: the translation
+/// is the transform's last addition, and rounding to nearest is monotonic.
 fn instances_bounds(mesh: &Mesh, used: &[UsedVertices], instances: &[&Instance]) -> Option<Bounds> {
     let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+    let mut rotated_boxes: Vec<([u32; 9], (glam::Vec3A, glam::Vec3A))> = Vec::new();
     for instance in instances {
         let world = glam::Affine3A::from_mat4(instance.world_from_local);
-        for (primitive, used) in mesh.primitives.iter().zip(used) {
-            let (l, h) = match used {
-                UsedVertices::All => transformed_box(&world, &primitive.positions),
-                UsedVertices::Some(mask) => {
-                    let (mut l, mut h) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
-                    for (p, _) in primitive
-                        .positions
-                        .iter()
-                        .zip(mask)
-                        .filter(|(_, m)| **m != 0)
-                    {
-                        let w = world.transform_point3a(glam::Vec3A::from_array(*p));
-                        l = l.min(w);
-                        h = h.max(w);
-                    }
-                    (l, h)
-                }
-            };
-            lo = lo.min(l);
-            hi = hi.max(h);
-        }
+        let key = world.matrix3.to_cols_array().map(f32::to_bits);
+        let (l, h) = match rotated_boxes.iter().find(|(k, _)| *k == key) {
+            Some(&(_, rotated)) => rotated,
+            None => {
+                let rotated = rotated_box(mesh, used, &world.matrix3);
+                rotated_boxes.push((key, rotated));
+                rotated
+            }
+        };
+        lo = lo.min(l + world.translation);
+        hi = hi.max(h + world.translation);
     }
     lo.cmple(hi).all().then(|| Bounds {
         min: lo.into(),
@@ -1031,23 +1024,48 @@ fn instances_bounds(mesh: &Mesh, used: &[UsedVertices], instances: &[&Instance])
     })
 }
 
-/// The box of `positions` under `world`, exactly as transforming each point with
-/// `Affine3A::transform_point3a` and taking the componentwise min and max would give it
-/// (the same products and sums in the same order), four points at a time in SIMD lanes.
-fn transformed_box(world: &glam::Affine3A, positions: &[[f32; 3]]) -> (glam::Vec3A, glam::Vec3A) {
-    let m = world.matrix3;
-    let t = world.translation;
+/// The box of the vertices `mesh` draws (`used`, per primitive) under the linear map `m`.
+fn rotated_box(mesh: &Mesh, used: &[UsedVertices], m: &glam::Mat3A) -> (glam::Vec3A, glam::Vec3A) {
+    let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+    for (primitive, used) in mesh.primitives.iter().zip(used) {
+        let (l, h) = match used {
+            UsedVertices::All => transformed_box(m, &primitive.positions),
+            UsedVertices::Some(mask) => {
+                let (mut l, mut h) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+                for (p, _) in primitive
+                    .positions
+                    .iter()
+                    .zip(mask)
+                    .filter(|(_, m)| **m != 0)
+                {
+                    let w = *m * glam::Vec3A::from_array(*p);
+                    l = l.min(w);
+                    h = h.max(w);
+                }
+                (l, h)
+            }
+        };
+        lo = lo.min(l);
+        hi = hi.max(h);
+    }
+    (lo, hi)
+}
+
+/// The box of `positions` under the linear map `m`, exactly as multiplying each point by
+/// `m` and taking the componentwise min and max would give it (the same products and sums
+/// in the same order), four points at a time in SIMD lanes.
+fn transformed_box(m: &glam::Mat3A, positions: &[[f32; 3]]) -> (glam::Vec3A, glam::Vec3A) {
     let (quads, rest) = positions.as_chunks::<4>();
     let (mut lo, mut hi) = ([Vec4::INFINITY; 3], [Vec4::NEG_INFINITY; 3]);
     let rows = [
-        (m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x),
-        (m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y),
-        (m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z),
+        (m.x_axis.x, m.y_axis.x, m.z_axis.x),
+        (m.x_axis.y, m.y_axis.y, m.z_axis.y),
+        (m.x_axis.z, m.y_axis.z, m.z_axis.z),
     ];
     for quad in quads {
         let (x, y, z) = lanes(quad);
-        for (axis, &(a, b, c, d)) in rows.iter().enumerate() {
-            let w = x * a + y * b + z * c + d;
+        for (axis, &(a, b, c)) in rows.iter().enumerate() {
+            let w = x * a + y * b + z * c;
             lo[axis] = lo[axis].min(w);
             hi[axis] = hi[axis].max(w);
         }
@@ -1063,7 +1081,7 @@ fn transformed_box(world: &glam::Affine3A, positions: &[[f32; 3]]) -> (glam::Vec
         hi[2].max_element(),
     );
     for p in rest {
-        let w = world.transform_point3a(glam::Vec3A::from_array(*p));
+        let w = *m * glam::Vec3A::from_array(*p);
         l = l.min(w);
         h = h.max(w);
     }
@@ -1493,10 +1511,11 @@ mod tests {
         (0..n).map(|_| [next(), next(), next()]).collect()
     }
 
-    /// The four-lane box equals the per-point `transform_point3a` box bit for bit, for a
-    /// count that leaves a remainder for the scalar tail.
+    /// The four-lane box of the rotated points, translated, equals the per-point
+    /// `transform_point3a` box bit for bit, for counts that leave a remainder for the
+    /// scalar tail: what lets instances that differ in translation share one box.
     #[test]
-    fn the_lane_box_equals_the_per_point_box() {
+    fn the_lane_box_translated_equals_the_per_point_box() {
         let world = glam::Affine3A::from_scale_rotation_translation(
             Vec3::new(2.5, -0.75, 1e3),
             Quat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0),
@@ -1504,7 +1523,8 @@ mod tests {
         );
         for n in [0, 1, 3, 4, 5, 1023] {
             let points = spread_points(n);
-            let (lo, hi) = transformed_box(&world, &points);
+            let (lo, hi) = transformed_box(&world.matrix3, &points);
+            let (lo, hi) = (lo + world.translation, hi + world.translation);
             let (mut l, mut h) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
             for p in &points {
                 let w = world.transform_point3a(glam::Vec3A::from_array(*p));
@@ -1544,6 +1564,62 @@ mod tests {
                 assert_eq!(*n, expected, "input {input:?}, shift {shift}");
             }
         }
+    }
+
+    /// Instances that share a rotation (and one that does not) get, through the shared
+    /// rotated box, the bounds that transforming every used vertex of every instance
+    /// gives, bit for bit, the unused vertex of a masked primitive left out.
+    #[test]
+    fn shared_rotation_boxes_give_the_per_vertex_bounds() {
+        let positions = spread_points(37);
+        let mut masked_indices: Vec<u32> = (0..37).collect();
+        masked_indices.retain(|&i| i != 5);
+        let mesh = Mesh {
+            name: None,
+            primitives: vec![
+                Primitive {
+                    positions: positions.clone(),
+                    indices: (0..36).collect(),
+                    ..Primitive::default()
+                },
+                Primitive {
+                    positions: positions.iter().map(|p| p.map(|c| c * 3.0)).collect(),
+                    indices: masked_indices,
+                    ..Primitive::default()
+                },
+            ],
+        };
+        let turn = Quat::from_euler(glam::EulerRot::XYZ, 0.7, 0.2, -1.3);
+        let instance = |rotation, translation| Instance {
+            node: 0,
+            name: None,
+            mesh: 0,
+            world_from_local: Mat4::from_rotation_translation(rotation, translation),
+            normal_matrix: Mat3::IDENTITY,
+            flips_winding: false,
+        };
+        let instances = [
+            instance(turn, Vec3::new(1e4, -3.5, 0.1)),
+            instance(Quat::IDENTITY, Vec3::new(-2.0, 0.0, 7.25)),
+            instance(turn, Vec3::new(-6e3, 1e-3, -0.0)),
+        ];
+        let used: Vec<UsedVertices> = mesh.primitives.iter().map(UsedVertices::of).collect();
+        assert!(matches!(used[1], UsedVertices::Some(_)));
+        let refs: Vec<&Instance> = instances.iter().collect();
+        let bounds = instances_bounds(&mesh, &used, &refs).expect("draws vertices");
+        let (mut lo, mut hi) = (glam::Vec3A::INFINITY, glam::Vec3A::NEG_INFINITY);
+        for instance in &instances {
+            let world = glam::Affine3A::from_mat4(instance.world_from_local);
+            for primitive in &mesh.primitives {
+                for &i in &primitive.indices {
+                    let p = glam::Vec3A::from_array(primitive.positions[i as usize]);
+                    let w = world.transform_point3a(p);
+                    lo = lo.min(w);
+                    hi = hi.max(w);
+                }
+            }
+        }
+        assert_eq!((bounds.min, bounds.max), (lo.into(), hi.into()));
     }
 
     /// two instances: the bounds are those of the used vertices, transformed exactly.

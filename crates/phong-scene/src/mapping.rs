@@ -215,15 +215,34 @@ pub fn gl_colour(
     n_dot_l: f64,
     n_dot_h: f64,
 ) -> glam::DVec3 {
-    if n_dot_l <= 0.0 {
-        return glam::DVec3::ZERO;
-    }
-    let spec = if shininess == 0.0 {
+    gl_colour_of_lobe(
+        diffuse,
+        specular,
+        n_dot_l,
+        specular_lobe(shininess, n_dot_h),
+    )
+}
+
+/// GL's specular factor `(n.h)^shininess`, with `0^0 = 1`.
+fn specular_lobe(shininess: f64, n_dot_h: f64) -> f64 {
+    if shininess == 0.0 {
         1.0
     } else {
         n_dot_h.max(0.0).powf(shininess)
-    };
-    diffuse * n_dot_l + specular * spec
+    }
+}
+
+/// [`gl_colour`] with its specular factor `lobe` already evaluated.
+fn gl_colour_of_lobe(
+    diffuse: glam::DVec3,
+    specular: glam::DVec3,
+    n_dot_l: f64,
+    lobe: f64,
+) -> glam::DVec3 {
+    if n_dot_l <= 0.0 {
+        return glam::DVec3::ZERO;
+    }
+    diffuse * n_dot_l + specular * lobe
 }
 
 /// Unit directions on the upper hemisphere (normal +z) the mapping is measured over:
@@ -257,6 +276,18 @@ struct GridPair {
     n_dot_h: f64,
     v_dot_h: f64,
     weight: f64,
+    /// The index of `n_dot_h` in [`Grid::n_dot_h`].
+    lobe: usize,
+}
+
+/// The merged grid: its pairs, and the distinct `n.h` of the pairs (49 of 89, bit for
+/// bit), on which GL's specular factor is evaluated once each.
+struct Grid {
+    pairs: Vec<GridPair>,
+    /// Each distinct `n.h`, in the order of the pairs' first use.
+    n_dot_h: Vec<f64>,
+    /// The natural logarithm of each (`ln 0 = -inf`, giving a lobe of 0 for `n > 0`).
+    ln_n_dot_h: Vec<f64>,
 }
 
 /// The light-view pairs of [`hemisphere_grid`] with equal geometry merged.
@@ -266,9 +297,9 @@ struct GridPair {
 /// fall into 89 distinct geometries (counted by a test). Each is evaluated
 /// once and weighted by its count: the weighted sums are the sums over all 1089 pairs
 /// for a twelfth of the work.
-fn grid_pairs() -> &'static [GridPair] {
-    static PAIRS: std::sync::OnceLock<Vec<GridPair>> = std::sync::OnceLock::new();
-    PAIRS.get_or_init(|| {
+fn grid() -> &'static Grid {
+    static GRID: std::sync::OnceLock<Grid> = std::sync::OnceLock::new();
+    GRID.get_or_init(|| {
         let grid = hemisphere_grid();
         let mut merged = std::collections::BTreeMap::<[i64; 4], GridPair>::new();
         for &l in &grid {
@@ -280,6 +311,7 @@ fn grid_pairs() -> &'static [GridPair] {
                     n_dot_h: h.z,
                     v_dot_h: v.dot(h),
                     weight: 1.0,
+                    lobe: 0,
                 };
                 // Symmetric pairs agree to rounding; 1e-9 buckets merge them.
                 let key = [pair.n_dot_l, pair.n_dot_v, pair.n_dot_h, pair.v_dot_h]
@@ -290,8 +322,39 @@ fn grid_pairs() -> &'static [GridPair] {
                     .or_insert(pair);
             }
         }
-        merged.into_values().collect()
+        let mut pairs: Vec<GridPair> = merged.into_values().collect();
+        let mut n_dot_h: Vec<f64> = Vec::new();
+        for pair in &mut pairs {
+            let bits = pair.n_dot_h.to_bits();
+            pair.lobe = match n_dot_h.iter().position(|x| x.to_bits() == bits) {
+                Some(i) => i,
+                None => {
+                    n_dot_h.push(pair.n_dot_h);
+                    n_dot_h.len() - 1
+                }
+            };
+        }
+        let ln_n_dot_h = n_dot_h.iter().map(|x| x.max(0.0).ln()).collect();
+        Grid {
+            pairs,
+            n_dot_h,
+            ln_n_dot_h,
+        }
     })
+}
+
+/// The merged light-view pairs of the grid.
+fn grid_pairs() -> &'static [GridPair] {
+    &grid().pairs
+}
+
+/// GL's specular factor at shininess `n` for each distinct `n.h` of the grid.
+fn grid_lobes(n: f64) -> Vec<f64> {
+    grid()
+        .n_dot_h
+        .iter()
+        .map(|&n_dot_h| specular_lobe(n, n_dot_h))
+        .collect()
 }
 
 /// Per distinct light-view geometry of the grid: the reference colour, the geometry GL
@@ -299,8 +362,9 @@ fn grid_pairs() -> &'static [GridPair] {
 struct Sample {
     reference: glam::DVec3,
     n_dot_l: f64,
-    n_dot_h: f64,
     weight: f64,
+    /// The index of its `n.h` in [`Grid::n_dot_h`].
+    lobe: usize,
 }
 
 fn samples(base_color: Vec3, metallic: f32, roughness: f32) -> Vec<Sample> {
@@ -325,8 +389,8 @@ fn samples_of(reference: impl Fn(f64, f64, f64, f64) -> glam::DVec3) -> Vec<Samp
         .map(|p| Sample {
             reference: reference(p.n_dot_l, p.n_dot_v, p.n_dot_h, p.v_dot_h),
             n_dot_l: p.n_dot_l,
-            n_dot_h: p.n_dot_h,
             weight: p.weight,
+            lobe: p.lobe,
         })
         .collect()
 }
@@ -387,14 +451,14 @@ pub fn specular_glossiness_errors(diffuse: Vec3, specular: Vec3, glossiness: f32
 
 fn error_over(samples: &[Sample], diffuse: Vec3, specular: Vec3, shininess: f32) -> BrdfError {
     let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0.0);
+    let lobes = grid_lobes(f64::from(shininess));
     for s in samples {
         count += s.weight;
-        let gl = gl_colour(
+        let gl = gl_colour_of_lobe(
             diffuse.as_dvec3(),
             specular.as_dvec3(),
-            f64::from(shininess),
             s.n_dot_l,
-            s.n_dot_h,
+            lobes[s.lobe],
         );
         for d in (gl - s.reference).abs().to_array() {
             sum += s.weight * d * d;
@@ -466,23 +530,18 @@ fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
         .map(|(s, r)| s.weight * r.dot(*r))
         .sum();
     // With the basis b = F0 (n.H)^n, r.b = (r.F0) (n.H)^n and b.b = |F0|^2 (n.H)^2n: per
-    // distinct n.H (49 of the grid's 89 samples, bit for bit) the weights and r.F0 are
-    // summed once, and (n.H)^n = exp(n ln n.H) with the logarithm taken once (ln 0 = -inf
-    // gives the lobe 0 for n > 0). The search evaluates about 26 shininesses.
-    let mut lobes: Vec<(f64, f64, f64)> = Vec::new(); // (ln n.H, sum w r.F0, sum w)
+    // distinct n.H of the grid the weights and r.F0 are summed once, and
+    // (n.H)^n = exp(n ln n.H) with the grid's logarithm. The search evaluates about 26
+    // shininesses.
+    let mut lobes: Vec<(f64, f64, f64)> = grid() // (ln n.H, sum w r.F0, sum w)
+        .ln_n_dot_h
+        .iter()
+        .map(|&ln_nh| (ln_nh, 0.0, 0.0))
+        .collect();
     for (s, r) in samples.iter().zip(&residuals) {
-        let ln_nh = s.n_dot_h.max(0.0).ln();
-        let (rf, w) = (s.weight * r.dot(f0), s.weight);
-        match lobes
-            .iter_mut()
-            .find(|(l, ..)| l.to_bits() == ln_nh.to_bits())
-        {
-            Some(group) => {
-                group.1 += rf;
-                group.2 += w;
-            }
-            None => lobes.push((ln_nh, rf, w)),
-        }
+        let group = &mut lobes[s.lobe];
+        group.1 += s.weight * r.dot(f0);
+        group.2 += s.weight;
     }
     let f0_squared = f0.dot(f0);
     let fit_at = |n: f64| -> (f64, f64) {
