@@ -251,6 +251,35 @@ fn every_real_model_imports_with_its_manifest_counts() {
     );
 }
 
+/// Every real model imports from its file (for a large GLB: JSON read ahead, the
+/// helper thread reading the file and mapping materials during the parse, the
+/// conversion shared) exactly as from its bytes in memory on this thread alone; and the
+/// engine takes the read-ahead path.
+#[test]
+fn file_imports_equal_in_memory_imports() {
+    let Some(shared) = shared_dir("the file against in-memory import test") else {
+        return;
+    };
+    let real = shared.join("gltf/real");
+    let options = ImportOptions::default();
+    for &(file, ..) in REAL {
+        let path = real.join(file);
+        let from_file = import_file(&path, &options).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let bytes = std::fs::read(&path).expect("read");
+        let in_memory = phong_gltf::import_slice(&bytes, path.parent(), &options)
+            .unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert!(from_file == in_memory, "{file}: the two imports differ");
+    }
+    let engine = std::fs::metadata(real.join("2CylinderEngine/2CylinderEngine.glb"))
+        .expect("the engine")
+        .len();
+    // Over a MiB after its 43 kB JSON: read ahead.
+    assert!(
+        engine > 3 << 19,
+        "the engine no longer takes the read-ahead path"
+    );
+}
+
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .expect("readable")

@@ -143,13 +143,24 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         return import_slice(&bytes, Some(&base), options);
     };
     let mut warnings = Vec::new();
-    let mut bytes = None;
-    let parsed_ahead = helper.in_place_scope(|scope| {
-        scope.spawn(|_| bytes = Some(source::read_file_bounded(path, limit)));
-        parse_json(&json_ahead, &mut warnings)
-    });
-    // `in_place_scope` returns only once its spawned read has run (re-raising its panic).
-    let bytes = bytes.expect("the scope ran the read")?;
+    // After the read, until the parse is done, the helper maps the materials it finds in
+    // the JSON ahead of the parse (see `material::prefill_mappings`).
+    let parsed = std::sync::atomic::AtomicBool::new(false);
+    let ((bytes, mappings), parsed_ahead) = join_with_helper(
+        helper,
+        || {
+            let bytes = source::read_file_bounded(path, limit);
+            let mut mappings = material::MappingCache::new();
+            material::prefill_mappings(&json_ahead, &mut mappings, &parsed);
+            (bytes, mappings)
+        },
+        || {
+            let document = parse_json(&json_ahead, &mut warnings);
+            parsed.store(true, std::sync::atomic::Ordering::Relaxed);
+            document
+        },
+    );
+    let bytes = bytes?;
     // The container's errors come first, as in `import_slice`.
     let (json, blob) = source::split_glb(&bytes)?;
     let document = if json == json_ahead.as_slice() {
@@ -159,7 +170,42 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         warnings.clear();
         parse_json(json, &mut warnings)?
     };
-    import_document(&document, blob, warnings, Some(&base), options)
+    import_document(&document, blob, warnings, Some(&base), options, mappings)
+}
+
+/// How long a thread that has done its part of [`join_with_helper`] spins for the
+/// helper's before it sleeps: about what waking a sleeping thread costs on the 2-vCPU
+/// benchmark machines (~20 us) several times over, and a small part of an import that
+/// shares work.
+const HELPER_SPIN: std::time::Duration = std::time::Duration::from_micros(100);
+
+/// Runs `on_helper` on the helper thread and `here` on this one, and returns both
+/// results. Having done `here`, this thread spins up to [`HELPER_SPIN`] for the helper
+/// to finish before it sleeps on the join: the helper's part usually ends within that,
+/// and a sleeping thread's wake-up would cost as much again. A panic in `on_helper` is
+/// raised here.
+fn join_with_helper<A: Send, B>(
+    helper: &rayon::ThreadPool,
+    on_helper: impl FnOnce() -> A + Send,
+    here: impl FnOnce() -> B,
+) -> (A, B) {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let finished = AtomicBool::new(false);
+    let mut helped = None;
+    let ours = helper.in_place_scope(|scope| {
+        scope.spawn(|_| {
+            helped = Some(on_helper());
+            finished.store(true, Ordering::Release);
+        });
+        let ours = here();
+        let start = std::time::Instant::now();
+        while !finished.load(Ordering::Acquire) && start.elapsed() < HELPER_SPIN {
+            std::hint::spin_loop();
+        }
+        ours
+    });
+    // `in_place_scope` returns only once the spawned part has run (re-raising its panic).
+    (helped.expect("the scope ran the helper's part"), ours)
 }
 
 /// The one thread imports share their work with: started by the first import that needs
@@ -218,17 +264,26 @@ pub fn import_slice(
         (bytes, None)
     };
     let document = parse_json(json, &mut warnings)?;
-    import_document(&document, blob, warnings, base, options)
+    import_document(
+        &document,
+        blob,
+        warnings,
+        base,
+        options,
+        material::MappingCache::new(),
+    )
 }
 
 /// The import of a parsed document whose GLB binary chunk, if any, is `blob`; `warnings`
-/// are the parse's.
+/// are the parse's; `mappings`, material mappings already made (see
+/// `material::prefill_mappings`).
 fn import_document(
     document: &gltf::Document,
     blob: Option<&[u8]>,
     warnings: Vec<String>,
     base: Option<&Path>,
     options: &ImportOptions,
+    mappings: material::MappingCache,
 ) -> Result<Import, ImportError> {
     let mut report = ImportReport {
         warnings,
@@ -313,7 +368,7 @@ fn import_document(
             &mut placement_warnings,
         )?;
     }
-    let converted = convert_materials_and_meshes(document, &buffers, &scene, options);
+    let converted = convert_materials_and_meshes(document, &buffers, &scene, options, mappings);
     scene.materials = converted.materials;
     report.warnings.extend(converted.warnings);
     report.warnings.extend(placement_warnings);
@@ -417,18 +472,20 @@ const PARALLEL_MIN_VERTICES: usize = 10_000;
 
 /// Maps the materials and converts the meshes, each mesh followed at once by the world
 /// bounds of its instances in `scene` (its vertices still in the cache). On large scenes
-/// the helper thread ([`helper_thread`]) maps the materials (their BRDF fits
-/// are pure arithmetic) and then takes meshes from the same counter as this thread, so
-/// that neither waits for the other; results and warnings are put back in file order.
+/// the helper thread ([`helper_thread`]) maps the materials (their BRDF fits are pure
+/// arithmetic) and then takes meshes, largest first, from the same counter as this
+/// thread, so that neither waits long for the other; results and warnings are put back
+/// in file order.
 fn convert_materials_and_meshes(
     document: &gltf::Document,
     buffers: &accessor::Buffers<'_>,
     scene: &Scene,
     options: &ImportOptions,
+    mappings: material::MappingCache,
 ) -> Converted {
-    let map_materials = || {
+    let map_materials = move || {
+        let mut mapping_cache = mappings;
         let mut warnings = Vec::new();
-        let mut mapping_cache = material::MappingCache::new();
         let materials: Vec<phong_scene::SceneMaterial> = document
             .materials()
             .map(|m| material::convert(&m, &scene.images, &mut mapping_cache, &mut warnings))
@@ -442,42 +499,55 @@ fn convert_materials_and_meshes(
         }
     }
     let meshes: Vec<gltf::Mesh<'_>> = document.meshes().collect();
+    // A mesh's work, about: its indices (read and marked), its vertices (read) and the
+    // vertices again per instance (the bounds).
+    let count = |p: &gltf::Primitive<'_>, semantic| p.get(&semantic).map_or(0, |a| a.count());
+    let work: Vec<usize> = meshes
+        .iter()
+        .zip(&instances_of)
+        .map(|(m, instances)| {
+            m.primitives()
+                .map(|p| {
+                    let vertices = count(&p, gltf::mesh::Semantic::Positions);
+                    let indices = p.indices().map_or(vertices, |a| a.count());
+                    indices + vertices * (1 + instances.len())
+                })
+                .sum()
+        })
+        .collect();
+    let vertices: usize = meshes
+        .iter()
+        .flat_map(|m| m.primitives())
+        .map(|p| count(&p, gltf::mesh::Semantic::Positions))
+        .sum();
+    // Largest first, so that the last mesh either thread takes is a small one.
+    let mut order: Vec<usize> = (0..meshes.len()).collect();
+    order.sort_by_key(|&i| std::cmp::Reverse(work[i]));
     let next = std::sync::atomic::AtomicUsize::new(0);
     // Takes meshes from the shared counter until none is left.
     let take_meshes = || {
         let mut done = Vec::new();
         loop {
-            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            let Some(m) = meshes.get(i) else {
+            let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let Some(&i) = order.get(k) else {
                 return done;
             };
             let mut warnings = Vec::new();
-            let result =
-                convert_mesh(m, buffers, &options.limits, &mut warnings).map(|(mesh, used)| {
+            let result = convert_mesh(&meshes[i], buffers, &options.limits, &mut warnings).map(
+                |(mesh, used)| {
                     let bounds = instances_bounds(&mesh, &used, &instances_of[i]);
                     (mesh, bounds)
-                });
+                },
+            );
             done.push((i, result, warnings));
         }
     };
-    let vertices: usize = meshes
-        .iter()
-        .flat_map(|m| m.primitives())
-        .filter_map(|p| p.get(&gltf::mesh::Semantic::Positions))
-        .map(|a| a.count())
-        .sum();
     let parallel = vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1;
     let helper = helper_thread().filter(|_| parallel);
     let ((materials, material_warnings), mut done) = match helper {
         Some(helper) => {
-            let mut helped = None;
-            let mut done = helper.in_place_scope(|scope| {
-                scope.spawn(|_| helped = Some((map_materials(), take_meshes())));
-                take_meshes()
-            });
-            // `in_place_scope` returns only once the helper's share has run (re-raising
-            // its panic).
-            let (materials, more) = helped.expect("the scope ran the helper's share");
+            let ((materials, more), mut done) =
+                join_with_helper(helper, || (map_materials(), take_meshes()), take_meshes);
             done.extend(more);
             (materials, done)
         }
@@ -1429,6 +1499,50 @@ mod tests {
         assert_eq!(source::read_glb_json_ahead(&small, limit), None);
         // Nor a file over the size limit, which the whole-file read then refuses.
         assert_eq!(source::read_glb_json_ahead(&large, 1 << 20), None);
+    }
+
+    /// Material mappings made ahead of the parse (as the helper makes them while
+    /// `import_file` parses a large GLB) change no result: each fixture and real model
+    /// imports with every mapping of its JSON filled in first exactly as without.
+    #[test]
+    fn prefilled_mappings_change_no_import() {
+        let mut files: Vec<std::path::PathBuf> =
+            std::fs::read_dir(support::repo_root().join("assets/fixtures"))
+                .expect("fixtures")
+                .map(|e| e.expect("entry").path())
+                .collect();
+        if let Some(shared) = support::shared_dir("the prefill comparison on real models") {
+            files.push(shared.join("gltf/real/2CylinderEngine/2CylinderEngine.glb"));
+            files.push(shared.join("gltf/real/FlightHelmet/FlightHelmet.gltf"));
+        }
+        let options = ImportOptions::default();
+        let mut prefilled = 0;
+        for file in &files {
+            let bytes = std::fs::read(file).expect("read");
+            let base = file.parent();
+            let plain = import_slice(&bytes, base, &options);
+            let mut mappings = material::MappingCache::new();
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            material::prefill_mappings(&json_of(&bytes), &mut mappings, &stop);
+            prefilled += mappings.len();
+            let (json, blob) = if bytes.starts_with(b"glTF") {
+                source::split_glb(&bytes).expect("GLB")
+            } else {
+                (&bytes[..], None)
+            };
+            let mut warnings = Vec::new();
+            let ahead = parse_json(json, &mut warnings)
+                .and_then(|d| import_document(&d, blob, warnings, base, &options, mappings));
+            match (plain, ahead) {
+                (Ok(a), Ok(b)) => assert!(a == b, "{}", file.display()),
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                (a, b) => panic!("{}: {:?} against {:?}", file.display(), a.err(), b.err()),
+            }
+        }
+        assert!(
+            prefilled >= files.len(),
+            "only {prefilled} mappings were prefilled"
+        );
     }
 
     /// Where the direct typed parse takes a file, it gives the root the repairing path

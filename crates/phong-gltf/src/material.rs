@@ -1,6 +1,8 @@
 //! glTF materials to [`SceneMaterial`]s: source values kept, GL material from
 //! [`phong_scene::mapping`], textures referenced with their colour space.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
 use phong_scene::mapping::{
@@ -96,6 +98,55 @@ fn mean_green_blue(image: &Image) -> (f32, f32) {
 /// Mapped terms by (base colour, metallic, roughness) bits: files often repeat a material
 /// under several names, and the BRDF fit is the costly part of a material.
 pub(crate) type MappingCache = std::collections::HashMap<[u32; 5], (PhongTerms, MappingErrors)>;
+
+/// Fills `cache` with the mappings of the metallic-roughness factors of the `materials`
+/// array found in the glTF JSON text `json`, before (and while) that text is parsed
+/// whole, one mapping at a time until `stop` is set. A guess that costs nothing when
+/// wrong: the text is searched for the key, not parsed; each entry is the mapping of its
+/// key, which [`convert`] uses only for a material with those very factors (and no
+/// texture that changes them), so that a match elsewhere in the text (an extension's own
+/// `materials`) or a material left out changes no result.
+pub(crate) fn prefill_mappings(json: &[u8], cache: &mut MappingCache, stop: &AtomicBool) {
+    let key = b"\"materials\"";
+    let Some(at) = memchr::memmem::find(json, key) else {
+        return;
+    };
+    let rest = &json[at + key.len()..];
+    let Some(colon) = rest.iter().position(|b| !b.is_ascii_whitespace()) else {
+        return;
+    };
+    if rest[colon] != b':' {
+        return;
+    }
+    // The array alone: serde stops at its end, whatever follows.
+    let mut reader = serde_json::Deserializer::from_slice(&rest[colon + 1..]);
+    let Ok(materials) = <Vec<gltf::json::Material> as serde::Deserialize>::deserialize(&mut reader)
+    else {
+        return;
+    };
+    for material in &materials {
+        if stop.load(Ordering::Relaxed) {
+            return;
+        }
+        let pbr = &material.pbr_metallic_roughness;
+        let base = Vec4::from(pbr.base_color_factor.0).truncate();
+        let (metallic, roughness) = (pbr.metallic_factor.0, pbr.roughness_factor.0);
+        cache
+            .entry(mapping_key(base, metallic, roughness))
+            .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness));
+    }
+}
+
+/// The key of a metallic-roughness mapping in a [`MappingCache`].
+fn mapping_key(base: Vec3, metallic: f32, roughness: f32) -> [u32; 5] {
+    [
+        base.x.to_bits(),
+        base.y.to_bits(),
+        base.z.to_bits(),
+        metallic.to_bits(),
+        roughness.to_bits(),
+    ]
+}
 
 /// Converts one material.
 pub(crate) fn convert(
@@ -195,15 +246,8 @@ pub(crate) fn convert(
             ));
         }
         let base = base_color.truncate();
-        let key = [
-            base.x.to_bits(),
-            base.y.to_bits(),
-            base.z.to_bits(),
-            metallic.to_bits(),
-            roughness.to_bits(),
-        ];
         let (terms, errors) = *cache
-            .entry(key)
+            .entry(mapping_key(base, metallic, roughness))
             .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness));
         mapping_error = Some(errors);
         (
@@ -243,5 +287,68 @@ pub(crate) fn convert(
         textures,
         shininess_unclamped,
         mapping_error,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The mappings of the root's materials are filled in, and a `materials` key met
+    /// earlier in the text (here in an extension's extras, with other factors) only adds
+    /// entries that no material of the file looks up; a set `stop` fills nothing.
+    #[test]
+    fn prefilled_mappings_are_those_of_the_factors_found() {
+        let json = br#"{"asset":{"version":"2.0","extras":{"materials":[
+                {"pbrMetallicRoughness":{"roughnessFactor":0.125}}]}},
+            "materials" : [
+                {"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.25,1,1],"metallicFactor":0.75,"roughnessFactor":0.5}},
+                {"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.25,1,1],"metallicFactor":0.75,"roughnessFactor":0.5}},
+                {}]}"#;
+        let stop = AtomicBool::new(false);
+        let mut cache = MappingCache::new();
+        prefill_mappings(json, &mut cache, &stop);
+        // The first match is the extras' array: its one material (default base colour and
+        // metallic, roughness 0.125).
+        assert_eq!(cache.len(), 1);
+        let (base, metallic, roughness) = (Vec3::ONE, 1.0, 0.125);
+        assert_eq!(
+            cache[&mapping_key(base, metallic, roughness)],
+            choose_metallic_roughness(base, metallic, roughness)
+        );
+        // From the root's own array: two distinct factor sets.
+        let at = json
+            .windows(13)
+            .position(|w| w == b"\"materials\" :")
+            .expect("key");
+        let mut cache = MappingCache::new();
+        prefill_mappings(&json[at..], &mut cache, &stop);
+        assert_eq!(cache.len(), 2);
+        let base = Vec3::new(0.5, 0.25, 1.0);
+        assert_eq!(
+            cache[&mapping_key(base, 0.75, 0.5)],
+            choose_metallic_roughness(base, 0.75, 0.5)
+        );
+        let mut cache = MappingCache::new();
+        prefill_mappings(&json[at..], &mut cache, &AtomicBool::new(true));
+        assert!(cache.is_empty());
+        // Factors out of glTF's ranges (which validation refuses later) map without panic.
+        let wild = br#""materials":[{"pbrMetallicRoughness":{"baseColorFactor":[-1e38,5,1e38,2],
+            "metallicFactor":-3,"roughnessFactor":1e30}},
+            {"pbrMetallicRoughness":{"metallicFactor":2,"roughnessFactor":-1e-45}}]"#;
+        let mut cache = MappingCache::new();
+        prefill_mappings(wild, &mut cache, &stop);
+        assert_eq!(cache.len(), 2);
+        // No key, or no array after it: nothing, and no panic.
+        for text in [
+            &b"{}"[..],
+            b"\"materials\"",
+            b"\"materials\": 3",
+            b"\"materials\" x",
+        ] {
+            let mut cache = MappingCache::new();
+            prefill_mappings(text, &mut cache, &stop);
+            assert!(cache.is_empty());
+        }
     }
 }
