@@ -137,7 +137,10 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
     // The helper thread reads the file while this thread parses, then shares the
     // conversion (see `convert_materials_and_meshes`).
-    let ahead = source::read_glb_json_ahead(path, limit).zip(helper_thread());
+    // The helper is asked for only here: a file read whole does not start it, so that
+    // its thread (and its allocator arena) exists only where it takes part.
+    let ahead = source::read_glb_json_ahead(path, limit)
+        .and_then(|json| helper_thread().map(|helper| (json, helper)));
     let Some((json_ahead, helper)) = ahead else {
         let bytes = source::read_file_bounded(path, limit)?;
         return import_slice(&bytes, Some(&base), options);
