@@ -47,8 +47,8 @@ const GLB_JSON_CHUNK: u32 = 0x4E4F_534A;
 const GLB_BIN_CHUNK: u32 = 0x004E_4942;
 
 /// GLB files with at least this many bytes after their JSON chunk have that rest read on
-/// a second thread while the JSON parses ([`crate::import_file`]): reading takes about
-/// 40 us per MB on the benchmark machine, starting a thread about 30 us.
+/// the helper thread while the JSON parses ([`crate::import_file`]): reading takes about
+/// 40 us per MB on the benchmark machines, waking the helper about 20 us.
 pub(crate) const READ_AHEAD_MIN_REST: u64 = 1 << 20;
 
 /// The JSON chunk of a GLB file, read on its own (the 20 bytes of file and chunk header,
