@@ -136,9 +136,9 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
     // The helper thread reads the file while this thread parses, then shares the
-    // conversion (see `convert_materials_and_meshes`).
-    // The helper is asked for only here: a file read whole does not start it, so that
-    // its thread (and its allocator arena) exists only where it takes part.
+    // conversion (see `convert_materials_and_meshes`). It is asked for only where it
+    // takes part, so that a file read whole does not start its thread (and allocator
+    // arena).
     let ahead = source::read_glb_json_ahead(path, limit)
         .and_then(|json| helper_thread().map(|helper| (json, helper)));
     let Some((json_ahead, helper)) = ahead else {
@@ -546,7 +546,8 @@ fn convert_materials_and_meshes(
         }
     };
     let parallel = vertices >= PARALLEL_MIN_VERTICES || document.materials().len() > 1;
-    let helper = helper_thread().filter(|_| parallel);
+    // Asked for only when it takes part (see `import_file`).
+    let helper = parallel.then(helper_thread).flatten();
     let ((materials, material_warnings), mut done) = match helper {
         Some(helper) => {
             let ((materials, more), mut done) =
