@@ -101,7 +101,7 @@ pub(crate) type MappingCache = std::collections::HashMap<[u32; 5], (PhongTerms, 
 
 /// Fills `cache` with the mappings of the metallic-roughness factors of the `materials`
 /// array found in the glTF JSON text `json`, before (and while) that text is parsed
-/// whole, one mapping at a time until `stop` is set. A guess that costs nothing when
+/// whole, one mapping at a time until `stop` is set. A guess that changes no result when
 /// wrong: the text is searched for the key, not parsed; each entry is the mapping of its
 /// key, which [`convert`] uses only for a material with those very factors (and no
 /// texture that changes them), so that a match elsewhere in the text (an extension's own
