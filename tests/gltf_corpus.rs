@@ -251,10 +251,11 @@ fn every_real_model_imports_with_its_manifest_counts() {
     );
 }
 
-/// Every real model imports from its file (for a large GLB: JSON read ahead, the
-/// helper thread reading the file and mapping materials during the parse, the
-/// conversion shared) exactly as from its bytes in memory on this thread alone; and the
-/// engine takes the read-ahead path.
+/// Every real model imports from its file (for a large GLB such as the engine, which
+/// `large_glb_files_are_read_ahead_and_small_ones_whole` in phong-gltf checks: JSON read
+/// ahead, the helper reading the file and, as its timing allows, mapping materials during
+/// the parse, the conversion shared) exactly as from its bytes in memory on this thread
+/// alone. `prefilled_mappings_change_no_import` covers the prefill without the timing.
 #[test]
 fn file_imports_equal_in_memory_imports() {
     let Some(shared) = shared_dir("the file against in-memory import test") else {
@@ -270,14 +271,6 @@ fn file_imports_equal_in_memory_imports() {
             .unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(from_file == in_memory, "{file}: the two imports differ");
     }
-    let engine = std::fs::metadata(real.join("2CylinderEngine/2CylinderEngine.glb"))
-        .expect("the engine")
-        .len();
-    // Over a MiB after its 43 kB JSON: read ahead.
-    assert!(
-        engine > 3 << 19,
-        "the engine no longer takes the read-ahead path"
-    );
 }
 
 fn collect(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -1525,15 +1525,15 @@ mod tests {
             let bytes = std::fs::read(file).expect("read");
             let base = file.parent();
             let plain = import_slice(&bytes, base, &options);
-            let mut mappings = material::MappingCache::new();
-            let stop = std::sync::atomic::AtomicBool::new(false);
-            material::prefill_mappings(&json_of(&bytes), &mut mappings, &stop);
-            prefilled += mappings.len();
             let (json, blob) = if bytes.starts_with(b"glTF") {
                 source::split_glb(&bytes).expect("GLB")
             } else {
                 (&bytes[..], None)
             };
+            let mut mappings = material::MappingCache::new();
+            let stop = std::sync::atomic::AtomicBool::new(false);
+            material::prefill_mappings(json, &mut mappings, &stop);
+            prefilled += mappings.len();
             let mut warnings = Vec::new();
             let ahead = parse_json(json, &mut warnings)
                 .and_then(|d| import_document(&d, blob, warnings, base, &options, mappings));
