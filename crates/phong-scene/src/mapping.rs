@@ -515,72 +515,9 @@ pub fn fit_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -
 
 /// Fits shininess and the scale of `f0` for a fixed diffuse colour over `samples`.
 fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
-    let f0 = f0.as_dvec3();
-    let diffuse = diffuse_colour.as_dvec3();
-    // Best scale k of `specular = k F0` at shininess n minimises sum |r - k b|^2 with the
-    // residual r = R - D n.l and the basis b = F0 (n.H)^n: k = r.b / b.b, and the minimum
-    // is r.r - (r.b)^2 / b.b; one pass over the samples per shininess.
-    let residuals: Vec<glam::DVec3> = samples
-        .iter()
-        .map(|s| s.reference - diffuse * s.n_dot_l)
-        .collect();
-    let rr: f64 = samples
-        .iter()
-        .zip(&residuals)
-        .map(|(s, r)| s.weight * r.dot(*r))
-        .sum();
-    // With the basis b = F0 (n.H)^n, r.b = (r.F0) (n.H)^n and b.b = |F0|^2 (n.H)^2n: per
-    // distinct n.H of the grid the weights and r.F0 are summed once, and
-    // (n.H)^n = exp(n ln n.H) with the grid's logarithm. The search evaluates about 26
-    // shininesses.
-    let mut lobes: Vec<(f64, f64, f64)> = grid() // (ln n.H, sum w r.F0, sum w)
-        .ln_n_dot_h
-        .iter()
-        .map(|&ln_nh| (ln_nh, 0.0, 0.0))
-        .collect();
-    for (s, r) in samples.iter().zip(&residuals) {
-        let group = &mut lobes[s.lobe];
-        group.1 += s.weight * r.dot(f0);
-        group.2 += s.weight;
-    }
-    let f0_squared = f0.dot(f0);
-    let fit_at = |n: f64| -> (f64, f64) {
-        let (mut rb, mut ww) = (0.0, 0.0);
-        for &(ln_nh, rf, w) in &lobes {
-            let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
-            rb += rf * lobe;
-            ww += w * lobe * lobe;
-        }
-        let bb = f0_squared * ww;
-        if bb > 0.0 && rb > 0.0 {
-            (rb / bb, rr - rb * rb / bb)
-        } else {
-            (0.0, rr)
-        }
-    };
-    // Golden-section search over [0, 128], one new evaluation per step.
-    let phi = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut lo, mut hi) = (0.0f64, f64::from(MAX_SHININESS));
-    let mut a = hi - phi * (hi - lo);
-    let mut b = lo + phi * (hi - lo);
-    let (mut fa, mut fb) = (fit_at(a).1, fit_at(b).1);
-    for _ in 0..24 {
-        if fa < fb {
-            hi = b;
-            b = a;
-            fb = fa;
-            a = hi - phi * (hi - lo);
-            fa = fit_at(a).1;
-        } else {
-            lo = a;
-            a = b;
-            fa = fb;
-            b = lo + phi * (hi - lo);
-            fb = fit_at(b).1;
-        }
-    }
-    let n = (lo + hi) / 2.0;
-    let specular = (f0 * fit_at(n).0).as_vec3();
+    let fit = SpecularFit::new(samples, diffuse_colour.as_dvec3(), f0.as_dvec3());
+    let n = minimise_shininess(|n| fit.at(n).1);
+    let specular = (f0.as_dvec3() * fit.at(n).0).as_vec3();
     let terms = PhongTerms {
         diffuse: diffuse_colour,
         specular,
@@ -591,6 +528,116 @@ fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> FittedTerms {
         terms,
         error: error_over(samples, terms.diffuse, terms.specular, terms.shininess),
     }
+}
+
+/// The least-squares fit of the specular scale `k` (`specular = k F0`) for a fixed
+/// diffuse colour, at any shininess.
+///
+/// The best `k` at shininess `n` minimises `sum |r - k b|^2` with the residual
+/// `r = R - D n.l` and the basis `b = F0 (n.H)^n`: `k = r.b / b.b`, and the minimum is
+/// `r.r - (r.b)^2 / b.b`. With `r.b = (r.F0) (n.H)^n` and `b.b = |F0|^2 (n.H)^2n`, the
+/// weights and `r.F0` are summed once per distinct `n.H` of the grid, and
+/// `(n.H)^n = exp(n ln n.H)` with the grid's logarithm.
+struct SpecularFit {
+    /// Per distinct `n.H`: `(ln n.H, sum w r.F0, sum w)`.
+    lobes: Vec<(f64, f64, f64)>,
+    /// `sum w r.r`.
+    rr: f64,
+    /// `|F0|^2`.
+    f0_squared: f64,
+}
+
+impl SpecularFit {
+    fn new(samples: &[Sample], diffuse: glam::DVec3, f0: glam::DVec3) -> Self {
+        let mut lobes: Vec<(f64, f64, f64)> = grid()
+            .ln_n_dot_h
+            .iter()
+            .map(|&ln_nh| (ln_nh, 0.0, 0.0))
+            .collect();
+        let mut rr = 0.0;
+        for s in samples {
+            let r = s.reference - diffuse * s.n_dot_l;
+            rr += s.weight * r.dot(r);
+            let group = &mut lobes[s.lobe];
+            group.1 += s.weight * r.dot(f0);
+            group.2 += s.weight;
+        }
+        Self {
+            lobes,
+            rr,
+            f0_squared: f0.dot(f0),
+        }
+    }
+
+    /// The best scale at shininess `n` and the weighted squared error it leaves.
+    fn at(&self, n: f64) -> (f64, f64) {
+        let (mut rb, mut ww) = (0.0, 0.0);
+        for &(ln_nh, rf, w) in &self.lobes {
+            let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
+            rb += rf * lobe;
+            ww += w * lobe * lobe;
+        }
+        let bb = self.f0_squared * ww;
+        if bb > 0.0 && rb > 0.0 {
+            (rb / bb, self.rr - rb * rb / bb)
+        } else {
+            (0.0, self.rr)
+        }
+    }
+}
+
+/// Golden-section steps of [`minimise_shininess`]: they narrow [0, 128] to
+/// [`shininess_tolerance`].
+const GOLDEN_STEPS: i32 = 24;
+
+/// The width of the interval [`minimise_shininess`] ends with: 128 times the golden ratio's
+/// inverse to the power [`GOLDEN_STEPS`], about 0.0012.
+fn shininess_tolerance() -> f64 {
+    f64::from(MAX_SHININESS) * golden_ratio_inverse().powi(GOLDEN_STEPS)
+}
+
+/// `(sqrt 5 - 1) / 2`, the factor each golden-section step narrows the interval by.
+fn golden_ratio_inverse() -> f64 {
+    (5f64.sqrt() - 1.0) / 2.0
+}
+
+/// The shininess in [0, 128] at which `error` (unimodal) is least, to within
+/// [`shininess_tolerance`]: the middle of the last interval.
+///
+/// A minimum at an end of the range (rough surfaces fit best with no highlight at all,
+/// shininess 128; many metals at 0) is found by two evaluations there: where the error at
+/// the end is no greater than one tolerance inside it, a unimodal error has its minimum
+/// within that tolerance of the end. Elsewhere golden-section search, one new evaluation
+/// per step (26 in all). Ties go to the upper end, as the search's own steps send them.
+fn minimise_shininess(error: impl Fn(f64) -> f64) -> f64 {
+    let phi = golden_ratio_inverse();
+    let width = shininess_tolerance();
+    let (mut lo, mut hi) = (0.0f64, f64::from(MAX_SHININESS));
+    if error(hi) <= error(hi - width) {
+        return hi - width / 2.0;
+    }
+    if error(lo) < error(lo + width) {
+        return lo + width / 2.0;
+    }
+    let mut a = hi - phi * (hi - lo);
+    let mut b = lo + phi * (hi - lo);
+    let (mut fa, mut fb) = (error(a), error(b));
+    for _ in 0..GOLDEN_STEPS {
+        if fa < fb {
+            hi = b;
+            b = a;
+            fb = fa;
+            a = hi - phi * (hi - lo);
+            fa = error(a);
+        } else {
+            lo = a;
+            a = b;
+            fa = fb;
+            b = lo + phi * (hi - lo);
+            fb = error(b);
+        }
+    }
+    (lo + hi) / 2.0
 }
 
 /// Which mapping a material uses.
@@ -718,6 +765,89 @@ mod brdf_tests {
             "{} vs {max}",
             merged.max
         );
+    }
+
+    /// The shininess search finds a minimum inside the range to its tolerance, and one at
+    /// either end (or a flat error, which goes to the upper end as the golden steps send
+    /// ties) with the end's two evaluations.
+    #[test]
+    fn the_shininess_search_finds_minima_inside_and_at_the_ends() {
+        let tolerance = shininess_tolerance();
+        assert!(tolerance > 1e-3 && tolerance < 2e-3, "{tolerance}");
+        let search = |error: &dyn Fn(f64) -> f64| {
+            let calls = std::cell::Cell::new(0);
+            let n = minimise_shininess(|n| {
+                calls.set(calls.get() + 1);
+                error(n)
+            });
+            (n, calls.get())
+        };
+        for inside in [0.2, 2.9, 61.1, 92.7, 127.5] {
+            let (n, calls) = search(&|n| (n - inside).powi(2));
+            assert!((n - inside).abs() <= tolerance, "{n} for {inside}");
+            assert_eq!(calls, 30, "for {inside}");
+        }
+        // Within a tolerance of an end, where the end test answers.
+        for (at, expected_calls) in [(127.9995, 2), (128.0, 2), (0.0, 4), (0.0004, 4)] {
+            let (n, calls) = search(&|n| (n - at).abs());
+            assert!((n - at).abs() <= tolerance, "{n} for {at}");
+            assert_eq!(calls, expected_calls, "for {at}");
+        }
+        let (n, calls) = search(&|n| -n);
+        assert!(
+            (n - 128.0).abs() <= tolerance && calls == 2,
+            "{n}, {calls} calls"
+        );
+        let (n, calls) = search(&|n| n.exp());
+        assert!(n.abs() <= tolerance && calls == 4, "{n}, {calls} calls");
+        let (n, calls) = search(&|_| 1.0);
+        assert!(
+            (n - 128.0).abs() <= tolerance && calls == 2,
+            "{n}, {calls} calls"
+        );
+    }
+
+    /// The end tests give the shininess the golden steps alone would, to the search's
+    /// tolerance, on fits whose minimum is at an end: rough dielectrics (128) and a rough
+    /// metal (0); and a smooth dielectric's inside the range is found by both alike.
+    #[test]
+    fn the_end_tests_agree_with_the_golden_steps_alone() {
+        let golden_alone = |error: &dyn Fn(f64) -> f64| {
+            let phi = golden_ratio_inverse();
+            let (mut lo, mut hi) = (0.0f64, f64::from(MAX_SHININESS));
+            for _ in 0..GOLDEN_STEPS {
+                let (a, b) = (hi - phi * (hi - lo), lo + phi * (hi - lo));
+                if error(a) < error(b) {
+                    hi = b;
+                } else {
+                    lo = a;
+                }
+            }
+            (lo + hi) / 2.0
+        };
+        let tolerance = shininess_tolerance();
+        for (base, metallic, roughness) in [
+            (Vec3::splat(0.85), 0.0, 1.0),
+            (Vec3::new(0.85, 0.561, 0.0), 0.0, 1.0),
+            (Vec3::splat(0.5), 0.0, 0.5),
+            (Vec3::new(0.0, 0.094, 0.099), 1.0, 0.8),
+            (Vec3::splat(0.5), 1.0, 1.0),
+        ] {
+            let fit = fit_metallic_roughness(base, metallic, roughness);
+            let closed = from_metallic_roughness(base, metallic, roughness);
+            let objective = SpecularFit::new(
+                &samples(base, metallic, roughness),
+                closed.diffuse.as_dvec3(),
+                metallic_f0(base, metallic).as_dvec3(),
+            );
+            let error = |n: f64| objective.at(n).1;
+            let alone = golden_alone(&error);
+            let found = f64::from(fit.terms.shininess);
+            assert!(
+                (found - alone).abs() <= 2.0 * tolerance,
+                "{base} {metallic} {roughness}: {found} against {alone}"
+            );
+        }
     }
 
     #[test]
