@@ -24,6 +24,7 @@
 mod accessor;
 mod error;
 pub mod inspect;
+mod json;
 pub mod light;
 mod material;
 mod share;
@@ -647,11 +648,11 @@ fn parse_json(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::Document,
 }
 
 /// The typed root of glTF JSON that needs none of [`fixed_root`]'s repairs or checks (the
-/// usual file), parsed straight from the text; `None` for anything else, which
+/// usual file), parsed straight from the text (see [`json`]); `None` for anything else, which
 /// [`fixed_root`] then handles (and words the errors of) as before. Saves building a
 /// `serde_json::Value` tree of the whole JSON first.
 fn clean_root(json: &[u8]) -> Option<gltf::json::Root> {
-    let root: gltf::json::Root = serde_json::from_slice(json).ok()?;
+    let root = json::typed_root(json)?;
     let accessors = root.accessors.len();
     let known = |i: &gltf::json::Index<gltf::json::Accessor>| i.value() < accessors;
     let clean = root
