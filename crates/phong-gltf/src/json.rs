@@ -7,142 +7,60 @@
 //! The two parsers read the same JSON to the same root (every float correctly rounded
 //! by both; tested on every glTF under `../shared/gltf` and `assets/`), except that
 //! simd-json reads the integer `-0` as 0 where serde_json refuses it as a float. JSON
-//! simd-json is not given: any with the text `"extras"` (extras are kept as serde_json
-//! `RawValue`s, which only serde_json makes) and any nested deeper than serde_json's 128
-//! levels (which serde_json refuses, and simd-json's recursion would take further).
+//! with the text `"extras"` is not given to simd-json: extras are kept as serde_json
+//! `RawValue`s, which only serde_json makes. simd-json is held to serde_json's nesting
+//! limit of 127 levels, so that both refuse deeper JSON, and its recursion over the
+//! parsed tape stays as shallow as serde_json's.
 
-/// serde_json's nesting limit, which simd-json is held to.
-const MAX_NESTING: usize = 128;
+/// The deepest nesting serde_json reads (its recursion limit of 128 counts down one a
+/// level and stops at 0), to which simd-json is held (tested at both sides).
+const MAX_NESTING: usize = 127;
 
 /// The typed root of `json`, or `None` where it is not one (the caller then parses it
 /// again the slow way, to repair it or word the error).
 pub(crate) fn typed_root(json: &[u8]) -> Option<gltf::json::Root> {
-    if simd_reads_alike(json) {
+    if memchr::memmem::find(json, b"\"extras\"").is_none() {
         // simd-json parses in place: on a copy, since the JSON may be shared.
         let mut copy = json.to_vec();
-        if let Ok(root) = simd_json::serde::from_slice(&mut copy) {
-            return Some(root);
-        }
+        let mut buffers = simd_json::Buffers::with_max_depth(copy.len(), MAX_NESTING);
+        return simd_json::serde::from_slice_with_buffers(&mut copy, &mut buffers).ok();
     }
     serde_json::from_slice(json).ok()
-}
-
-/// Whether simd-json reads `json` as serde_json would (see the module's documentation).
-fn simd_reads_alike(json: &[u8]) -> bool {
-    memchr::memmem::find(json, b"\"extras\"").is_none() && nests_at_most(json, MAX_NESTING)
-}
-
-/// Whether the brackets of `json` (`[`, `{` against `]`, `}`, those inside strings
-/// counted too, which only overstates the nesting) never nest deeper than `limit`.
-/// Counted 64 bytes at a time: a block whose opening brackets cannot take the depth past
-/// the limit is only counted, not followed byte by byte.
-fn nests_at_most(json: &[u8], limit: usize) -> bool {
-    fn is_open(b: &u8) -> bool {
-        *b == b'[' || *b == b'{'
-    }
-    fn is_close(b: &u8) -> bool {
-        *b == b']' || *b == b'}'
-    }
-    // Counted in bytes (at most 64 a block), which the compiler vectorises 16 or 32 at
-    // a time.
-    let count = |block: &[u8], is: fn(&u8) -> bool| -> usize {
-        usize::from(block.iter().map(|b| u8::from(is(b))).sum::<u8>())
-    };
-    let mut depth = 0usize;
-    for block in json.chunks(64) {
-        let opens = count(block, is_open);
-        if depth + opens <= limit {
-            depth = (depth + opens).saturating_sub(count(block, is_close));
-            continue;
-        }
-        for b in block {
-            if is_open(b) {
-                depth += 1;
-                if depth > limit {
-                    return false;
-                }
-            } else if is_close(b) {
-                depth = depth.saturating_sub(1);
-            }
-        }
-    }
-    true
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The deepest nesting of `json`, byte by byte.
-    fn deepest(json: &[u8]) -> usize {
-        let (mut depth, mut deepest) = (0usize, 0usize);
-        for b in json {
-            match b {
-                b'[' | b'{' => {
-                    depth += 1;
-                    deepest = deepest.max(depth);
-                }
-                b']' | b'}' => depth = depth.saturating_sub(1),
-                _ => {}
-            }
-        }
-        deepest
-    }
-
-    /// The block count agrees with the byte-by-byte count about every limit, on nesting
-    /// that crosses block boundaries, closes more than it opens, and fills whole blocks.
+    /// A document with extras goes to serde_json, and its extras survive; JSON nested
+    /// up to 127 levels is read, and deeper JSON refused, by both parsers alike.
     #[test]
-    fn nesting_is_counted_exactly_across_blocks() {
-        let mut cases: Vec<Vec<u8>> = vec![Vec::new(), b"{}".to_vec(), b"]]]][[".to_vec()];
-        for depth in [1, 63, 64, 65, 127, 128, 129, 200] {
-            let mut deep = b"{\"a\":".to_vec();
-            deep.extend(std::iter::repeat_n(b'[', depth));
-            deep.extend(std::iter::repeat_n(b']', depth));
-            deep.push(b'}');
-            cases.push(deep);
-            // Rising and falling in turn, with padding that shifts the block boundaries.
-            let mut wave = vec![b' '; depth % 7];
-            for _ in 0..3 {
-                wave.extend(std::iter::repeat_n(b'{', depth));
-                wave.extend(std::iter::repeat_n(b'}', depth / 2 + 1));
-            }
-            cases.push(wave);
-        }
-        for case in &cases {
-            let deepest = deepest(case);
-            for limit in [0, 1, 64, 127, 128, 129, 300] {
-                assert_eq!(
-                    nests_at_most(case, limit),
-                    deepest <= limit,
-                    "limit {limit}, deepest {deepest}, {} bytes",
-                    case.len()
-                );
-            }
-        }
-    }
-
-    /// A document with extras goes to serde_json, and its extras survive; one nested
-    /// deeper than 128 levels is refused, as serde_json refuses it.
-    #[test]
-    fn extras_and_deep_nesting_go_to_serde_json() {
+    fn extras_go_to_serde_json_and_both_parsers_nest_alike() {
         let with_extras = br#"{"asset":{"version":"2.0"},"nodes":[{"extras":{"a":[1,2]}}]}"#;
-        assert!(!simd_reads_alike(with_extras));
         let root = typed_root(with_extras).expect("a root");
         let extras = root.nodes[0].extras.as_ref().expect("extras kept");
         assert_eq!(extras.get(), r#"{"a":[1,2]}"#);
-        let nested = |depth: usize| {
+        // The root and "extensions" objects are two of the levels.
+        let nested = |levels: usize| {
             let mut json = br#"{"asset":{"version":"2.0"},"extensions":{"X":"#.to_vec();
-            json.extend(std::iter::repeat_n(b'[', depth));
-            json.extend(std::iter::repeat_n(b']', depth));
+            json.extend(std::iter::repeat_n(b'[', levels - 2));
+            json.extend(std::iter::repeat_n(b']', levels - 2));
             json.extend_from_slice(b"}}");
             json
         };
-        // The root and "extensions" objects are two of the levels.
-        assert!(simd_reads_alike(&nested(MAX_NESTING - 2)));
-        assert!(typed_root(&nested(MAX_NESTING - 2)).is_some());
-        assert!(!simd_reads_alike(&nested(MAX_NESTING - 1)));
-        assert!(typed_root(&nested(MAX_NESTING - 1)).is_none());
-        assert!(typed_root(&nested(100_000)).is_none());
+        for levels in [
+            3,
+            MAX_NESTING - 1,
+            MAX_NESTING,
+            MAX_NESTING + 1,
+            5000,
+            100_000,
+        ] {
+            let json = nested(levels);
+            let serde = serde_json::from_slice::<gltf::json::Root>(&json).is_ok();
+            assert_eq!(serde, levels <= MAX_NESTING, "{levels} levels");
+            assert_eq!(typed_root(&json).is_some(), serde, "{levels} levels");
+        }
     }
 
     /// The one reading the parsers differ on: an index written `-0`.
@@ -180,12 +98,16 @@ mod tests {
                 Err(_) => continue,
             };
             compared += 1;
-            if !simd_reads_alike(json) {
+            if memchr::memmem::find(json, b"\"extras\"").is_some() {
                 continue;
             }
             given += 1;
             let mut copy = json.to_vec();
-            let simd = simd_json::serde::from_slice::<gltf::json::Root>(&mut copy);
+            let mut buffers = simd_json::Buffers::with_max_depth(copy.len(), MAX_NESTING);
+            let simd = simd_json::serde::from_slice_with_buffers::<gltf::json::Root>(
+                &mut copy,
+                &mut buffers,
+            );
             let serde = serde_json::from_slice::<gltf::json::Root>(json);
             match (simd, serde) {
                 // Debug text: every field, floats in their shortest exact form (and
