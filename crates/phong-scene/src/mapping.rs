@@ -608,7 +608,8 @@ fn golden_ratio_inverse() -> f64 {
 /// shininess 128; many metals at 0) is found by two evaluations there: where the error at
 /// the end is no greater than one tolerance inside it, a unimodal error has its minimum
 /// within that tolerance of the end. Elsewhere golden-section search, one new evaluation
-/// per step (26 in all). Ties go to the upper end, as the search's own steps send them.
+/// per step (30 evaluations in all, the four at the ends included). Ties go to the upper
+/// end, as the search's own steps send them.
 fn minimise_shininess(error: impl Fn(f64) -> f64) -> f64 {
     let phi = golden_ratio_inverse();
     let width = shininess_tolerance();
