@@ -5,7 +5,7 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use phong_gltf::{ImportOptions, import_file};
@@ -242,8 +242,7 @@ fn every_real_model_imports_with_its_manifest_counts() {
     );
     assert!(palm.scene.instances.iter().any(|i| !i.flips_winding));
     // Every .gltf/.glb under real/ is covered by the lists above.
-    let mut files = Vec::new();
-    collect(&real, &mut files);
+    let files = support::gltf_files(&real);
     assert_eq!(
         files.len(),
         checked,
@@ -270,25 +269,6 @@ fn file_imports_equal_in_memory_imports() {
         let in_memory = phong_gltf::import_slice(&bytes, path.parent(), &options)
             .unwrap_or_else(|e| panic!("{file}: {e}"));
         assert!(from_file == in_memory, "{file}: the two imports differ");
-    }
-}
-
-fn collect(dir: &Path, out: &mut Vec<PathBuf>) {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)
-        .expect("readable")
-        .flatten()
-        .map(|e| e.path())
-        .collect();
-    entries.sort();
-    for path in entries {
-        if path.is_dir() {
-            collect(&path, out);
-        } else if matches!(
-            path.extension().and_then(|e| e.to_str()),
-            Some("gltf" | "glb")
-        ) {
-            out.push(path);
-        }
     }
 }
 
@@ -331,8 +311,7 @@ fn invalid_corpus_loads_or_fails_cleanly_never_panics() {
         return;
     };
     let invalid = shared.join("gltf/invalid");
-    let mut files = Vec::new();
-    collect(&invalid, &mut files);
+    let files = support::gltf_files(&invalid);
     assert!(files.len() > 400, "the corpus has {} files", files.len());
     let (mut loaded, mut rejected) = (0, 0);
     let mut problems = Vec::new();

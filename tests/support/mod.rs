@@ -22,6 +22,29 @@ pub fn shared_dir(what: &str) -> Option<PathBuf> {
     }
 }
 
+/// Every `.gltf` and `.glb` file under `dir`, in sorted order, subfolders included.
+#[allow(dead_code)]
+pub fn gltf_files(dir: &Path) -> Vec<PathBuf> {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    entries.sort();
+    let mut files = Vec::new();
+    for path in entries {
+        if path.is_dir() {
+            files.extend(gltf_files(&path));
+        } else if matches!(
+            path.extension().and_then(|e| e.to_str()),
+            Some("gltf" | "glb")
+        ) {
+            files.push(path);
+        }
+    }
+    files
+}
+
 /// A fresh, empty temporary folder for one test.
 #[allow(dead_code)]
 pub fn temp_dir(name: &str) -> PathBuf {

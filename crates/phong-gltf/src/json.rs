@@ -77,18 +77,9 @@ mod tests {
     /// serde_json, or fails with both.
     #[test]
     fn simd_json_reads_every_corpus_file_as_serde_json_does() {
-        let manifest = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let shared = manifest.join("../../../shared/gltf");
-        if !shared.is_dir() {
-            assert!(
-                std::env::var_os("CI").is_none(),
-                "../shared/gltf is missing and CI is set"
-            );
-            eprintln!("skipping the corpus files: ../shared/gltf is absent");
-        }
-        let mut files = Vec::new();
-        for dir in [shared, manifest.join("../../assets")] {
-            collect_gltf(&dir, &mut files);
+        let mut files = crate::support::gltf_files(&crate::support::repo_root().join("assets"));
+        if let Some(shared) = crate::support::shared_dir("the corpus half of the parser test") {
+            files.extend(crate::support::gltf_files(&shared.join("gltf")));
         }
         let (mut compared, mut given, mut read) = (0, 0, 0);
         for file in &files {
@@ -129,24 +120,5 @@ mod tests {
             "{compared} glTF JSON documents, {given} given to both parsers, {read} read to a root by both"
         );
         assert!(read > 0);
-    }
-
-    /// Every `.gltf` and `.glb` under `dir`.
-    fn collect_gltf(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else {
-            return;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            if path.is_dir() {
-                collect_gltf(&path, out);
-            } else if path
-                .extension()
-                .and_then(|e| e.to_str())
-                .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
-            {
-                out.push(path);
-            }
-        }
     }
 }
