@@ -82,7 +82,7 @@ pub fn light_edits(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(edits) = phong_eval::LightEdits::parse(text) else {
+    let Ok(edits) = phong_format::LightEdits::parse(text) else {
         return;
     };
     let mut scene = phong_scene::Scene::empty();

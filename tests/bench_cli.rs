@@ -3,12 +3,13 @@
 //! unless --force. Uses the real models of `../shared` (skipped without it, failing
 //! under CI) and the GPU adapter (lavapipe in CI).
 
-#[path = "support/cli.rs"]
-mod cli;
-mod support;
+use phong_test_support::assert_success;
+use phong_test_support::{repo_root, shared_dir, temp_dir};
 
-use cli::{assert_success, run_phong};
-use support::{repo_root, shared_dir, temp_dir};
+/// Runs this crate's `phong` binary with `args`.
+fn run_phong(args: &[&str]) -> std::process::Output {
+    phong_test_support::run(env!("CARGO_BIN_EXE_phong"), args)
+}
 
 #[test]
 fn quick_report_has_every_section_its_csv_and_plots_and_keeps_an_old_report() {

@@ -2,16 +2,17 @@
 //! parameters (edited ones too), OBJ/MTL read back with a real OBJ parser (tobj) gives
 //! the same geometry and values, and no input or existing output is ever overwritten.
 
-#[path = "support/cli.rs"]
-mod cli;
-mod support;
-
 use std::path::Path;
 use std::process::Output;
 
-use cli::{assert_success as ok, run_phong as phong};
 use phong_gltf::{ImportOptions, import_file};
-use support::{shared_dir, temp_dir};
+use phong_test_support::assert_success as ok;
+use phong_test_support::{shared_dir, temp_dir};
+
+/// Runs this crate's `phong` binary with `args`.
+fn phong(args: &[&str]) -> Output {
+    phong_test_support::run(env!("CARGO_BIN_EXE_phong"), args)
+}
 
 fn convert(input: &Path, output: &Path, extra: &[&str]) -> Output {
     let mut args = vec![

@@ -1,12 +1,10 @@
 //! End-to-end tests of `phong eval`: the binary run as a user runs it, against the
 //! contract in `docs/eval-format.md` and against Mesa's fixed-function pipeline.
 
-mod support;
-
 use std::io::Write;
 use std::process::{Command, Output, Stdio};
 
-use support::{repo_root, shared_dir};
+use phong_test_support::{repo_root, shared_dir};
 
 use serde_json::{Value, json};
 
@@ -277,10 +275,11 @@ fn unreadable_file_is_a_clear_error() {
 
 #[test]
 fn agrees_with_mesa_fixed_function_lighting() {
-    if shared_dir("the cross-check with Mesa (tools/mesa_bench.py)").is_none() {
+    let Some(shared) = shared_dir("the cross-check with Mesa (tools/mesa_bench.py)") else {
         return;
-    }
+    };
     let out = Command::new("python3")
+        .env(phong_test_support::SHARED_DIR_VAR, &shared)
         .arg(repo_root().join("tests/mesa_conformance.py"))
         .args([
             "--phong",

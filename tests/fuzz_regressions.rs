@@ -2,13 +2,12 @@
 //! the same target function (`fuzz/targets.rs`) without libFuzzer: a crash found once
 //! stays fixed. Plus the documented outcome of each regression.
 
-mod support;
 #[path = "../fuzz/targets.rs"]
 mod targets;
 
 use std::path::Path;
 
-use support::repo_root;
+use phong_test_support::repo_root;
 
 type Target = fn(&[u8]);
 

@@ -3,14 +3,12 @@
 //! Khronos validator's corpus and other loaders' malformed files) either loads or is
 //! rejected with an error, never a panic, in bounded time.
 
-mod support;
-
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use phong_gltf::{ImportOptions, import_file};
 use phong_scene::PunctualKind;
-use support::shared_dir;
+use phong_test_support::shared_dir;
 
 /// (file under real/, drawn triangles, lights (directional, point, spot), materials, cameras).
 /// Triangles and lights are MANIFEST.md's columns; materials and cameras are the counts of
@@ -242,7 +240,7 @@ fn every_real_model_imports_with_its_manifest_counts() {
     );
     assert!(palm.scene.instances.iter().any(|i| !i.flips_winding));
     // Every .gltf/.glb under real/ is covered by the lists above.
-    let files = support::gltf_files(&real);
+    let files = phong_test_support::gltf_files(&real);
     assert_eq!(
         files.len(),
         checked,
@@ -311,7 +309,7 @@ fn invalid_corpus_loads_or_fails_cleanly_never_panics() {
         return;
     };
     let invalid = shared.join("gltf/invalid");
-    let files = support::gltf_files(&invalid);
+    let files = phong_test_support::gltf_files(&invalid);
     assert!(files.len() > 400, "the corpus has {} files", files.len());
     let (mut loaded, mut rejected) = (0, 0);
     let mut problems = Vec::new();

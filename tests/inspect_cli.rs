@@ -4,12 +4,10 @@
 //! Golden files live in `tests/golden/`; after an intentional change, regenerate them
 //! with `UPDATE_GOLDEN=1 cargo test --test inspect_cli` and review the diff.
 
-mod support;
-
 use std::process::{Command, Output};
 
+use phong_test_support::{repo_root, shared_dir};
 use serde_json::Value;
-use support::{repo_root, shared_dir};
 
 fn phong(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_phong"))

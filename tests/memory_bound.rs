@@ -5,14 +5,10 @@
 //! most 2^27 texels in all (512 MiB of RGBA), each at most 2^26, and nothing is allocated
 //! for what a buffer or accessor only claims.
 
-#[path = "support/cli.rs"]
-mod cli;
-mod support;
-
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use support::{repo_root, temp_dir};
+use phong_test_support::{repo_root, temp_dir};
 
 const ADDRESS_SPACE_KIB: u64 = 1 << 20;
 

@@ -26,12 +26,14 @@ import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-TOOLS = os.path.join(HERE, "..", "..", "shared", "tools")
+# The shared folder as the Rust tests find it (phong_test_support::shared_dir).
+SHARED = os.environ.get("PHONG_SHARED_DIR") or os.path.join(HERE, "..", "..", "shared")
+TOOLS = os.path.join(SHARED, "tools")
 sys.path.insert(0, TOOLS)
 try:
     import mesa_bench as gl_api  # noqa: E402
 except ImportError as e:
-    print("missing ../shared/tools/mesa_bench.py: %s" % e, file=sys.stderr)
+    print("missing %s/mesa_bench.py: %s" % (TOOLS, e), file=sys.stderr)
     sys.exit(3)
 
 TOLERANCE = 1e-5

@@ -4,15 +4,16 @@
 //! problem. They need a GPU adapter; in CI that is Mesa's lavapipe, and its absence fails
 //! them.
 
-#[path = "support/cli.rs"]
-mod cli;
-mod support;
-
 use std::path::Path;
 
-use cli::{assert_success, run_phong};
 use phong_render::snapshot::differing_pixels;
-use support::{repo_root, temp_dir};
+use phong_test_support::assert_success;
+use phong_test_support::{repo_root, temp_dir};
+
+/// Runs this crate's `phong` binary with `args`.
+fn run_phong(args: &[&str]) -> std::process::Output {
+    phong_test_support::run(env!("CARGO_BIN_EXE_phong"), args)
+}
 
 fn default_scene() -> String {
     repo_root()

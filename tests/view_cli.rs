@@ -6,11 +6,9 @@
 //! in this script mode) and a working viewer. Needs `xvfb-run` (Debian xvfb) and a
 //! Vulkan adapter: without them it skips, except under CI.
 
-mod support;
-
 use std::path::Path;
 
-use support::{repo_root, temp_dir};
+use phong_test_support::{repo_root, temp_dir};
 
 fn distinct_colours(image: &image::RgbaImage, x0: u32, x1: u32) -> usize {
     let mut colours: Vec<[u8; 4]> = (0..image.height())

@@ -2,9 +2,9 @@
 //! evaluator (general and specialised loops, 1 and 2 threads), on Mesa's benchmark
 //! workload and on the vertices of real models.
 
+use crate::workload::{LightMix, benchmark_lighting, benchmark_vertices};
 use glam::Vec3;
 use phong_core::accuracy::error_against_reference;
-use phong_core::workload::{LightMix, benchmark_lighting, benchmark_vertices};
 use phong_core::{BatchEvaluator, BatchOptions, BatchOutput, Lighting, VertexArrays};
 use phong_scene::Scene;
 

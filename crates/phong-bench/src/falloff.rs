@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Vec3};
 use phong_core::accuracy::error_against;
-use phong_core::{BatchEvaluator, BatchOutput, Falloff, Light, LightModel, Lighting, Materials};
+use phong_core::{BatchEvaluator, BatchOutput, Light, LightModel, Lighting, Materials};
 use phong_gltf::light::gl_light;
 use phong_render::GpuContext;
 use phong_scene::{PunctualKind, PunctualSource, Scene, SceneLight};
@@ -90,23 +90,13 @@ pub fn fitted_and_exact(source: &PunctualSource, position: Vec3) -> (SceneLight,
     let placement =
         Mat4::from_translation(position) * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
     let (fitted, _) = gl_light(source, placement, 1.0);
-    let inner = match source.kind {
-        PunctualKind::Spot {
-            inner_cone_angle, ..
-        } => inner_cone_angle.to_degrees().min(fitted.spot_cutoff),
-        _ => 0.0,
-    };
     let exact = Light {
-        falloff: Falloff::Gltf {
-            range: source.range,
-            inner_cone: inner,
-        },
+        falloff: source.exact_falloff(fitted.spot_cutoff),
         ..fitted
     };
     let scene_light = |gl| SceneLight {
         name: None,
         gl,
-        range: source.range,
         source: Some(*source),
         enabled: true,
     };
@@ -273,11 +263,8 @@ pub fn section(
 
 /// The benchmark workload's material under `lights`, GL's default light model.
 fn lighting_of(lights: &[SceneLight]) -> Lighting {
-    let benchmark = phong_core::workload::benchmark_lighting(
-        0,
-        phong_core::workload::LightMix::MesaBench,
-        false,
-    );
+    let benchmark =
+        crate::workload::benchmark_lighting(0, crate::workload::LightMix::MesaBench, false);
     Lighting {
         model: LightModel::GL_DEFAULT,
         materials: Materials::both(benchmark.materials.front),
@@ -306,7 +293,7 @@ fn cpu_cost(
     fitted: &[SceneLight],
     exact: &[SceneLight],
 ) -> Result<Vec<Row>, BenchError> {
-    let vertices = phong_core::workload::benchmark_vertices(sizes.cpu_reference_vertices, 3);
+    let vertices = crate::workload::benchmark_vertices(sizes.cpu_reference_vertices, 3);
     let exact_lighting = lighting_of(&into_box(exact));
     let mut rows = Vec::new();
     for (variant, lighting) in [

@@ -16,6 +16,7 @@
 //! - [`stability`] and [`exact`]: the hard cases, against f64 and exact rational results.
 //! - [`timing`], [`stats`], [`report`], [`plot`]: repeated timing, error statistics, the
 //!   report's Markdown and CSV, and its SVG plots.
+//! - [`workload`]: the deterministic lighting workloads (Mesa's benchmark and a mix).
 
 pub mod cpu;
 pub mod exact;
@@ -27,6 +28,7 @@ pub mod report;
 pub mod stability;
 pub mod stats;
 pub mod timing;
+pub mod workload;
 
 use std::path::{Path, PathBuf};
 

@@ -9,7 +9,7 @@ use phong_scene::Scene;
 /// Applies a light-edit file to the scene's lights and to `light_model`.
 pub fn apply(path: &Path, scene: &mut Scene, light_model: &mut LightModel) -> anyhow::Result<()> {
     let text = crate::read_input(Some(&path.to_path_buf()))?;
-    let edits = phong_eval::LightEdits::parse(&text)
+    let edits = phong_format::LightEdits::parse(&text)
         .with_context(|| format!("invalid light edits in {}", path.display()))?;
     scene
         .apply_light_edits(edits, light_model)

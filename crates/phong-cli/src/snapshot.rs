@@ -189,6 +189,9 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyh
             "--turntable {n} must be within 1..=10000"
         );
     }
+    if let Some(plane) = args.shadow_plane {
+        scene.shadow_plane = plane;
+    }
     let mut settings = RenderSettings::for_scene(&scene);
     settings.shading = match args.shading {
         ShadingArg::Vertex => Shading::Vertex,
@@ -196,7 +199,6 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyh
     };
     settings.shadows = !args.no_shadows;
     settings.show_ground = !args.no_ground;
-    settings.shadow_plane = args.shadow_plane;
     settings.specialize = !args.generic;
     settings.msaa = !args.no_msaa;
     if args.legacy_gl {

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 use crate::error::ValidationError;
 use crate::fastmath::{madd, pow};
 use crate::params::{Light, Lighting, Material};
-use crate::reference::{self, cos_cutoff};
+use crate::reference::{self, cos_cutoff, sin2_cutoff};
 
 /// Vertices per block of the vectorised loops.
 pub const BLOCK: usize = 256;
@@ -632,7 +632,7 @@ fn prepare_light(
         } else {
             -2.0
         },
-        sin2_cutoff: sin2_deg(light.spot_cutoff),
+        sin2_cutoff: sin2_cutoff(f64::from(light.spot_cutoff)) as f32,
         narrow_cone: spot && light.spot_cutoff < NARROW_CONE_DEG,
         spot_power: PowerPlan::new(if spot { light.spot_exponent } else { 0.0 }),
         sides,
@@ -642,16 +642,6 @@ fn prepare_light(
 /// Spot cutoffs below this many degrees are tested by `sin^2` (well conditioned near the
 /// axis), the others by the cosine (well conditioned near 90 degrees).
 pub const NARROW_CONE_DEG: f32 = 60.0;
-
-/// `sin^2` of an angle in degrees, computed in f64.
-#[must_use]
-pub fn sin2_deg(degrees: f32) -> f32 {
-    if degrees == 90.0 {
-        1.0
-    } else {
-        f64::from(degrees).to_radians().sin().powi(2) as f32
-    }
-}
 
 /// Storage for the blocks that cannot be read in place: a short last block (padded with
 /// zeros, and a zero normal lights nothing) and normals to be normalised.
@@ -1323,10 +1313,44 @@ mod tests {
     /// the fast loops and agree with the reference within the batch bound.
     #[test]
     fn unsafe_coordinates_send_their_block_to_the_reference() {
-        let lighting =
-            crate::workload::benchmark_lighting(3, crate::workload::LightMix::Mixed, false);
+        // A point light, a spot and a directional light over vertices spread in a box,
+        // with unit normals.
+        let point = Light {
+            position: glam::Vec4::new(2.0, 0.5, 0.5, 1.0),
+            specular: glam::Vec4::new(0.6, 0.6, 0.6, 1.0),
+            linear_attenuation: 0.1,
+            ..Light::gl_default(0)
+        };
+        let spot = Light {
+            position: glam::Vec4::new(-1.0, 1.5, 0.5, 1.0),
+            spot_direction: Vec3::new(0.4, -0.6, -1.0),
+            spot_cutoff: 45.0,
+            spot_exponent: 10.0,
+            ..point
+        };
+        let directional = Light {
+            position: glam::Vec4::new(0.3, 0.8, 0.5, 0.0),
+            ..point
+        };
+        let lighting = Lighting {
+            lights: vec![point, spot, directional],
+            materials: crate::Materials::both(Material {
+                specular: glam::Vec4::new(0.5, 0.5, 0.5, 1.0),
+                shininess: 32.0,
+                ..Material::default()
+            }),
+            ..Lighting::default()
+        };
         let evaluator = BatchEvaluator::new(&lighting).expect("legal");
-        let mut arrays = crate::workload::benchmark_vertices(3 * BLOCK, 7);
+        let vertices: Vec<(Vec3, Vec3)> = (0..3 * BLOCK)
+            .map(|i| {
+                let t = i as f32 * 0.618_034;
+                let p = Vec3::new(t.sin(), (2.0 * t).cos(), -2.0 + (3.0 * t).sin());
+                let n = Vec3::new((5.0 * t).cos(), (7.0 * t).sin(), 1.0).normalize();
+                (p, n)
+            })
+            .collect();
+        let mut arrays = VertexArrays::from_vertices(&vertices);
         for (at, value) in [(BLOCK + 5, 2e18f32), (2 * BLOCK + 9, f32::NAN)] {
             arrays.positions[1][at] = value;
         }

@@ -70,6 +70,17 @@ macro_rules! lighting_equation {
             }
         }
 
+        /// `sin^2` of a spot cutoff in degrees, exact at 90 degrees: the cone test of
+        /// narrow cones, well conditioned near the axis (see `batch::NARROW_CONE_DEG`).
+        #[must_use]
+        pub fn sin2_cutoff(cutoff_deg: $real) -> $real {
+            if cutoff_deg == 90.0 {
+                1.0
+            } else {
+                cutoff_deg.to_radians().sin().powi(2)
+            }
+        }
+
         /// `base^exponent` with the limit `0^0 = 1` (and `x^0 = 1` for every `x`).
         #[must_use]
         pub fn pow_limit(base: $real, exponent: $real) -> $real {
@@ -148,10 +159,13 @@ macro_rules! lighting_equation {
             }
         }
 
+        /// The distance term of `light` at `distance` (`None`: a directional light):
         /// `1 / (a0 + a1 d + a2 d^2)` for positional lights (may be `+inf` when the
-        /// denominator is 0), 1 for directional lights; with glTF falloff KHR's windowed inverse
-        /// square (`+inf` at `d = 0`).
-        fn attenuation(light: &Light, distance: Option<$real>) -> $real {
+        /// denominator is 0), 1 for directional lights; with glTF falloff KHR's windowed
+        /// inverse square (`+inf` at `d = 0`). The one place this formula is written: the
+        /// renderer's light culling and the viewer's plot call it.
+        #[must_use]
+        pub fn attenuation(light: &Light, distance: Option<$real>) -> $real {
             match (distance, light.falloff) {
                 (None, _) => 1.0,
                 (Some(d), Falloff::Gl) => {
@@ -203,7 +217,15 @@ macro_rules! lighting_equation {
                 return 1.0;
             }
             let axis = $to_v3(light.spot_direction).normalize();
-            let c = (-l).dot(axis);
+            cone_factor(light, (-l).dot(axis))
+        }
+
+        /// The spot factor of a spot light at `c`, the cosine of the angle between its
+        /// axis and the direction from the light: 0 outside the cutoff, `max(c,
+        /// 0)^exponent` inside (glTF falloff: KHR's smooth `t^2`). The viewer's plot of
+        /// the cone calls it.
+        #[must_use]
+        pub fn cone_factor(light: &Light, c: $real) -> $real {
             if c < cos_cutoff(<$real>::from(light.spot_cutoff)) {
                 return 0.0;
             }

@@ -1,7 +1,7 @@
 //! # phong-core
 //!
 //! The OpenGL 2.1 fixed-function lighting model and planar projected shadows, as
-//! specified in `docs/lighting-model.md` of the project's shared documents:
+//! specified in `docs/lighting-model.md`:
 //!
 //! - [`params`]: materials, lights and the light model with OpenGL's defaults and legal
 //!   ranges ([`Light::gl_default`] differs for light 0), validated into
@@ -11,8 +11,9 @@
 //! - [`scalar`]: the same equation in f32, one vertex at a time (for comparison).
 //! - [`batch`]: the fast f32 evaluator over many vertices (structure of arrays,
 //!   vectorised, multi-threaded), specialised to what each light uses.
+//! - [`plane`]: a checked, normalised plane (the shadow plane).
 //! - [`shadow`]: the shadow matrix and a numerically careful point projection.
-//! - [`accuracy`] and [`workload`]: error against the reference, benchmark workloads.
+//! - [`accuracy`]: error against the reference.
 //!
 //! Nothing here touches a GPU, a window or a file.
 
@@ -22,15 +23,16 @@ pub mod equation;
 pub mod error;
 pub mod fastmath;
 pub mod params;
+pub mod plane;
 pub mod reference;
 pub mod scalar;
 pub mod shadow;
-pub mod workload;
 
 pub use batch::{
     BatchEvaluator, BatchOptions, BatchOutput, LightVariant, VertexArrays, VertexBatch,
 };
 pub use error::{LegalRange, ValidationError};
 pub use params::{Falloff, Light, LightKind, LightModel, Lighting, Material, Materials};
+pub use plane::{Plane, PlaneError};
 pub use reference::{SideColor, VertexColor, evaluate_vertex};
 pub use shadow::{PlanarShadow, ShadowError, ShadowLight, shadow_matrix};

@@ -32,6 +32,8 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use crate::plane::Plane;
+
 /// Why a light casts no planar shadow, or the inputs are unusable.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum ShadowError {
@@ -120,12 +122,8 @@ impl PlanarShadow {
         if !plane.is_finite() || !light.is_finite() {
             return Err(ShadowError::NotFinite { plane, light });
         }
-        let normal_len = plane.truncate().length();
-        if normal_len == 0.0 {
-            return Err(ShadowError::ZeroPlaneNormal { plane });
-        }
-        let mut normal = plane.truncate() / normal_len;
-        let mut offset = plane.w / normal_len;
+        let unit = Plane::new(plane).map_err(|_| ShadowError::ZeroPlaneNormal { plane })?;
+        let (mut normal, mut offset) = (unit.normal(), unit.offset());
         let (shadow_light, height, rounding) = if light.w == 0.0 {
             let dir = light.truncate().normalize_or_zero();
             if dir == DVec3::ZERO {

@@ -7,16 +7,13 @@
 // criterion_group! generates an undocumented function.
 #![allow(missing_docs)]
 
-use std::path::Path;
-
 use criterion::{Criterion, criterion_group, criterion_main};
 
 fn imports(c: &mut Criterion) {
-    let real = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf/real");
-    if !real.is_dir() {
-        eprintln!("skipping: ../shared/gltf/real is absent");
+    let Some(shared) = phong_test_support::shared_dir("the import benchmark") else {
         return;
-    }
+    };
+    let real = shared.join("gltf/real");
     let mut group = c.benchmark_group("import");
     group.sample_size(20);
     for model in [

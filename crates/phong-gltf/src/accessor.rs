@@ -7,9 +7,9 @@ use gltf::accessor::{DataType, Dimensions};
 
 use crate::error::ImportError;
 
-/// The bytes of every buffer by index (the GLB binary chunk a view of the file's bytes,
-/// shared, not copied), or why that buffer is unavailable.
-pub(crate) type Buffers = [Result<bytes::Bytes, String>];
+/// The bytes of every buffer by index (the GLB binary chunk borrowed from the file's
+/// bytes), or why that buffer is unavailable.
+pub(crate) type Buffers<'a> = [Result<std::borrow::Cow<'a, [u8]>, String>];
 
 fn component_size(t: DataType) -> usize {
     match t {
@@ -129,7 +129,7 @@ fn err(index: usize, reason: impl Into<String>) -> ImportError {
 /// The bytes of a buffer view, checked against its buffer.
 fn view_bytes<'a>(
     view: &gltf::buffer::View<'_>,
-    buffers: &'a Buffers,
+    buffers: &'a Buffers<'_>,
     accessor: usize,
 ) -> Result<&'a [u8], ImportError> {
     let buffer = buffers
@@ -204,7 +204,7 @@ fn element_count(accessor: &gltf::Accessor<'_>, max_elements: usize) -> Result<u
 /// Reads an accessor as `N` floats per element (`N` must be its component count).
 pub(crate) fn read_floats<const N: usize>(
     accessor: &gltf::Accessor<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     max_elements: usize,
 ) -> Result<Vec<[f32; N]>, ImportError> {
     let index = accessor.index();
@@ -351,7 +351,7 @@ fn integers<const SIZE: usize>(
 /// Reads an index accessor (unsigned scalar).
 pub(crate) fn read_indices(
     accessor: &gltf::Accessor<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     max_elements: usize,
 ) -> Result<Vec<u32>, ImportError> {
     let index = accessor.index();

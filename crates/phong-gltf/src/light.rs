@@ -13,7 +13,7 @@
 use glam::{Mat4, Vec3, Vec4};
 use phong_core::Light;
 use phong_core::reference::{khr_cone, khr_range_window};
-use phong_scene::{PunctualKind, PunctualSource};
+use phong_scene::{PunctualKind, PunctualSource, SceneLight};
 
 /// Constant attenuation added to KHR's inverse square so a vertex at the light stays finite.
 pub const NEAR_ATTENUATION: f32 = 1e-4;
@@ -36,16 +36,39 @@ pub struct LightFit {
 
 const CONE_SAMPLES: usize = 256;
 
-fn cone_errors(exponent: f64, inner: f64, outer: f64) -> (f64, f64) {
-    let mut sum = 0.0;
-    let mut max: f64 = 0.0;
-    for k in 0..CONE_SAMPLES {
-        let theta = outer * (k as f64 + 0.5) / CONE_SAMPLES as f64;
-        let d = theta.cos().powf(exponent) - khr_cone(theta, inner, outer);
-        sum += d * d;
-        max = max.max(d.abs());
+/// KHR's cone sampled over `[0, outer]` at the midpoints of [`CONE_SAMPLES`] equal
+/// steps: each angle's cosine and KHR's factor there, which do not depend on the GL
+/// exponent being fitted.
+struct ConeSamples {
+    cos: [f64; CONE_SAMPLES],
+    khr: [f64; CONE_SAMPLES],
+}
+
+impl ConeSamples {
+    fn new(inner: f64, outer: f64) -> Self {
+        let mut samples = Self {
+            cos: [0.0; CONE_SAMPLES],
+            khr: [0.0; CONE_SAMPLES],
+        };
+        for k in 0..CONE_SAMPLES {
+            let theta = outer * (k as f64 + 0.5) / CONE_SAMPLES as f64;
+            samples.cos[k] = theta.cos();
+            samples.khr[k] = khr_cone(theta, inner, outer);
+        }
+        samples
     }
-    ((sum / CONE_SAMPLES as f64).sqrt(), max)
+
+    /// RMS and largest difference between GL's `cos^exponent` and KHR's cone.
+    fn errors(&self, exponent: f64) -> (f64, f64) {
+        let mut sum = 0.0;
+        let mut max: f64 = 0.0;
+        for (c, khr) in self.cos.iter().zip(&self.khr) {
+            let d = c.powf(exponent) - khr;
+            sum += d * d;
+            max = max.max(d.abs());
+        }
+        ((sum / CONE_SAMPLES as f64).sqrt(), max)
+    }
 }
 
 /// The spot exponent in [0, 128] minimising the RMS difference to KHR's cone, by
@@ -55,12 +78,13 @@ pub fn fit_spot_exponent(inner: f64, outer: f64) -> f64 {
     if inner >= outer {
         return 0.0;
     }
+    let samples = ConeSamples::new(inner, outer);
     let (mut lo, mut hi) = (0.0f64, 128.0f64);
     let phi = (5f64.sqrt() - 1.0) / 2.0;
     for _ in 0..80 {
         let a = hi - phi * (hi - lo);
         let b = lo + phi * (hi - lo);
-        if cone_errors(a, inner, outer).0 < cone_errors(b, inner, outer).0 {
+        if samples.errors(a).0 < samples.errors(b).0 {
             hi = b;
         } else {
             lo = a;
@@ -125,12 +149,106 @@ pub fn gl_light(
         let outer = f64::from(outer_cone_angle).clamp(0.0, std::f64::consts::FRAC_PI_2);
         let inner = f64::from(inner_cone_angle).clamp(0.0, outer);
         let exponent = fit_spot_exponent(inner, outer);
-        (fit.cone_rms, fit.cone_max) = cone_errors(exponent, inner, outer);
+        (fit.cone_rms, fit.cone_max) = ConeSamples::new(inner, outer).errors(exponent);
         fit.cone_edge_step = outer.cos().powf(exponent);
         light.spot_direction = axis;
         light.spot_cutoff = (outer.to_degrees() as f32).clamp(0.0, 90.0);
         light.spot_exponent = exponent as f32;
     }
+    (light, fit)
+}
+
+/// A KHR light of the file: its name, its KHR values, and the GL values phong saved in
+/// its extras (`extras.phong.gl`), if any.
+pub(crate) struct FileLight {
+    name: Option<String>,
+    source: PunctualSource,
+    saved: Option<Light>,
+}
+
+/// Every KHR_lights_punctual light of the file, in file order.
+pub(crate) fn sources(document: &gltf::Document) -> Vec<FileLight> {
+    document
+        .lights()
+        .map(|lights| {
+            lights
+                .map(|l| FileLight {
+                    name: l.name().map(str::to_owned),
+                    source: punctual_source(&l),
+                    saved: crate::phong_extra(l.extras(), "gl"),
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The KHR light as the scene keeps it.
+fn punctual_source(light: &gltf::khr_lights_punctual::Light<'_>) -> PunctualSource {
+    use gltf::khr_lights_punctual::Kind;
+    PunctualSource {
+        kind: match light.kind() {
+            Kind::Directional => PunctualKind::Directional,
+            Kind::Point => PunctualKind::Point,
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => PunctualKind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            },
+        },
+        color: light.color(),
+        intensity: light.intensity(),
+        range: light.range(),
+    }
+}
+
+/// The scene light of file light `index`, placed by `placement` (`None`: no node places
+/// it, so it is listed but disabled), with its fit errors; warnings name the light.
+pub(crate) fn scene_light(
+    index: usize,
+    light: FileLight,
+    placement: Option<Mat4>,
+    options: &crate::ImportOptions,
+    warnings: &mut Vec<String>,
+) -> (SceneLight, LightFit) {
+    let FileLight {
+        name,
+        source,
+        saved,
+    } = light;
+    if placement.is_none() {
+        warnings.push(format!(
+            "light {index}: no node places it; it is listed but disabled"
+        ));
+    }
+    let (mut gl, fit) = gl_light(
+        &source,
+        placement.unwrap_or(Mat4::IDENTITY),
+        options.exposure,
+    );
+    if options.gltf_falloff && !gl.is_directional() {
+        gl.falloff = source.exact_falloff(gl.spot_cutoff);
+    }
+    // GL values saved by phong (possibly edited) win over the mapping, when legal.
+    if let Some(saved) = saved {
+        match saved.validate() {
+            Ok(()) => gl = saved,
+            Err(e) => warnings.push(format!("light {index}: saved GL values ignored: {e}")),
+        }
+    }
+    if let Some(range) = source.range {
+        warnings.push(format!(
+            "light {index}: range {range} has no GL form; the light is culled beyond it (falloff error over [0, range]: max {:.3}, RMS {:.3})",
+            fit.range_max, fit.range_rms
+        ));
+    }
+    let light = SceneLight {
+        name,
+        gl,
+        source: Some(source),
+        enabled: placement.is_some(),
+    };
     (light, fit)
 }
 
@@ -142,7 +260,7 @@ mod tests {
     fn hard_edged_spot_has_exponent_zero_and_no_cone_error() {
         let e = fit_spot_exponent(0.3, 0.3);
         assert_eq!(e, 0.0);
-        assert!(cone_errors(e, 0.3, 0.3).1 < 1e-12);
+        assert!(ConeSamples::new(0.3, 0.3).errors(e).1 < 1e-12);
     }
 
     #[test]
@@ -154,11 +272,11 @@ mod tests {
                 e.is_finite() && (0.0..=128.0).contains(&e),
                 "{outer_deg}: {e}"
             );
-            let (rms, _) = cone_errors(e, 0.0, outer);
+            let (rms, _) = ConeSamples::new(0.0, outer).errors(e);
             assert!(rms.is_finite());
         }
         // Wide cones are fitted well: KHR's quadratic cone against cos^e.
-        let (rms, _) = cone_errors(fit_spot_exponent(0.0, 1.2), 0.0, 1.2);
+        let (rms, _) = ConeSamples::new(0.0, 1.2).errors(fit_spot_exponent(0.0, 1.2));
         assert!(rms < 0.1, "{rms}");
     }
 

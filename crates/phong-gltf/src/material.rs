@@ -1,8 +1,7 @@
 //! glTF materials to [`SceneMaterial`]s: source values kept, GL material from
 //! [`phong_scene::mapping`], textures referenced with their colour space.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, PoisonError};
+use std::collections::HashMap;
 
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
@@ -90,10 +89,10 @@ fn clamped_shininess(terms: &PhongTerms) -> Option<f32> {
     (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped)
 }
 
-/// What converting the materials needs of a file's decoded images, and not their texels
-/// (so that it can be shared with the helper thread without them): per image (so as many
-/// entries as images), for those a metallic-roughness texture uses, the mean of its green
-/// and blue channels ([`mean_green_blue`]).
+/// What converting the materials needs of a file's decoded images, taken where each
+/// image decodes (on its thread): per image (so as many entries as images), for those a
+/// metallic-roughness texture uses, the mean of its green and blue channels
+/// ([`mean_green_blue`]).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct ImageFacts {
     /// Per image, its channel means where [`metallic_roughness_images`] marks it.
@@ -131,84 +130,39 @@ pub(crate) fn mean_green_blue(rgba8: &[u8]) -> (f32, f32) {
     ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
 }
 
-/// Mapped terms by (base colour, metallic, roughness) bits: files often repeat a material
-/// under several names, and the BRDF fit is the costly part of a material.
-pub(crate) type MappingCache = std::collections::HashMap<[u32; 5], (PhongTerms, MappingErrors)>;
+/// The metallic-roughness mappings one import has made, by the bits of their base
+/// colour, metallic and roughness: files often repeat a material under several names
+/// (2CylinderEngine: 7 distinct of 34), and the BRDF fit is most of a material's time.
+#[derive(Default)]
+pub(crate) struct FitMemo(HashMap<[u32; 5], (PhongTerms, MappingErrors)>);
 
-/// Fills `cache` with the mappings of the metallic-roughness factors of the `materials`
-/// array found in the glTF JSON text `json`, before (and while) that text is parsed
-/// whole, one mapping at a time until `stop` is set. A guess that changes no result when
-/// wrong: the text is searched for the key, not parsed; each entry is the mapping of its
-/// key, which [`convert`] uses only for a material with those very factors (and no
-/// texture that changes them), so that a match elsewhere in the text (an extension's own
-/// `materials`) or a material left out changes no result.
-pub(crate) fn prefill_mappings(json: &[u8], cache: &Mutex<MappingCache>, stop: &AtomicBool) {
-    if stop.load(Ordering::Relaxed) {
-        return;
+impl FitMemo {
+    /// [`choose_metallic_roughness`] of these factors, fitted once.
+    fn mapping(
+        &mut self,
+        base: Vec3,
+        metallic: f32,
+        roughness: f32,
+    ) -> (PhongTerms, MappingErrors) {
+        let key = [
+            base.x.to_bits(),
+            base.y.to_bits(),
+            base.z.to_bits(),
+            metallic.to_bits(),
+            roughness.to_bits(),
+        ];
+        *self
+            .0
+            .entry(key)
+            .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness))
     }
-    let key = b"\"materials\"";
-    let Some(at) = memchr::memmem::find(json, key) else {
-        return;
-    };
-    let rest = &json[at + key.len()..];
-    let Some(colon) = rest.iter().position(|b| !b.is_ascii_whitespace()) else {
-        return;
-    };
-    if rest[colon] != b':' {
-        return;
-    }
-    // The array alone: serde stops at its end, whatever follows.
-    let mut reader = serde_json::Deserializer::from_slice(&rest[colon + 1..]);
-    let Ok(materials) = <Vec<gltf::json::Material> as serde::Deserialize>::deserialize(&mut reader)
-    else {
-        return;
-    };
-    for material in &materials {
-        if stop.load(Ordering::Relaxed) {
-            return;
-        }
-        let pbr = &material.pbr_metallic_roughness;
-        let base = Vec4::from(pbr.base_color_factor.0).truncate();
-        let (metallic, roughness) = (pbr.metallic_factor.0, pbr.roughness_factor.0);
-        mapping(cache, base, metallic, roughness);
-    }
-}
-
-/// The mapping of the metallic-roughness factors from `cache`, made and added when it
-/// is not there yet. The cache is locked only to look and to add: the fit runs unlocked,
-/// so that two threads sharing the cache never wait on each other's fits (at worst,
-/// both fit the same factors, to the same result).
-fn mapping(
-    cache: &Mutex<MappingCache>,
-    base: Vec3,
-    metallic: f32,
-    roughness: f32,
-) -> (PhongTerms, MappingErrors) {
-    let key = mapping_key(base, metallic, roughness);
-    let lock = || cache.lock().unwrap_or_else(PoisonError::into_inner);
-    if let Some(&found) = lock().get(&key) {
-        return found;
-    }
-    let made = choose_metallic_roughness(base, metallic, roughness);
-    *lock().entry(key).or_insert(made)
-}
-
-/// The key of a metallic-roughness mapping in a [`MappingCache`].
-fn mapping_key(base: Vec3, metallic: f32, roughness: f32) -> [u32; 5] {
-    [
-        base.x.to_bits(),
-        base.y.to_bits(),
-        base.z.to_bits(),
-        metallic.to_bits(),
-        roughness.to_bits(),
-    ]
 }
 
 /// Converts one material.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
     images: &ImageFacts,
-    cache: &Mutex<MappingCache>,
+    fits: &mut FitMemo,
     warnings: &mut Vec<String>,
 ) -> SceneMaterial {
     let index = material.index().unwrap_or(0);
@@ -301,7 +255,7 @@ pub(crate) fn convert(
             ));
         }
         let base = base_color.truncate();
-        let (terms, errors) = mapping(cache, base, metallic, roughness);
+        let (terms, errors) = fits.mapping(base, metallic, roughness);
         mapping_error = Some(errors);
         (
             MaterialSource::MetallicRoughness {
@@ -340,70 +294,5 @@ pub(crate) fn convert(
         textures,
         shininess_unclamped,
         mapping_error,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The mappings `prefill_mappings` makes of `json`.
-    fn prefilled(json: &[u8], stop: &AtomicBool) -> MappingCache {
-        let cache = Mutex::default();
-        prefill_mappings(json, &cache, stop);
-        cache.into_inner().expect("not poisoned")
-    }
-
-    /// The mappings of the root's materials are filled in, and a `materials` key met
-    /// earlier in the text (here in an extension's extras, with other factors) only adds
-    /// entries that no material of the file looks up; a set `stop` fills nothing.
-    #[test]
-    fn prefilled_mappings_are_those_of_the_factors_found() {
-        let json = br#"{"asset":{"version":"2.0","extras":{"materials":[
-                {"pbrMetallicRoughness":{"roughnessFactor":0.125}}]}},
-            "materials" : [
-                {"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.25,1,1],"metallicFactor":0.75,"roughnessFactor":0.5}},
-                {"pbrMetallicRoughness":{"baseColorFactor":[0.5,0.25,1,1],"metallicFactor":0.75,"roughnessFactor":0.5}},
-                {}]}"#;
-        let stop = AtomicBool::new(false);
-        let cache = prefilled(json, &stop);
-        // The first match is the extras' array: its one material (default base colour and
-        // metallic, roughness 0.125).
-        assert_eq!(cache.len(), 1);
-        let (base, metallic, roughness) = (Vec3::ONE, 1.0, 0.125);
-        assert_eq!(
-            cache[&mapping_key(base, metallic, roughness)],
-            choose_metallic_roughness(base, metallic, roughness)
-        );
-        // From the root's own array: two distinct factor sets.
-        let at = json
-            .windows(13)
-            .position(|w| w == b"\"materials\" :")
-            .expect("key");
-        let cache = prefilled(&json[at..], &stop);
-        assert_eq!(cache.len(), 2);
-        let base = Vec3::new(0.5, 0.25, 1.0);
-        assert_eq!(
-            cache[&mapping_key(base, 0.75, 0.5)],
-            choose_metallic_roughness(base, 0.75, 0.5)
-        );
-        let cache = prefilled(&json[at..], &AtomicBool::new(true));
-        assert!(cache.is_empty());
-        // Factors out of glTF's ranges (which validation refuses later) map without panic.
-        let wild = br#""materials":[{"pbrMetallicRoughness":{"baseColorFactor":[-1e38,5,1e38,2],
-            "metallicFactor":-3,"roughnessFactor":1e30}},
-            {"pbrMetallicRoughness":{"metallicFactor":2,"roughnessFactor":-1e-45}}]"#;
-        let cache = prefilled(wild, &stop);
-        assert_eq!(cache.len(), 2);
-        // No key, or no array after it: nothing, and no panic.
-        for text in [
-            &b"{}"[..],
-            b"\"materials\"",
-            b"\"materials\": 3",
-            b"\"materials\" x",
-        ] {
-            let cache = prefilled(text, &stop);
-            assert!(cache.is_empty());
-        }
     }
 }

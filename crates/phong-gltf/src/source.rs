@@ -11,7 +11,7 @@ use crate::Limits;
 use crate::accessor::Buffers;
 use crate::error::ImportError;
 use crate::material::ImageFacts;
-use bytes::Bytes;
+use std::borrow::Cow;
 
 /// Reads a whole file, refusing one larger than `limit` bytes.
 pub(crate) fn read_file_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ImportError> {
@@ -45,43 +45,6 @@ const GLB_JSON_CHUNK: u32 = 0x4E4F_534A;
 
 /// The chunk type of a GLB's binary chunk ("BIN\0", little-endian).
 const GLB_BIN_CHUNK: u32 = 0x004E_4942;
-
-/// GLB files with at least this many bytes after their JSON chunk have that rest read on
-/// the helper thread while the JSON parses ([`crate::import_file`]): reading takes about
-/// 40 us per MB on the benchmark machines, waking the helper about 20 us.
-pub(crate) const READ_AHEAD_MIN_REST: u64 = 1 << 20;
-
-/// The JSON chunk of a GLB file, read on its own (the 20 bytes of file and chunk header,
-/// then the chunk), when the rest of the file is large enough to be worth reading while
-/// that JSON parses: at least [`READ_AHEAD_MIN_REST`] bytes. `None` for anything else
-/// (not a GLB, a header that does not hold, a small file, a read error): the caller then
-/// reads the whole file, and [`split_glb`] words what is wrong with it. Nothing here is
-/// trusted: the whole file is read and split again, and this chunk used only if it is
-/// the same bytes.
-pub(crate) fn read_glb_json_ahead(path: &Path, limit: u64) -> Option<Vec<u8>> {
-    let mut file = std::fs::File::open(path).ok()?;
-    let metadata = file.metadata().ok()?;
-    let file_len = metadata.len();
-    // Nothing is read from anything but a regular file large enough to qualify (a pipe
-    // would lose what is read here).
-    if !metadata.is_file() || file_len < 20 + READ_AHEAD_MIN_REST || file_len > limit {
-        return None;
-    }
-    let mut header = [0u8; 20];
-    file.read_exact(&mut header).ok()?;
-    let word = |at: usize| {
-        u32::from_le_bytes([header[at], header[at + 1], header[at + 2], header[at + 3]])
-    };
-    let json_len = u64::from(word(12));
-    let is_glb_with_json = &header[..4] == b"glTF" && word(16) == GLB_JSON_CHUNK;
-    let rest = file_len.checked_sub(20 + json_len)?;
-    if !is_glb_with_json || rest < READ_AHEAD_MIN_REST {
-        return None;
-    }
-    let mut json = Vec::with_capacity(json_len as usize);
-    file.take(json_len).read_to_end(&mut json).ok()?;
-    (json.len() as u64 == json_len).then_some(json)
-}
 
 /// Splits a GLB container (glTF 2.0 binary, version 2) into its JSON chunk and optional
 /// BIN chunk, checking every length: the header's total against the bytes, each chunk
@@ -216,24 +179,20 @@ fn resolve(
 /// Every buffer's bytes, each at least as long as its declared `byteLength`, or why it
 /// is unavailable: the error is raised only when an accessor or image reads that buffer,
 /// so a broken buffer nothing uses does not stop the import.
-pub(crate) fn load_buffers(
+pub(crate) fn load_buffers<'a>(
     document: &gltf::Document,
-    blob: Option<&Bytes>,
+    blob: Option<&'a [u8]>,
     base: Option<&Path>,
     limits: &Limits,
-) -> Vec<Result<Bytes, String>> {
+) -> Vec<Result<Cow<'a, [u8]>, String>> {
     document
         .buffers()
         .map(|buffer| {
             let index = buffer.index();
-            let bytes: Bytes = match buffer.source() {
-                gltf::buffer::Source::Bin => blob
-                    .ok_or_else(|| {
-                        format!(
-                            "buffer {index}: refers to the GLB binary chunk, but the file has none"
-                        )
-                    })?
-                    .clone(),
+            let bytes: Cow<'a, [u8]> = match buffer.source() {
+                gltf::buffer::Source::Bin => Cow::Borrowed(blob.ok_or_else(|| {
+                    format!("buffer {index}: refers to the GLB binary chunk, but the file has none")
+                })?),
                 gltf::buffer::Source::Uri(uri) => {
                     match resolve(uri, base, "buffer", index).map_err(|e| e.to_string())? {
                         Resolved::Data(bytes) => bytes.into(),
@@ -268,7 +227,7 @@ type Decoded = Result<(u32, u32, Vec<u8>), String>;
 /// at once.
 pub(crate) fn load_images(
     document: &gltf::Document,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     base: Option<&Path>,
     limits: &Limits,
     warnings: &mut Vec<String>,
@@ -276,8 +235,7 @@ pub(crate) fn load_images(
     let mut remaining = limits.max_total_image_texels;
     let images: Vec<gltf::Image<'_>> = document.images().collect();
     let needs_mean = crate::material::metallic_roughness_images(document);
-    // Asking for the core count reads cgroup files (some 50 us, a tenth of a small
-    // file's import), so only when there is more than one image to share out.
+    // The core count (cgroup files are read for it) only where there is work to share.
     let window = if images.len() > 1 {
         std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
     } else {
@@ -322,10 +280,7 @@ pub(crate) fn load_images(
             };
             (decoded, mean)
         };
-        // Scoped threads, not a pool, so that nothing is left spinning once the images
-        // are done: with rayon's pool a FlightHelmet snapshot measured 672 against 635
-        // ms (12 runs each, a noisy machine), its idle workers likely competing with
-        // the device set-up.
+        // Scoped threads, not a pool: nothing is left running once the images are done.
         let decoded: Vec<(Decoded, Option<(f32, f32)>)> = std::thread::scope(|scope| {
             let mut work = chunk.iter().zip(&admitted);
             let first = work.next()?;
@@ -410,7 +365,7 @@ fn image_or_white(
 fn encoded_image(
     document: &gltf::Document,
     image: &gltf::Image<'_>,
-    buffers: &Buffers,
+    buffers: &Buffers<'_>,
     base: Option<&Path>,
     limits: &Limits,
 ) -> Result<Vec<u8>, String> {

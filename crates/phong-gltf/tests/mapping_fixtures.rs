@@ -182,7 +182,7 @@ fn punctual_lights_map_to_gl_lights() {
         ),
         (1e-4, 0.0, 1.0)
     );
-    assert_eq!(bulb.range, Some(5.0));
+    assert_eq!(bulb.cull_range(), Some(5.0));
     assert!(
         import
             .report

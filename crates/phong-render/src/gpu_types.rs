@@ -3,8 +3,7 @@
 
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec4, Mat3, Mat4, Vec3, Vec4};
-use phong_core::batch::sin2_deg;
-use phong_core::reference::cos_cutoff;
+use phong_core::reference::{cos_cutoff, sin2_cutoff};
 use phong_core::{Falloff, Light, Material};
 
 /// `Light.flags`: a directional light (`w = 0`).
@@ -162,7 +161,7 @@ impl GpuLight {
                 range = r;
             }
             spot_cos_inner = cos_cutoff(f64::from(inner_cone)) as f32;
-            spot_sin2_inner = sin2_deg(inner_cone);
+            spot_sin2_inner = sin2_cutoff(f64::from(inner_cone)) as f32;
         }
         Self {
             position: position.to_array(),
@@ -181,7 +180,7 @@ impl GpuLight {
             range,
             spot_cos_inner,
             shadow_slot: shadow_slot.map_or(-1, |s| s as i32),
-            spot_sin2_cutoff: sin2_deg(light.spot_cutoff),
+            spot_sin2_cutoff: sin2_cutoff(f64::from(light.spot_cutoff)) as f32,
             spot_sin2_inner,
             _pad: [0.0; 2],
         }

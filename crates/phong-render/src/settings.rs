@@ -1,6 +1,6 @@
 //! How to render: shading mode, light model, shadows, colour output.
 
-use glam::{DVec4, Vec4};
+use glam::Vec4;
 use phong_core::{LightModel, Material};
 use phong_scene::Scene;
 
@@ -68,8 +68,6 @@ pub struct RenderSettings {
     pub ground_material: Material,
     /// Half the ground's side as a multiple of the scene's bounding radius.
     pub ground_scale: f32,
-    /// Replaces the scene's shadow plane `(A, B, C, D)`.
-    pub shadow_plane: Option<DVec4>,
     /// sRGB or the legacy GL look.
     pub color: ColorOutput,
     /// Specialise pipelines to what the scene uses (`false`: one generic pipeline, for
@@ -99,7 +97,6 @@ impl Default for RenderSettings {
             show_ground: true,
             ground_material: GROUND_MATERIAL,
             ground_scale: 2.0,
-            shadow_plane: None,
             color: ColorOutput::Srgb,
             specialize: true,
             msaa: true,

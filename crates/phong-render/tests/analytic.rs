@@ -538,18 +538,18 @@ fn uniform_and_storage_light_buffers_agree_exactly() {
         .collect();
     let mut off: Option<Offscreen> = None;
     for (lights, expect_uniform) in [(kinds, true), (many, false)] {
-        let s = scene(
+        let mut s = scene(
             vec![quad(0.3, 0.4, 3, 0), quad(0.0, 1.0, 3, 0)],
             vec![material(plastic(), true)],
             lights,
         );
+        s.shadow_plane = DVec4::new(0.0, 0.0, 1.0, 0.2);
         let mut o = offscreen_for(off.take(), &ctx, &s);
         for shading in [Shading::Fragment, Shading::Vertex] {
             let view = top_view(false);
             let auto = RenderSettings {
                 shadows: true,
                 show_ground: true,
-                shadow_plane: Some(DVec4::new(0.0, 0.0, 1.0, 0.2)),
                 ..settings(shading, LightModel::GL_DEFAULT)
             };
             let (uniform, report) = o.render_view(&s, &view, &auto, SIZE, SIZE).expect("render");

@@ -13,13 +13,10 @@
 //! and shadow edges by a step); forcing 128-bit vectors to measure it crashes this
 //! lavapipe (`LP_NATIVE_VECTOR_WIDTH=128`: double free).
 
-#[path = "../../../tests/support/mod.rs"]
-mod support;
-
 mod gpu_support;
 
 use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings};
-use support::{repo_root, shared_dir};
+use phong_test_support::{repo_root, shared_dir};
 
 const WIDTH: u32 = 160;
 const HEIGHT: u32 = 120;

@@ -12,7 +12,7 @@ mod light_edits;
 pub mod mapping;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};
-use phong_core::{Light, Materials};
+use phong_core::{Falloff, Light, Materials};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene.
@@ -289,6 +289,29 @@ pub struct PunctualSource {
     pub range: Option<f32>,
 }
 
+impl PunctualSource {
+    /// KHR_lights_punctual's own falloff for this light, whose GL spot cutoff is
+    /// `spot_cutoff_deg`: its range where positive (glTF requires it; any other is
+    /// infinite) and, for a spot, its inner cone in degrees, within `[0, cutoff]` as
+    /// [`Falloff::Gltf`] requires. The importer's `--gltf-falloff` and the viewer's
+    /// switch both build it here.
+    #[must_use]
+    pub fn exact_falloff(&self, spot_cutoff_deg: f32) -> Falloff {
+        let inner_cone = match self.kind {
+            PunctualKind::Spot {
+                inner_cone_angle, ..
+            } => inner_cone_angle
+                .to_degrees()
+                .clamp(0.0, spot_cutoff_deg.min(90.0)),
+            _ => 0.0,
+        };
+        Falloff::Gltf {
+            range: self.range.filter(|r| *r > 0.0),
+            inner_cone,
+        }
+    }
+}
+
 /// A light of the scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneLight {
@@ -296,8 +319,6 @@ pub struct SceneLight {
     pub name: Option<String>,
     /// The GL light in world space.
     pub gl: Light,
-    /// Cull distance: the light lights nothing farther than this (from its range).
-    pub range: Option<f32>,
     /// The imported values, for lights from a file.
     pub source: Option<PunctualSource>,
     /// Whether the light is on.
@@ -311,10 +332,16 @@ impl SceneLight {
         Self {
             name,
             gl,
-            range: None,
             source: None,
             enabled: true,
         }
+    }
+
+    /// The distance beyond which the light lights nothing, where the renderer culls it:
+    /// the KHR range of an imported light that has one.
+    #[must_use]
+    pub fn cull_range(&self) -> Option<f32> {
+        self.source.and_then(|s| s.range)
     }
 }
 
@@ -468,4 +495,62 @@ pub struct Image {
     pub height: u32,
     /// `width * height * 4` bytes.
     pub rgba8: Vec<u8>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spot(inner_rad: f32, outer_rad: f32, range: Option<f32>) -> PunctualSource {
+        PunctualSource {
+            kind: PunctualKind::Spot {
+                inner_cone_angle: inner_rad,
+                outer_cone_angle: outer_rad,
+            },
+            color: [1.0; 3],
+            intensity: 1.0,
+            range,
+        }
+    }
+
+    /// The exact falloff keeps a positive range only, and an inner cone within the GL
+    /// cutoff (an inner angle past the outer one, or a negative one, is clamped).
+    #[test]
+    fn exact_falloff_is_legal_for_the_gl_light() {
+        let falloff = spot(0.2, 0.5, Some(4.0)).exact_falloff(0.5f32.to_degrees());
+        assert_eq!(
+            falloff,
+            Falloff::Gltf {
+                range: Some(4.0),
+                inner_cone: 0.2f32.to_degrees()
+            }
+        );
+        let wide = spot(1.0, 0.5, Some(0.0)).exact_falloff(30.0);
+        assert_eq!(
+            wide,
+            Falloff::Gltf {
+                range: None,
+                inner_cone: 30.0
+            }
+        );
+        let negative = spot(-0.1, 0.5, None).exact_falloff(30.0);
+        assert_eq!(
+            negative,
+            Falloff::Gltf {
+                range: None,
+                inner_cone: 0.0
+            }
+        );
+        let point = PunctualSource {
+            kind: PunctualKind::Point,
+            ..spot(0.0, 0.0, Some(2.0))
+        };
+        assert_eq!(
+            point.exact_falloff(180.0),
+            Falloff::Gltf {
+                range: Some(2.0),
+                inner_cone: 0.0
+            }
+        );
+    }
 }

@@ -1,8 +1,8 @@
-//! A light-edit document (`phong_eval::LightEdits`: `--lights EDITS.json`, the fuzzed
+//! A light-edit document (`phong_format::LightEdits`: `--lights EDITS.json`, the fuzzed
 //! light-edit JSON) applied to a scene's lights.
 
 use phong_core::LightModel;
-use phong_eval::{EditableLight, EvalError, LightEdits};
+use phong_format::{EditableLight, FormatError, LightEdits};
 
 use crate::{Scene, SceneLight};
 
@@ -14,7 +14,7 @@ impl Scene {
         &mut self,
         edits: LightEdits,
         light_model: &mut LightModel,
-    ) -> Result<(), EvalError> {
+    ) -> Result<(), FormatError> {
         let mut lights: Vec<EditableLight> = self
             .lights
             .iter()

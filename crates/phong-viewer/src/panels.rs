@@ -131,24 +131,15 @@ fn vec3_row(ui: &mut Ui, label: &str, v: &mut Vec3, speed: f64) {
     });
 }
 
-/// The attenuation `1 / (a0 + a1 d + a2 d^2)` over `[0, max_distance]`.
+/// The light's distance term ([`phong_core::reference::attenuation`]) over
+/// `[0, max_distance]`, shown up to 10.
 fn attenuation_plot(ui: &mut Ui, light: &Light, max_distance: f64) {
-    let (a0, a1, a2) = (
-        f64::from(light.constant_attenuation),
-        f64::from(light.linear_attenuation),
-        f64::from(light.quadratic_attenuation),
-    );
     let points: PlotPoints = (0..=200)
         .map(|k| {
             let d = max_distance * f64::from(k) / 200.0;
-            let denominator = a0 + a1 * d + a2 * d * d;
             [
                 d,
-                if denominator > 0.0 {
-                    (1.0 / denominator).min(10.0)
-                } else {
-                    10.0
-                },
+                phong_core::reference::attenuation(light, Some(d)).min(10.0),
             ]
         })
         .collect();
@@ -158,34 +149,18 @@ fn attenuation_plot(ui: &mut Ui, light: &Light, max_distance: f64) {
         .allow_drag(false)
         .allow_zoom(false)
         .x_axis_label("distance")
-        .show(ui, |plot| {
-            plot.line(Line::new("1 / (a0 + a1 d + a2 d^2)", points))
-        });
+        .show(ui, |plot| plot.line(Line::new("distance term", points)));
 }
 
-/// The spot factor against the angle from the axis, with the cutoff marked.
+/// The spot factor ([`phong_core::reference::cone_factor`]) against the angle from the
+/// axis, with the cutoff marked.
 fn spot_plot(ui: &mut Ui, light: &Light) {
     let cutoff = f64::from(light.spot_cutoff);
-    let exponent = f64::from(light.spot_exponent);
-    let inner = match light.falloff {
-        Falloff::Gltf { inner_cone, .. } => Some(f64::from(inner_cone)),
-        Falloff::Gl => None,
-    };
     let points: PlotPoints = (0..=180)
         .map(|k| {
-            let angle = f64::from(k) * 0.5;
-            let factor = if angle > cutoff {
-                0.0
-            } else if let Some(inner) = inner {
-                phong_core::reference::khr_cone(
-                    angle.to_radians(),
-                    inner.to_radians(),
-                    cutoff.to_radians(),
-                )
-            } else {
-                phong_core::reference::pow_limit(angle.to_radians().cos().max(0.0), exponent)
-            };
-            [angle, factor]
+            let angle_deg = f64::from(k) * 0.5;
+            let c = angle_deg.to_radians().cos();
+            [angle_deg, phong_core::reference::cone_factor(light, c)]
         })
         .collect();
     Plot::new("spot plot")
@@ -304,16 +279,7 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
             .changed()
         {
             gl.falloff = if exact {
-                let inner = match source.kind {
-                    phong_scene::PunctualKind::Spot {
-                        inner_cone_angle, ..
-                    } => inner_cone_angle.to_degrees().min(gl.spot_cutoff),
-                    _ => 0.0,
-                };
-                Falloff::Gltf {
-                    range: source.range,
-                    inner_cone: inner,
-                }
+                source.exact_falloff(gl.spot_cutoff)
             } else {
                 Falloff::Gl
             };

@@ -241,7 +241,6 @@ impl ViewerState {
             light_model: self.edits.light_model,
             shadows: self.edits.shadows,
             show_ground: self.edits.show_ground,
-            shadow_plane: Some(self.edits.plane),
             color: self.edits.color,
             ..RenderSettings::for_scene(&self.scene)
         }
@@ -334,11 +333,11 @@ pub fn wall_plane(bounds: &phong_scene::Bounds) -> DVec4 {
     DVec4::new(0.0, 0.0, 1.0, -z)
 }
 
-/// `plane` scaled to a unit normal, or `None` when the normal is zero or not finite.
+/// `plane` scaled to a unit normal ([`phong_core::Plane`]), or `None` when the normal
+/// is zero or not finite.
 #[must_use]
 pub fn normalized(plane: DVec4) -> Option<DVec4> {
-    let length = plane.truncate().length();
-    (plane.is_finite() && length.is_normal()).then(|| plane / length)
+    phong_core::Plane::new(plane).ok().map(|p| p.abcd())
 }
 
 #[cfg(test)]

@@ -10,9 +10,6 @@ use phong_render::snapshot::differing_pixels;
 use phong_viewer::ViewerState;
 use phong_viewer::panels::{light_model_panel, lights_panel, shadow_panel};
 
-#[path = "../../phong-render/tests/gpu_support/mod.rs"]
-mod gpu_support;
-
 fn default_state() -> ViewerState {
     let import = phong_gltf::import_slice(
         phong_viewer::app::DEFAULT_SCENE,
@@ -90,7 +87,9 @@ fn render(ctx: &phong_render::GpuContext, state: &ViewerState) -> image::RgbaIma
 /// after switching shadows off loses the shadows.
 #[test]
 fn widget_edits_change_the_rendered_image() {
-    let Some(ctx) = gpu_support::context() else {
+    let Some(ctx) =
+        phong_test_support::skip_or_fail(phong_render::GpuContext::headless(), "the view test")
+    else {
         return;
     };
     let mut h = harness(default_state(), lights_panel);
@@ -197,7 +196,7 @@ fn moving_the_plane_keeps_it_normalised() {
         (plane - glam::DVec4::new(0.0, 1.0, 0.0, -0.5)).length() < 1e-9,
         "{plane}"
     );
-    assert_eq!(h.state().render_settings().shadow_plane, Some(plane));
+    assert_eq!(h.state().edited_scene().shadow_plane, plane);
     // Switching shadows off.
     h.get_by_label("shadows").click();
     h.run();

@@ -6,8 +6,7 @@ use glam::{Vec3, Vec4};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
-use crate::batch::VertexArrays;
-use crate::params::{Light, LightModel, Lighting, Material, Materials};
+use phong_core::{Light, LightModel, Lighting, Material, Materials, VertexArrays};
 
 /// Which lights a benchmark lighting has.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -47,7 +46,7 @@ pub fn benchmark_lighting(n_lights: usize, mix: LightMix, two_side: bool) -> Lig
                 spot_direction: (BOX_CENTRE - pos).normalize(),
                 spot_exponent: if spot { 10.0 } else { 0.0 },
                 spot_cutoff: if spot { 45.0 } else { 180.0 },
-                falloff: crate::params::Falloff::Gl,
+                falloff: phong_core::Falloff::Gl,
             }
         })
         .collect();

@@ -4,7 +4,7 @@
 //! lights. The max and RMS error of each configuration against the f64 reference is
 //! printed before its timings.
 //!
-//! Run: `cargo bench -p phong-core --bench lighting`. Record results in
+//! Run: `cargo bench -p phong-bench --bench lighting`. Record results in
 //! docs/PERFORMANCE.md with `python3 ../shared/tools/mesa_bench.py` run in the same sitting.
 
 // criterion_group! generates an undocumented function.
@@ -12,8 +12,8 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::DVec3;
+use phong_bench::workload::{LightMix, benchmark_lighting, benchmark_vertices};
 use phong_core::accuracy::error_against_reference;
-use phong_core::workload::{LightMix, benchmark_lighting, benchmark_vertices};
 use phong_core::{BatchEvaluator, BatchOptions, BatchOutput, evaluate_vertex};
 
 const VERTICES: usize = 1_000_000;

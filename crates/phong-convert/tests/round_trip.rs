@@ -1,0 +1,61 @@
+//! What `phong convert` writes to glTF comes back through the importer: the shadow plane
+//! and the edited GL lights (in `extras.phong`), through both `.gltf` and `.glb`.
+
+use std::path::Path;
+
+use glam::DVec4;
+use phong_gltf::{ImportOptions, import_file};
+
+/// The bundled fixture with lights, its shadow plane and a light edited away from what
+/// the importer maps.
+fn edited_scene() -> phong_scene::Scene {
+    let fixture = phong_test_support::repo_root().join("assets/fixtures/lights.gltf");
+    let mut scene = import_file(&fixture, &ImportOptions::default())
+        .expect("the fixture imports")
+        .scene;
+    scene.shadow_plane = DVec4::new(0.0, 0.0, 1.0, 2.0);
+    let light = scene.lights.first_mut().expect("the fixture has lights");
+    light.gl.diffuse = glam::Vec4::new(0.25, 0.5, 0.75, 1.0);
+    scene
+}
+
+#[test]
+fn shadow_plane_and_edited_lights_survive_gltf_and_glb() {
+    let scene = edited_scene();
+    let dir = phong_test_support::temp_dir("convert-round-trip");
+    for name in ["scene.gltf", "scene.glb"] {
+        let out = dir.join(name);
+        phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false)
+            .expect("converts");
+        let back = import_file(&out, &ImportOptions::default())
+            .unwrap_or_else(|e| panic!("{name} imports: {e}"));
+        assert_eq!(back.scene.shadow_plane, scene.shadow_plane, "{name}");
+        assert_eq!(back.scene.lights.len(), scene.lights.len(), "{name}");
+        for (a, b) in back.scene.lights.iter().zip(&scene.lights) {
+            assert_eq!(a.gl, b.gl, "{name}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// A saved plane that is not one (a zero normal) falls back to the ground plane, with a
+/// warning naming the field.
+#[test]
+fn an_unusable_saved_plane_falls_back_with_a_warning() {
+    let mut scene = edited_scene();
+    scene.shadow_plane = DVec4::new(0.0, 0.0, 0.0, 1.0);
+    let dir = phong_test_support::temp_dir("convert-bad-plane");
+    let out = dir.join("scene.gltf");
+    phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false).expect("converts");
+    let back = import_file(&out, &ImportOptions::default()).expect("imports");
+    assert_eq!(back.scene.shadow_plane, back.scene.bounds.ground_plane());
+    assert!(
+        back.report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("extras.phong.shadow_plane:")),
+        "{:?}",
+        back.report.warnings
+    );
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -1,0 +1,327 @@
+//! glTF meshes to phong meshes: every primitive a triangle list (strips and fans
+//! unrolled) with unit normals (flat ones generated where the file has none), its
+//! attributes read through [`crate::accessor`] and checked against each other.
+
+use glam::Vec3;
+use phong_scene::{Mesh, Primitive};
+
+use crate::Limits;
+use crate::accessor;
+use crate::error::ImportError;
+
+/// The mesh and, per primitive, which of its vertices it draws (for the bounds).
+pub(crate) fn convert_mesh(
+    mesh: &gltf::Mesh<'_>,
+    buffers: &accessor::Buffers,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<(Mesh, Vec<UsedVertices>), ImportError> {
+    let mut primitives = Vec::new();
+    let mut used = Vec::new();
+    for (pi, primitive) in mesh.primitives().enumerate() {
+        if let Some((p, u)) =
+            convert_primitive(mesh.index(), pi, &primitive, buffers, limits, warnings)?
+        {
+            primitives.push(p);
+            used.push(u);
+        }
+    }
+    let mesh = Mesh {
+        name: mesh.name().map(str::to_owned),
+        primitives,
+    };
+    Ok((mesh, used))
+}
+
+/// One primitive as a triangle list with unit normals; `None` (with a warning) for a
+/// primitive phong does not light (points, lines) or one without positions.
+fn convert_primitive(
+    mesh: usize,
+    index: usize,
+    primitive: &gltf::Primitive<'_>,
+    buffers: &accessor::Buffers,
+    limits: &Limits,
+    warnings: &mut Vec<String>,
+) -> Result<Option<(Primitive, UsedVertices)>, ImportError> {
+    use gltf::mesh::{Mode, Semantic};
+    let fail = |reason: String| ImportError::Primitive {
+        mesh,
+        primitive: index,
+        reason,
+    };
+    let mode = primitive.mode();
+    if matches!(
+        mode,
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+    ) {
+        warnings.push(format!(
+            "mesh {mesh} primitive {index}: {mode:?} skipped (only surfaces are lit)"
+        ));
+        return Ok(None);
+    }
+    let max = limits.max_accessor_elements;
+    let Some(position_accessor) = primitive.get(&Semantic::Positions) else {
+        warnings.push(format!(
+            "mesh {mesh} primitive {index}: no POSITION attribute, skipped"
+        ));
+        return Ok(None);
+    };
+    let positions = accessor::read_floats::<3>(&position_accessor, buffers, max)?;
+    let n = positions.len();
+    let same_length = |name: &str, len: usize| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(fail(format!(
+                "{name} has {len} elements but POSITION has {n}"
+            )))
+        }
+    };
+    let normals = match primitive.get(&Semantic::Normals) {
+        Some(a) => {
+            let v = accessor::read_floats::<3>(&a, buffers, max)?;
+            same_length("NORMAL", v.len())?;
+            Some(v)
+        }
+        None => None,
+    };
+    let mut tex_coords = Vec::new();
+    for set in 0.. {
+        let Some(a) = primitive.get(&Semantic::TexCoords(set)) else {
+            break;
+        };
+        let v = accessor::read_floats::<2>(&a, buffers, max)?;
+        same_length(&format!("TEXCOORD_{set}"), v.len())?;
+        tex_coords.push(v);
+    }
+    let colors = match primitive.get(&Semantic::Colors(0)) {
+        Some(a) => {
+            let v: Vec<[f32; 4]> = match a.dimensions() {
+                gltf::accessor::Dimensions::Vec3 => accessor::read_floats::<3>(&a, buffers, max)?
+                    .into_iter()
+                    .map(|[r, g, b]| [r, g, b, 1.0])
+                    .collect(),
+                _ => accessor::read_floats::<4>(&a, buffers, max)?,
+            };
+            same_length("COLOR_0", v.len())?;
+            Some(v)
+        }
+        None => None,
+    };
+    let raw_indices: Vec<u32> = match primitive.indices() {
+        Some(a) => accessor::read_indices(&a, buffers, max)?,
+        None => (0..n as u32).collect(),
+    };
+    // One pass checks the indices and marks the vertices they use; the error names the
+    // largest index.
+    let (marks, in_range) = mark_used(&raw_indices, n);
+    if !in_range {
+        let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
+        return Err(fail(format!(
+            "index {largest} is out of range for {n} vertices"
+        )));
+    }
+    // The triangles below use every index of the list, except a trailing partial
+    // triangle or a list too short for one.
+    let marks_hold = match mode {
+        Mode::Triangles => raw_indices.len().is_multiple_of(3),
+        _ => raw_indices.len() >= 3,
+    };
+    let mut indices = Vec::new();
+    match mode {
+        Mode::Triangles => {
+            indices = raw_indices;
+            indices.truncate(indices.len() / 3 * 3);
+        }
+        Mode::TriangleStrip => {
+            for i in 0..raw_indices.len().saturating_sub(2) {
+                let (a, b, c) = (raw_indices[i], raw_indices[i + 1], raw_indices[i + 2]);
+                if i % 2 == 0 {
+                    indices.extend_from_slice(&[a, b, c]);
+                } else {
+                    indices.extend_from_slice(&[b, a, c]);
+                }
+            }
+        }
+        Mode::TriangleFan => {
+            for i in 0..raw_indices.len().saturating_sub(2) {
+                indices.extend_from_slice(&[
+                    raw_indices[i + 1],
+                    raw_indices[i + 2],
+                    raw_indices[0],
+                ]);
+            }
+        }
+        // Points and lines returned above.
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => {}
+    }
+    if indices.len() / 3 > limits.max_primitive_triangles {
+        return Err(ImportError::Limit {
+            what: format!("the triangle count of mesh {mesh} primitive {index}"),
+            value: (indices.len() / 3) as u64,
+            limit: limits.max_primitive_triangles as u64,
+        });
+    }
+    let material = primitive.material().index();
+    let mut out = Primitive {
+        positions,
+        normals: Vec::new(),
+        tex_coords,
+        colors,
+        indices,
+        material,
+        generated_normals: false,
+    };
+    match normals {
+        Some(mut normals) => {
+            normalize_all(&mut normals);
+            out.normals = normals;
+        }
+        None => flat_normals(&mut out),
+    }
+    let used = if out.generated_normals {
+        // flat_normals gave every triangle its own three vertices.
+        UsedVertices::All
+    } else if marks_hold {
+        UsedVertices::from_marks(marks)
+    } else {
+        UsedVertices::of(&out)
+    };
+    Ok(Some((out, used)))
+}
+
+/// Which of a primitive's vertices its indices refer to.
+#[derive(Clone)]
+pub(crate) enum UsedVertices {
+    /// Every one (the common case: no mask to consult).
+    All,
+    /// Those marked non-zero.
+    Some(Vec<u8>),
+}
+
+impl UsedVertices {
+    /// From a mark per vertex (non-zero: used).
+    fn from_marks(marks: Vec<u8>) -> Self {
+        if marks.contains(&0) {
+            Self::Some(marks)
+        } else {
+            Self::All
+        }
+    }
+
+    /// Which vertices the primitive's indices use.
+    pub(crate) fn of(p: &Primitive) -> Self {
+        Self::from_marks(mark_used(&p.indices, p.positions.len()).0)
+    }
+}
+
+/// A mark per vertex of `n` (1: some index refers to it), and whether every index is
+/// below `n` (those that are not mark nothing).
+///
+/// Not inlined: inlined into `convert_primitive`, the loop reloads the marks' pointer
+/// after every byte store (which might alias it) and runs at half the speed.
+#[inline(never)]
+fn mark_used(indices: &[u32], n: usize) -> (Vec<u8>, bool) {
+    let mut marks = vec![0u8; n];
+    let mut in_range = true;
+    for &i in indices {
+        match marks.get_mut(i as usize) {
+            Some(m) => *m = 1,
+            None => in_range = false,
+        }
+    }
+    (marks, in_range)
+}
+
+/// Squared lengths within this of 1 (lengths within about 2e-6 of 1, some 16 ulp)
+/// count as unit: f32 normalisation itself leaves lengths off by up to an ulp or two,
+/// exporters write normals normalised that well or better (2CylinderEngine: every one
+/// within 1.5e-6 of unit squared length, half within 1.2e-7), and so small a deviation
+/// changes n.l by less than the 1e-5 lighting error bound.
+const UNIT_SQUARED_LENGTH_TOLERANCE: f32 = 4e-6;
+
+/// Makes every normal unit length (zero stays zero, as `Vec3::normalize_or_zero`
+/// gives), keeping those already unit within [`UNIT_SQUARED_LENGTH_TOLERANCE`] as they
+/// are.
+fn normalize_all(normals: &mut [[f32; 3]]) {
+    for n in normals {
+        let v = Vec3::from(*n);
+        if (v.length_squared() - 1.0).abs() > UNIT_SQUARED_LENGTH_TOLERANCE {
+            *n = v.normalize_or_zero().to_array();
+        }
+    }
+}
+
+/// Splits vertices per triangle and gives each the triangle's normal.
+fn flat_normals(p: &mut Primitive) {
+    let mut out = Primitive {
+        material: p.material,
+        generated_normals: true,
+        tex_coords: vec![Vec::new(); p.tex_coords.len()],
+        colors: p.colors.as_ref().map(|_| Vec::new()),
+        ..Primitive::default()
+    };
+    for tri in p.indices.chunks_exact(3) {
+        let [a, b, c] = [tri[0], tri[1], tri[2]].map(|i| Vec3::from(p.positions[i as usize]));
+        let normal = (b - a).cross(c - a).normalize_or_zero().to_array();
+        for &i in tri {
+            let i = i as usize;
+            out.indices.push(out.positions.len() as u32);
+            out.positions.push(p.positions[i]);
+            out.normals.push(normal);
+            for (set, uv) in p.tex_coords.iter().enumerate() {
+                out.tex_coords[set].push(uv[i]);
+            }
+            if let (Some(src), Some(dst)) = (&p.colors, &mut out.colors) {
+                dst.push(src[i]);
+            }
+        }
+    }
+    *p = out;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Normals far from unit length (and zero) come out as `normalize_or_zero` makes
+    /// them; those within the tolerance stay as written.
+    #[test]
+    fn normals_are_made_unit_and_unit_ones_kept() {
+        let nearly_unit = [0.6 * (1.0 + 1e-6), 0.8, 0.0];
+        let inputs = [
+            [0.0, 0.0, 2.0],
+            [3.0, 4.0, 0.0],
+            [0.0, 0.0, 0.0],
+            nearly_unit,
+            [1e-30, 0.0, 0.0],
+            [0.0, 1.0 + 1e-3, 0.0],
+            [1e30, 1e30, 0.0],
+        ];
+        let mut normals = inputs;
+        normalize_all(&mut normals);
+        for (n, input) in normals.iter().zip(&inputs) {
+            let expected = if *input == nearly_unit {
+                *input
+            } else {
+                Vec3::from(*input).normalize_or_zero().to_array()
+            };
+            assert_eq!(*n, expected, "input {input:?}");
+        }
+    }
+
+    /// Every index marks its vertex; one out of range marks nothing and is reported.
+    #[test]
+    fn used_vertices_are_those_the_indices_name() {
+        assert_eq!(mark_used(&[0, 2, 2], 4), (vec![1, 0, 1, 0], true));
+        assert_eq!(mark_used(&[0, 9], 2), (vec![1, 0], false));
+        assert!(matches!(
+            UsedVertices::from_marks(vec![1, 1]),
+            UsedVertices::All
+        ));
+        assert!(matches!(
+            UsedVertices::from_marks(vec![1, 0]),
+            UsedVertices::Some(_)
+        ));
+    }
+}

@@ -1,0 +1,469 @@
+//! The draws of a frame: each primitive of each instance with its material uniform and
+//! the lights that can reach it, in drawing order; and the ground.
+
+use glam::{DVec3, DVec4, Mat4, Vec3};
+use phong_core::{Falloff, Light, Material};
+use phong_scene::{AlphaMode, Scene};
+
+use super::{DrawPlan, GroundPlan, SceneSummary, Specialization, Sphere, has_specular};
+use crate::camera::{View, bounding_radius};
+use crate::error::RenderError;
+use crate::gpu_types::{
+    DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE,
+    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuMaterial, IDENTITY_UV, mat3_columns,
+    mat4,
+};
+use crate::settings::RenderSettings;
+
+/// What [`plan_draws`] gives.
+pub(super) struct Draws {
+    /// Opaque draws front to back, then blended ones back to front.
+    pub(super) draws: Vec<DrawPlan>,
+    /// Every draw's light list, one after the other (indices into the enabled lights).
+    pub(super) light_indices: Vec<u32>,
+    /// Light entries skipped by culling, summed over draws.
+    pub(super) culled_light_draws: usize,
+}
+
+/// The draws of `scene` seen from `view`, each with the `enabled` lights (their cull
+/// `ranges` beside) that can reach it; fragments of draws that reach the normalised
+/// `plane` (within `tolerance`) receive its shadows when the frame `has_shadows`. Sets
+/// what the draws need in `spec`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn plan_draws(
+    scene: &Scene,
+    summary: &SceneSummary,
+    view: &View,
+    settings: &RenderSettings,
+    enabled: &[(usize, Light)],
+    ranges: &[Option<f32>],
+    plane: DVec4,
+    has_shadows: bool,
+    tolerance: f32,
+    any_light_specular: bool,
+    spec: &mut Specialization,
+) -> Result<Draws, RenderError> {
+    let eye = view.eye;
+    let mut light_indices = Vec::new();
+    let mut opaque: Vec<(f32, DrawPlan)> = Vec::new();
+    let mut blended: Vec<(f32, DrawPlan)> = Vec::new();
+    let mut culled_light_draws = 0;
+    for (instance_index, instance) in scene.instances.iter().enumerate() {
+        let mesh = scene.meshes.get(instance.mesh).ok_or_else(|| {
+            RenderError::Scene(format!(
+                "instance {instance_index} uses mesh {} of {}",
+                instance.mesh,
+                scene.meshes.len()
+            ))
+        })?;
+        for (primitive_index, primitive) in mesh.primitives.iter().enumerate() {
+            if primitive.indices.is_empty() {
+                continue;
+            }
+            let material = match primitive.material {
+                Some(m) => Some(scene.materials.get(m).ok_or_else(|| {
+                    RenderError::Scene(format!(
+                        "mesh {} primitive {primitive_index} uses material {m} of {}",
+                        instance.mesh,
+                        scene.materials.len()
+                    ))
+                })?),
+                None => None,
+            };
+            let sphere = summary
+                .primitive_spheres
+                .get(instance.mesh)
+                .and_then(|s| s.get(primitive_index))
+                .copied()
+                .unwrap_or(Sphere {
+                    center: Vec3::ZERO,
+                    radius: f32::INFINITY,
+                })
+                .transformed(&instance.world_from_local);
+            let light_offset = light_indices.len() as u32;
+            let lit = material.is_none_or(|m| m.lit);
+            if lit {
+                for (k, (_, light)) in enabled.iter().enumerate() {
+                    if light_reaches(light, ranges[k], &sphere, settings.cull_threshold) {
+                        light_indices.push(k as u32);
+                    } else {
+                        culled_light_draws += 1;
+                    }
+                }
+            }
+            let light_count = light_indices.len() as u32 - light_offset;
+            let (mut uniform, is_blended, double_sided) = draw_uniform(
+                scene,
+                material,
+                primitive.colors.is_some(),
+                &instance.world_from_local,
+                instance.normal_matrix,
+                light_offset,
+                light_count,
+                spec,
+                any_light_specular,
+            );
+            // Fragments of this draw may lie on the plane: they receive its shadows.
+            let height = plane.truncate().dot(sphere.center.as_dvec3()) + plane.w;
+            if has_shadows && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance) {
+                uniform.flags |= DRAW_ON_SHADOW_PLANE;
+                spec.plane_receivers = true;
+            }
+            let plan = DrawPlan {
+                instance: instance_index,
+                primitive: primitive_index,
+                material: primitive.material,
+                uniform,
+                blended: is_blended,
+                double_sided,
+                alpha_mask: uniform.flags & DRAW_ALPHA_MASK != 0,
+                flips_winding: instance.flips_winding,
+            };
+            let distance = sphere.center.distance_squared(eye);
+            if is_blended {
+                blended.push((distance, plan));
+            } else {
+                opaque.push((distance, plan));
+            }
+        }
+    }
+    // Opaque front to back (hidden fragments fail the depth test before shading),
+    // blended back to front (each blends over what is behind it).
+    opaque.sort_by(|a, b| a.0.total_cmp(&b.0));
+    blended.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let draws: Vec<DrawPlan> = opaque.into_iter().chain(blended).map(|(_, d)| d).collect();
+    Ok(Draws {
+        draws,
+        light_indices,
+        culled_light_draws,
+    })
+}
+
+/// Does light `light` possibly contribute to points within `sphere`? `false` only where
+/// the model gives exactly 0 (beyond a glTF range, outside a spot cone), or, with a
+/// positive `threshold`, where the largest possible contribution is below it. `range` is
+/// the scene light's glTF range: beyond it glTF lights have no effect, and the importer
+/// promises that GL-fitted lights are culled there too.
+#[must_use]
+pub fn light_reaches(light: &Light, range: Option<f32>, sphere: &Sphere, threshold: f32) -> bool {
+    if light.is_directional() {
+        return true;
+    }
+    let p = light.position.as_dvec4();
+    let position = p.truncate() / p.w;
+    let to_center = sphere.center.as_dvec3() - position;
+    let distance = to_center.length();
+    let radius = f64::from(sphere.radius);
+    // A margin against rounding in the shader: cull only what is clearly out.
+    let margin = 1e-4 * (distance + radius) + 1e-6;
+    let nearest = (distance - radius - margin).max(0.0);
+    let range = match light.falloff {
+        Falloff::Gltf { range, .. } => range,
+        Falloff::Gl => range,
+    };
+    if let Some(r) = range
+        && nearest >= f64::from(r)
+    {
+        return false;
+    }
+    if light.is_spot() && distance > radius + margin {
+        let axis = light.spot_direction.as_dvec3().normalize_or_zero();
+        let angle_to_center = (to_center / distance).dot(axis).clamp(-1.0, 1.0).acos();
+        let half_angle = (radius / distance).asin();
+        let cutoff = f64::from(light.spot_cutoff).to_radians();
+        if angle_to_center - half_angle > cutoff + 1e-4 {
+            return false;
+        }
+    }
+    if threshold > 0.0 && matches!(light.falloff, Falloff::Gl) {
+        // An infinite attenuation (a zero denominator) never culls.
+        let attenuation = phong_core::reference::attenuation(light, Some(nearest));
+        let strongest = (light.ambient.truncate().abs()
+            + light.diffuse.truncate().abs()
+            + light.specular.truncate().abs())
+        .max_element();
+        if attenuation.is_finite() && f64::from(strongest) * attenuation < f64::from(threshold) {
+            return false;
+        }
+    }
+    true
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_uniform(
+    scene: &Scene,
+    material: Option<&phong_scene::SceneMaterial>,
+    has_colors: bool,
+    world_from_local: &Mat4,
+    normal_matrix: glam::Mat3,
+    light_offset: u32,
+    light_count: u32,
+    spec: &mut Specialization,
+    any_light_specular: bool,
+) -> (GpuDraw, bool, bool) {
+    let mut flags = 0;
+    if has_colors {
+        flags |= DRAW_VERTEX_COLORS;
+    }
+    let mut uniform = GpuDraw {
+        world_from_local: mat4(*world_from_local),
+        normal_matrix: mat3_columns(normal_matrix),
+        front: GpuMaterial::from(&Material::GL_DEFAULT),
+        back: GpuMaterial::from(&Material::GL_DEFAULT),
+        base_color_factor: [1.0; 4],
+        uv_transform: IDENTITY_UV,
+        metallic: 1.0,
+        roughness: 1.0,
+        alpha_cutoff: 0.5,
+        flags,
+        light_offset,
+        light_count,
+        pad: [0; 2],
+    };
+    let Some(m) = material else {
+        return (uniform, false, false);
+    };
+    uniform.front = GpuMaterial::from(&m.phong.front);
+    uniform.back = GpuMaterial::from(&m.phong.back);
+    if any_light_specular
+        && m.lit
+        && (has_specular(&m.phong.front)
+            || has_specular(&m.phong.back)
+            || m.textures.metallic_roughness.is_some())
+    {
+        spec.has_specular = true;
+    }
+    let mut blended = false;
+    match m.alpha {
+        AlphaMode::Opaque => {}
+        AlphaMode::Mask { cutoff } => {
+            uniform.flags |= DRAW_ALPHA_MASK;
+            uniform.alpha_cutoff = cutoff;
+        }
+        AlphaMode::Blend => {
+            uniform.flags |= DRAW_ALPHA_BLEND;
+            blended = true;
+        }
+    }
+    if let phong_scene::MaterialSource::MetallicRoughness {
+        base_color,
+        metallic,
+        roughness,
+        ..
+    } = m.source
+    {
+        uniform.base_color_factor = base_color;
+        uniform.metallic = metallic;
+        uniform.roughness = roughness;
+    }
+    let slots = [
+        (0, m.textures.base_color, DRAW_BASE_TEXTURE),
+        (1, m.textures.emissive, DRAW_EMISSIVE_TEXTURE),
+        (2, m.textures.metallic_roughness, DRAW_MR_TEXTURE),
+    ];
+    for (slot, texture, flag) in slots {
+        let Some(t) = texture else { continue };
+        if t.image >= scene.images.len() {
+            continue;
+        }
+        // Emissive textures only matter where there is emission; metallic-roughness
+        // only for lit metallic-roughness materials.
+        if flag == DRAW_MR_TEXTURE
+            && !(m.lit
+                && matches!(
+                    m.source,
+                    phong_scene::MaterialSource::MetallicRoughness { .. }
+                ))
+        {
+            continue;
+        }
+        uniform.flags |= flag;
+        spec.has_textures = true;
+        let [r0, r1] = uv_rows(t.transform);
+        uniform.uv_transform[2 * slot] = [r0[0], r0[1], r0[2], t.tex_coord.min(1) as f32];
+        uniform.uv_transform[2 * slot + 1] = [r1[0], r1[1], r1[2], 0.0];
+    }
+    (uniform, blended, m.double_sided)
+}
+
+/// KHR_texture_transform as the two rows of `T * R * S` (the extension's order).
+#[must_use]
+pub fn uv_rows(transform: Option<phong_scene::TextureTransform>) -> [[f32; 3]; 2] {
+    let Some(t) = transform else {
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    };
+    let (s, c) = t.rotation.sin_cos();
+    let [sx, sy] = t.scale;
+    let [ox, oy] = t.offset;
+    // Rows (c, s) and (-s, c): the extension's sample TextureTransformTest (its arrow
+    // points at the green marker only so) and its GLSL `mat3(c, s, 0, -s, c, 0, 0, 0, 1)`
+    // read row by row, as glTF viewers do. With v pointing down the image, this turns
+    // the texture counter-clockwise as seen.
+    [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]
+}
+
+/// The ground: a square of the plane around the foot of the scene's centre.
+pub(super) fn ground_plan(
+    scene: &Scene,
+    plane: DVec4,
+    settings: &RenderSettings,
+    light_offset: u32,
+    light_count: u32,
+    specialization: Specialization,
+) -> GroundPlan {
+    let normal = plane.truncate();
+    let bounds = if scene.bounds.is_empty() {
+        phong_scene::Bounds {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        }
+    } else {
+        scene.bounds
+    };
+    let center = bounds.center().as_dvec3();
+    // The centre's foot on the plane.
+    let foot = center - normal * (normal.dot(center) + plane.w);
+    let scale = if settings.ground_scale.is_finite() && settings.ground_scale > 0.0 {
+        settings.ground_scale
+    } else {
+        2.0
+    };
+    let half = f64::from(bounding_radius(&bounds) * scale);
+    let material = &settings.ground_material;
+    let helper = if normal.x.abs() < 0.9 {
+        DVec3::X
+    } else {
+        DVec3::Y
+    };
+    let u = normal.cross(helper).normalize();
+    let v = normal.cross(u);
+    let corners = [
+        foot + (-u - v) * half,
+        foot + (u - v) * half,
+        foot + (u + v) * half,
+        foot + (-u + v) * half,
+    ]
+    .map(|c| c.as_vec3());
+    let uniform = GpuDraw {
+        world_from_local: mat4(Mat4::IDENTITY),
+        normal_matrix: mat3_columns(glam::Mat3::IDENTITY),
+        front: GpuMaterial::from(material),
+        back: GpuMaterial::from(material),
+        base_color_factor: [1.0; 4],
+        uv_transform: IDENTITY_UV,
+        metallic: 1.0,
+        roughness: 1.0,
+        alpha_cutoff: 0.5,
+        flags: 0,
+        light_offset,
+        light_count,
+        pad: [0; 2],
+    };
+    GroundPlan {
+        corners,
+        normal: normal.as_vec3(),
+        uniform,
+        specialization,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::tests::point_light;
+    use glam::Vec4;
+
+    #[test]
+    fn directional_and_plain_point_lights_reach_everything() {
+        let far = Sphere {
+            center: Vec3::splat(1e6),
+            radius: 1.0,
+        };
+        assert!(light_reaches(&Light::gl_default(0), None, &far, 0.0));
+        assert!(light_reaches(&point_light(Vec3::ZERO), None, &far, 0.0));
+    }
+
+    #[test]
+    fn gltf_range_culls_only_beyond_the_range() {
+        let mut light = point_light(Vec3::ZERO);
+        light.falloff = Falloff::Gltf {
+            range: Some(10.0),
+            inner_cone: 0.0,
+        };
+        let sphere = |x: f32| Sphere {
+            center: Vec3::new(x, 0.0, 0.0),
+            radius: 1.0,
+        };
+        assert!(light_reaches(&light, None, &sphere(10.5), 0.0));
+        assert!(!light_reaches(&light, None, &sphere(11.1), 0.0));
+        // A GL-fitted light with the scene's range: culled there too.
+        light.falloff = Falloff::Gl;
+        assert!(light_reaches(&light, None, &sphere(11.1), 0.0));
+        assert!(!light_reaches(&light, Some(10.0), &sphere(11.1), 0.0));
+    }
+
+    #[test]
+    fn spot_cone_culls_spheres_wholly_outside() {
+        let mut light = point_light(Vec3::ZERO);
+        light.spot_direction = Vec3::NEG_Z;
+        light.spot_cutoff = 30.0;
+        let on_axis = Sphere {
+            center: Vec3::new(0.0, 0.0, -10.0),
+            radius: 1.0,
+        };
+        let behind = Sphere {
+            center: Vec3::new(0.0, 0.0, 10.0),
+            radius: 1.0,
+        };
+        // Centre at 33 degrees, radius reaching back inside the cone.
+        let edge = Sphere {
+            center: Vec3::new(
+                10.0 * 33f32.to_radians().sin(),
+                0.0,
+                -10.0 * 33f32.to_radians().cos(),
+            ),
+            radius: 1.0,
+        };
+        assert!(light_reaches(&light, None, &on_axis, 0.0));
+        assert!(!light_reaches(&light, None, &behind, 0.0));
+        assert!(light_reaches(&light, None, &edge, 0.0));
+        // Containing the light: always reached.
+        let around = Sphere {
+            center: Vec3::new(0.0, 0.0, 0.5),
+            radius: 1.0,
+        };
+        assert!(light_reaches(&light, None, &around, 0.0));
+    }
+
+    #[test]
+    fn threshold_culls_faint_attenuated_lights() {
+        let mut light = point_light(Vec3::ZERO);
+        light.diffuse = Vec4::ONE;
+        light.quadratic_attenuation = 1.0;
+        let sphere = Sphere {
+            center: Vec3::new(100.0, 0.0, 0.0),
+            radius: 1.0,
+        };
+        // Largest contribution about 1 / 99^2 = 1.02e-4.
+        assert!(light_reaches(&light, None, &sphere, 1e-4));
+        assert!(!light_reaches(&light, None, &sphere, 2e-4));
+    }
+
+    #[test]
+    fn uv_rows_follow_khr_texture_transform() {
+        let t = phong_scene::TextureTransform {
+            offset: [0.5, 0.25],
+            rotation: std::f32::consts::FRAC_PI_2,
+            scale: [2.0, 3.0],
+        };
+        let [r0, r1] = uv_rows(Some(t));
+        let apply = |u: f32, v: f32| (r0[0] * u + r0[1] * v + r0[2], r1[0] * u + r1[1] * v + r1[2]);
+        // KHR_texture_transform: uv' = T R S uv; (1, 0) scaled to (2, 0), rotated a
+        // quarter turn to (0, -2), offset to (0.5, -1.75).
+        let (u, v) = apply(1.0, 0.0);
+        assert!((u - 0.5).abs() < 1e-6 && (v + 1.75).abs() < 1e-6, "{u} {v}");
+        // (0, 1): scaled to (0, 3), rotated to (3, 0), offset to (3.5, 0.25).
+        let (u, v) = apply(0.0, 1.0);
+        assert!((u - 3.5).abs() < 1e-6 && (v - 0.25).abs() < 1e-6, "{u} {v}");
+    }
+}
