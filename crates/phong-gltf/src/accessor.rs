@@ -74,10 +74,9 @@ fn decode_into<const N: usize>(
     match (t, normalized) {
         (DataType::F32, _) => {
             // Tightly packed little-endian floats are the element arrays' bytes as they
-            // stand: one copy (1.6x faster than converting each component, 64 against
-            // 104 us for 2CylinderEngine's vertices), when the slice is aligned for f32
-            // (a buffer starts an allocation and glTF aligns accessors to their
-            // components), else `fill` component by component.
+            // stand: one copy instead of a conversion per component, when the slice is
+            // aligned for f32 (glTF aligns accessors to their components), else `fill`
+            // component by component.
             let packed = (stride == N * 4 && cfg!(target_endian = "little"))
                 .then(|| {
                     bytemuck::try_cast_slice::<u8, f32>(&bytes[offset..offset + count * stride])

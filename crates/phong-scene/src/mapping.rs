@@ -13,7 +13,7 @@
 //! Specular-glossiness uses its diffuse and specular factors directly with
 //! `roughness = 1 - glossiness`. Unlit materials put the base colour into the emission
 //! and switch lighting off. The error of these closed forms against the glTF reference
-//! BRDF is measured by `phong-gltf` (issue #3, open: the fitted alternative).
+//! BRDF is measured here too (`MappingErrors`), and `docs/MAPPING.md` compares them.
 
 use glam::{Vec3, Vec4};
 use phong_core::Material;

@@ -1,5 +1,9 @@
 //! The one render entry point: [`Renderer::render`] draws a scene into a
 //! `wgpu::TextureView`. The headless snapshot, the viewer and the tests all call it.
+//! A frame is planned (`crate::plan`), then drawn: shadow masks (`masks.rs`), then the
+//! lit scene, through pipelines made once per feature set (`pipelines.rs`), with the
+//! lights in buffers kept between frames (`lights.rs`) and targets resized as needed
+//! (`targets.rs`).
 
 use std::collections::HashMap;
 
@@ -10,12 +14,23 @@ use crate::camera::View;
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::{
-    DRAW_ON_SHADOW_PLANE, DRAW_STRIDE, GpuDraw, GpuFrame, GpuLight, GpuShadowPass, GpuVertex,
+    DRAW_ON_SHADOW_PLANE, DRAW_STRIDE, GpuDraw, GpuFrame, GpuShadowPass, GpuVertex,
     SHADOW_PASS_STRIDE, UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
-use crate::settings::{ColorOutput, LightBuffers, RenderSettings};
+use crate::settings::{ColorOutput, RenderSettings};
 use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
+
+mod lights;
+mod masks;
+mod pipelines;
+mod targets;
+
+use lights::{LightBindings, storage_entry, uniform_entry};
+use masks::LayerWork;
+use pipelines::MeshPipelineKey;
+pub use pipelines::{mesh_shader_source, shadow_shader_source};
+use targets::Targets;
 
 /// Format of the output the renderer draws into (what egui can show as a native texture).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -23,25 +38,6 @@ pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Shadow mask format: one light per channel.
 const MASK_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
-/// WGSL of the lit geometry: the uniform light buffers' sizes, lighting.wgsl, mesh.wgsl.
-#[must_use]
-pub fn mesh_shader_source(capacity: UniformLightCapacity) -> String {
-    format!(
-        "const UNIFORM_LIGHT_CAPACITY: u32 = {}u;\n\
-         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {}u;\n{}\n{}",
-        capacity.lights,
-        capacity.entries,
-        include_str!("shaders/lighting.wgsl"),
-        include_str!("shaders/mesh.wgsl")
-    )
-}
-
-/// WGSL of the shadow mask pass.
-#[must_use]
-pub fn shadow_shader_source() -> &'static str {
-    include_str!("shaders/shadow.wgsl")
-}
 
 /// What a frame did.
 #[derive(Clone, Debug, Default)]
@@ -65,32 +61,6 @@ pub struct FrameReport {
     pub warnings: Vec<String>,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, Hash)]
-struct MeshPipelineKey {
-    spec: Specialization,
-    uniform_lights: bool,
-    is_ground: bool,
-    blended: bool,
-    alpha_mask: bool,
-    cull_back: bool,
-    clockwise: bool,
-    samples: u32,
-}
-
-struct Targets {
-    width: u32,
-    height: u32,
-    samples: u32,
-    mask_layers: u32,
-    color_msaa: Option<wgpu::TextureView>,
-    depth: wgpu::TextureView,
-    mask_layer_views: Vec<wgpu::TextureView>,
-    mask_array: wgpu::TextureView,
-    /// What each mask channel holds: the [`mask_key`] of the shadow drawn into it
-    /// (`None`: nothing known). A channel whose key matches this frame's is kept.
-    mask_contents: Vec<[Option<u64>; 4]>,
-}
-
 /// Pipelines, layouts and per-frame buffers; create once per device and output format.
 pub struct Renderer {
     mesh_module: wgpu::ShaderModule,
@@ -109,123 +79,6 @@ pub struct Renderer {
     targets: Option<Targets>,
     light_bindings: LightBindings,
 }
-
-/// The lights and light lists of the frame being drawn, in buffers kept from frame to
-/// frame: the uniform pair at the capacity's size (created once), the storage pair grown
-/// when a frame needs more. Each frame writes only its own bytes into the pair it uses;
-/// the other pair keeps what it holds, bound but never read (the pipelines'
-/// `UNIFORM_LIGHTS` picks the pair), as do the entries past a frame's own in either.
-struct LightBindings {
-    capacity: UniformLightCapacity,
-    storage_lights: wgpu::Buffer,
-    storage_indices: wgpu::Buffer,
-    uniform_lights: wgpu::Buffer,
-    uniform_indices: wgpu::Buffer,
-}
-
-impl LightBindings {
-    fn new(device: &wgpu::Device, capacity: UniformLightCapacity) -> Self {
-        let zeros = |label, size, usage| {
-            device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
-                size,
-                usage: usage | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            })
-        };
-        let storage = wgpu::BufferUsages::STORAGE;
-        let uniform = wgpu::BufferUsages::UNIFORM;
-        Self {
-            capacity,
-            storage_lights: zeros("phong lights", size_of::<GpuLight>() as u64, storage),
-            storage_indices: zeros("phong light lists", 16, storage),
-            uniform_lights: zeros("phong uniform lights", capacity.light_bytes(), uniform),
-            uniform_indices: zeros("phong uniform light lists", capacity.entry_bytes(), uniform),
-        }
-    }
-
-    /// Writes the plan's lights and lists into the uniform pair when `wanted` allows it
-    /// and they fit, else into the storage pair; returns whether the uniform pair holds
-    /// them.
-    fn write(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        plan: &FramePlan,
-        wanted: LightBuffers,
-    ) -> bool {
-        let uniform = wanted == LightBuffers::Auto
-            && plan.lights.len() <= self.capacity.lights
-            && plan.light_indices.len() <= self.capacity.entries;
-        let lights: &[u8] = bytemuck::cast_slice(&plan.lights);
-        let indices: &[u8] = bytemuck::cast_slice(&plan.light_indices);
-        let (light_buffer, index_buffer) = if uniform {
-            (&mut self.uniform_lights, &mut self.uniform_indices)
-        } else {
-            grow_storage(
-                device,
-                &mut self.storage_lights,
-                lights.len(),
-                "phong lights",
-            );
-            grow_storage(
-                device,
-                &mut self.storage_indices,
-                indices.len(),
-                "phong light lists",
-            );
-            (&mut self.storage_lights, &mut self.storage_indices)
-        };
-        for (buffer, bytes) in [(light_buffer, lights), (index_buffer, indices)] {
-            if !bytes.is_empty() {
-                queue.write_buffer(buffer, 0, bytes);
-            }
-        }
-        uniform
-    }
-}
-
-/// Replaces a storage `buffer` smaller than `len` bytes by one of the next power of two.
-fn grow_storage(device: &wgpu::Device, buffer: &mut wgpu::Buffer, len: usize, label: &str) {
-    if buffer.size() < len as u64 {
-        *buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: (len as u64).next_power_of_two(),
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-    }
-}
-
-fn uniform_entry(binding: u32, dynamic: bool, size: u64) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: dynamic,
-            min_binding_size: wgpu::BufferSize::new(size),
-        },
-        count: None,
-    }
-}
-
-fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
-    0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x2, 4 => Float32x4
-];
 
 impl Renderer {
     /// Compiles the shaders and creates the layouts.
@@ -306,360 +159,6 @@ impl Renderer {
     /// Uploads a scene for this renderer.
     pub fn upload(&self, ctx: &GpuContext, scene: &Scene) -> Result<GpuScene, RenderError> {
         GpuScene::new(ctx, &self.texture_layout, scene)
-    }
-
-    /// Creates the pipelines of `keys` and shadow `channels` that do not exist yet, on
-    /// up to four threads (each costs tens of milliseconds on CPU drivers, where shader
-    /// code generation happens at pipeline creation).
-    fn prepare_pipelines(&mut self, ctx: &GpuContext, keys: &[MeshPipelineKey], channels: u32) {
-        let mut missing: Vec<MeshPipelineKey> = keys
-            .iter()
-            .filter(|k| !self.mesh_pipelines.contains_key(k))
-            .copied()
-            .collect();
-        let mut seen = std::collections::HashSet::new();
-        missing.retain(|k| seen.insert(*k));
-        let missing_channels: Vec<u32> = (0..channels)
-            .filter(|c| !self.shadow_pipelines.contains_key(&(*c, 1)))
-            .collect();
-        let this = &*self;
-        let (meshes, shadows) = std::thread::scope(|scope| {
-            let meshes: Vec<_> = missing
-                .iter()
-                .map(|&key| scope.spawn(move || (key, this.build_mesh_pipeline(ctx, key))))
-                .collect();
-            let shadows: Vec<_> = missing_channels
-                .iter()
-                .map(|&c| scope.spawn(move || (c, this.build_shadow_pipeline(ctx, c))))
-                .collect();
-            (
-                meshes
-                    .into_iter()
-                    .filter_map(|h| h.join().ok())
-                    .collect::<Vec<_>>(),
-                shadows
-                    .into_iter()
-                    .filter_map(|h| h.join().ok())
-                    .collect::<Vec<_>>(),
-            )
-        });
-        for (key, pipeline) in meshes {
-            self.mesh_pipelines.insert(key, pipeline);
-        }
-        for (channel, pipeline) in shadows {
-            self.shadow_pipelines.insert((channel, 1), pipeline);
-        }
-    }
-
-    fn mesh_pipeline(&mut self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
-        if let Some(p) = self.mesh_pipelines.get(&key) {
-            return p.clone();
-        }
-        let pipeline = self.build_mesh_pipeline(ctx, key);
-        self.mesh_pipelines.insert(key, pipeline.clone());
-        pipeline
-    }
-
-    fn build_mesh_pipeline(&self, ctx: &GpuContext, key: MeshPipelineKey) -> wgpu::RenderPipeline {
-        let mut constants = key.spec.constants(key.is_ground, key.alpha_mask);
-        constants.push(("UNIFORM_LIGHTS", f64::from(u8::from(key.uniform_lights))));
-        let options = wgpu::PipelineCompilationOptions {
-            constants: &constants,
-            zero_initialize_workgroup_memory: false,
-        };
-        let blend = key.blended.then_some(wgpu::BlendState::ALPHA_BLENDING);
-        ctx.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("phong mesh"),
-                layout: Some(&self.mesh_pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &self.mesh_module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: options.clone(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: size_of::<GpuVertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &VERTEX_ATTRIBUTES,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology: wgpu::PrimitiveTopology::TriangleList,
-                    front_face: if key.clockwise {
-                        wgpu::FrontFace::Cw
-                    } else {
-                        wgpu::FrontFace::Ccw
-                    },
-                    cull_mode: key.cull_back.then_some(wgpu::Face::Back),
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(!key.blended),
-                    depth_compare: Some(wgpu::CompareFunction::Less),
-                    stencil: wgpu::StencilState::default(),
-                    bias: if key.is_ground {
-                        GROUND_DEPTH_BIAS
-                    } else {
-                        wgpu::DepthBiasState::default()
-                    },
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: key.samples,
-                    ..wgpu::MultisampleState::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.mesh_module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: options,
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-    }
-
-    fn shadow_pipeline(&mut self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
-        if let Some(p) = self.shadow_pipelines.get(&(channel, 1)) {
-            return p.clone();
-        }
-        let pipeline = self.build_shadow_pipeline(ctx, channel);
-        self.shadow_pipelines.insert((channel, 1), pipeline.clone());
-        pipeline
-    }
-
-    fn build_shadow_pipeline(&self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
-        self.mask_channel_pipeline(
-            ctx,
-            "phong shadow mask",
-            &self.shadow_pipeline_layout,
-            (
-                "vs_shadow",
-                &[Some(wgpu::VertexBufferLayout {
-                    array_stride: size_of::<GpuVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &VERTEX_ATTRIBUTES[..1],
-                })],
-            ),
-            "fs_shadow",
-            channel,
-        )
-    }
-
-    /// A pipeline of `shadow.wgsl` that writes only mask channel `channel`, with both
-    /// windings drawn (a projected triangle may face either way) and no depth. Masks are
-    /// single-sampled: at 4x, projected geometry's overdraw cost more than the rest of a
-    /// 1080p frame on lavapipe, for antialiased shadow edges only.
-    fn mask_channel_pipeline(
-        &self,
-        ctx: &GpuContext,
-        label: &str,
-        layout: &wgpu::PipelineLayout,
-        (vertex_entry, buffers): (&str, &[Option<wgpu::VertexBufferLayout<'_>>]),
-        fragment_entry: &str,
-        channel: u32,
-    ) -> wgpu::RenderPipeline {
-        ctx.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(layout),
-                vertex: wgpu::VertexState {
-                    module: &self.shadow_module,
-                    entry_point: Some(vertex_entry),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &self.shadow_module,
-                    entry_point: Some(fragment_entry),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: MASK_FORMAT,
-                        blend: None,
-                        write_mask: channel_writes(channel),
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-    }
-
-    /// Forgets the shadow masks kept from earlier frames: the next frame draws every
-    /// shadow (benchmarks call this to time whole frames of an unchanged scene).
-    pub fn forget_shadow_masks(&mut self) {
-        if let Some(targets) = &mut self.targets {
-            targets.mask_contents.fill([None; 4]);
-        }
-    }
-
-    /// Decides, per mask layer, what this frame must draw into it, and records the
-    /// channels' new contents (the frame draws what this returns).
-    fn plan_mask_layers(
-        &mut self,
-        scene: &Scene,
-        gpu: &GpuScene,
-        plan: &FramePlan,
-        preview: bool,
-    ) -> Vec<LayerWork> {
-        let Some(targets) = self.targets.as_mut() else {
-            return Vec::new();
-        };
-        let casters = caster_hash(scene, gpu, plan, preview);
-        let mut wanted = vec![[None; 4]; targets.mask_contents.len()];
-        for shadow in &plan.shadows {
-            if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
-                layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
-            }
-        }
-        wanted
-            .into_iter()
-            .zip(&mut targets.mask_contents)
-            .map(|(want, held)| {
-                // Channels no shadow uses this frame are never read: they may keep
-                // anything.
-                let stale: Vec<u32> = (0..4u32)
-                    .filter(|&c| want[c as usize].is_some() && want[c as usize] != held[c as usize])
-                    .collect();
-                let used = want.iter().filter(|w| w.is_some()).count();
-                if stale.is_empty() {
-                    LayerWork::Keep
-                } else if stale.len() == used {
-                    *held = want;
-                    LayerWork::Redraw
-                } else {
-                    for &c in &stale {
-                        held[c as usize] = want[c as usize];
-                    }
-                    LayerWork::Channels(stale)
-                }
-            })
-            .collect()
-    }
-
-    /// The pipeline that sets one mask channel to 0 over the whole target.
-    fn mask_clear_pipeline(&mut self, ctx: &GpuContext, channel: u32) -> wgpu::RenderPipeline {
-        if let Some(p) = &self.mask_clear_pipelines[channel as usize] {
-            return p.clone();
-        }
-        let layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("phong shadow mask channel clear"),
-                bind_group_layouts: &[],
-                immediate_size: 0,
-            });
-        let pipeline = self.mask_channel_pipeline(
-            ctx,
-            "phong shadow mask channel clear",
-            &layout,
-            ("vs_whole_target", &[]),
-            "fs_clear",
-            channel,
-        );
-        self.mask_clear_pipelines[channel as usize] = Some(pipeline.clone());
-        pipeline
-    }
-
-    fn ensure_targets(
-        &mut self,
-        ctx: &GpuContext,
-        width: u32,
-        height: u32,
-        samples: u32,
-        mask_layers: u32,
-    ) {
-        if let Some(t) = &self.targets
-            && t.width == width
-            && t.height == height
-            && t.samples == samples
-            && t.mask_layers == mask_layers
-        {
-            return;
-        }
-        let device = &ctx.device;
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, format, samples, layers, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    depth_or_array_layers: layers,
-                    ..size
-                },
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
-        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        let color_msaa = (samples > 1).then(|| {
-            texture("phong colour (MSAA)", COLOR_FORMAT, samples, 1, attachment)
-                .create_view(&wgpu::TextureViewDescriptor::default())
-        });
-        let depth = texture("phong depth", DEPTH_FORMAT, samples, 1, attachment)
-            .create_view(&wgpu::TextureViewDescriptor::default());
-        // Without shadows a 1x1 texture stands in: bound, never read.
-        let masks = if mask_layers == 0 {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("phong shadow masks (none)"),
-                size: wgpu::Extent3d {
-                    width: 1,
-                    height: 1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: MASK_FORMAT,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
-        } else {
-            texture(
-                "phong shadow masks",
-                MASK_FORMAT,
-                1,
-                mask_layers,
-                attachment | wgpu::TextureUsages::TEXTURE_BINDING,
-            )
-        };
-        let mask_layer_views = (0..mask_layers)
-            .map(|layer| {
-                masks.create_view(&wgpu::TextureViewDescriptor {
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: layer,
-                    array_layer_count: Some(1),
-                    ..wgpu::TextureViewDescriptor::default()
-                })
-            })
-            .collect();
-        let mask_array = masks.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..wgpu::TextureViewDescriptor::default()
-        });
-        self.targets = Some(Targets {
-            width,
-            height,
-            samples,
-            mask_layers,
-            color_msaa,
-            depth,
-            mask_layer_views,
-            mask_array,
-            mask_contents: vec![[None; 4]; mask_layers as usize],
-        });
     }
 
     /// Renders `scene` (uploaded as `gpu`) seen through `view` into `target`, a
@@ -1066,64 +565,6 @@ impl Renderer {
             warnings: plan.warnings,
         })
     }
-}
-
-/// Pushes the ground a little behind whatever lies in its plane, so that a floor of the
-/// scene's own (usually at the bottom of the bounds, where the ground goes) always wins
-/// the depth test instead of z-fighting with it: a few steps of the depth format's
-/// precision, more at grazing angles.
-const GROUND_DEPTH_BIAS: wgpu::DepthBiasState = wgpu::DepthBiasState {
-    constant: 8,
-    slope_scale: 2.0,
-    clamp: 0.0,
-};
-
-/// The colour write mask of mask channel `channel` (0 to 3).
-fn channel_writes(channel: u32) -> wgpu::ColorWrites {
-    [
-        wgpu::ColorWrites::RED,
-        wgpu::ColorWrites::GREEN,
-        wgpu::ColorWrites::BLUE,
-        wgpu::ColorWrites::ALPHA,
-    ][channel as usize % 4]
-}
-
-/// What decides the content of a shadow's mask channel, hashed: the geometry drawn into
-/// it (the uploaded scene, which primitives cast, their transforms, full or preview
-/// geometry) and the shadow pass itself (the light's shadow matrix seen through the
-/// camera, the plane). The target's size is not in it: new targets start unknown.
-fn mask_key(caster_hash: u64, shadow: &crate::plan::ShadowPlan) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    caster_hash.hash(&mut hasher);
-    bytemuck::bytes_of(&shadow.uniform).hash(&mut hasher);
-    hasher.finish()
-}
-
-/// The casting geometry of a frame, hashed (see [`mask_key`]).
-fn caster_hash(scene: &Scene, gpu: &GpuScene, plan: &FramePlan, preview: bool) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let mut hasher = std::collections::hash_map::DefaultHasher::new();
-    (gpu.geometry_id, preview).hash(&mut hasher);
-    for (k, d) in plan.draws.iter().enumerate() {
-        if d.blended {
-            continue;
-        }
-        let mesh = scene.instances.get(d.instance).map(|i| i.mesh);
-        (k, mesh, d.primitive).hash(&mut hasher);
-        bytemuck::bytes_of(&d.uniform.world_from_local).hash(&mut hasher);
-    }
-    hasher.finish()
-}
-
-/// How one mask layer is brought up to date this frame.
-enum LayerWork {
-    /// Every channel it needs is already there.
-    Keep,
-    /// Cleared, then every shadow in it drawn.
-    Redraw,
-    /// Loaded; these channels cleared and their shadows drawn again.
-    Channels(Vec<u32>),
 }
 
 fn primitive_of<'a>(

@@ -1,0 +1,100 @@
+//! Shadow masks kept between frames: which layers and channels a frame must redraw.
+
+use phong_scene::Scene;
+
+use crate::plan::FramePlan;
+use crate::upload::GpuScene;
+
+use super::Renderer;
+
+impl Renderer {
+    /// Forgets the shadow masks kept from earlier frames: the next frame draws every
+    /// shadow (benchmarks call this to time whole frames of an unchanged scene).
+    pub fn forget_shadow_masks(&mut self) {
+        if let Some(targets) = &mut self.targets {
+            targets.mask_contents.fill([None; 4]);
+        }
+    }
+
+    /// Decides, per mask layer, what this frame must draw into it, and records the
+    /// channels' new contents (the frame draws what this returns).
+    pub(super) fn plan_mask_layers(
+        &mut self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        plan: &FramePlan,
+        preview: bool,
+    ) -> Vec<LayerWork> {
+        let Some(targets) = self.targets.as_mut() else {
+            return Vec::new();
+        };
+        let casters = caster_hash(scene, gpu, plan, preview);
+        let mut wanted = vec![[None; 4]; targets.mask_contents.len()];
+        for shadow in &plan.shadows {
+            if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
+                layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
+            }
+        }
+        wanted
+            .into_iter()
+            .zip(&mut targets.mask_contents)
+            .map(|(want, held)| {
+                // Channels no shadow uses this frame are never read: they may keep
+                // anything.
+                let stale: Vec<u32> = (0..4u32)
+                    .filter(|&c| want[c as usize].is_some() && want[c as usize] != held[c as usize])
+                    .collect();
+                let used = want.iter().filter(|w| w.is_some()).count();
+                if stale.is_empty() {
+                    LayerWork::Keep
+                } else if stale.len() == used {
+                    *held = want;
+                    LayerWork::Redraw
+                } else {
+                    for &c in &stale {
+                        held[c as usize] = want[c as usize];
+                    }
+                    LayerWork::Channels(stale)
+                }
+            })
+            .collect()
+    }
+}
+
+/// What decides the content of a shadow's mask channel, hashed: the geometry drawn into
+/// it (the uploaded scene, which primitives cast, their transforms, full or preview
+/// geometry) and the shadow pass itself (the light's shadow matrix seen through the
+/// camera, the plane). The target's size is not in it: new targets start unknown.
+pub(super) fn mask_key(caster_hash: u64, shadow: &crate::plan::ShadowPlan) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    caster_hash.hash(&mut hasher);
+    bytemuck::bytes_of(&shadow.uniform).hash(&mut hasher);
+    hasher.finish()
+}
+
+/// The casting geometry of a frame, hashed (see [`mask_key`]).
+pub(super) fn caster_hash(scene: &Scene, gpu: &GpuScene, plan: &FramePlan, preview: bool) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    (gpu.geometry_id, preview).hash(&mut hasher);
+    for (k, d) in plan.draws.iter().enumerate() {
+        if d.blended {
+            continue;
+        }
+        let mesh = scene.instances.get(d.instance).map(|i| i.mesh);
+        (k, mesh, d.primitive).hash(&mut hasher);
+        bytemuck::bytes_of(&d.uniform.world_from_local).hash(&mut hasher);
+    }
+    hasher.finish()
+}
+
+/// How one mask layer is brought up to date this frame.
+pub(super) enum LayerWork {
+    /// Every channel it needs is already there.
+    Keep,
+    /// Cleared, then every shadow in it drawn.
+    Redraw,
+    /// Loaded; these channels cleared and their shadows drawn again.
+    Channels(Vec<u32>),
+}

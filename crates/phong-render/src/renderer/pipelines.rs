@@ -1,0 +1,297 @@
+//! The render pipelines: one per mesh feature set ([`MeshPipelineKey`]), made on first
+//! use and kept; the shadow mask pipelines, one per mask channel.
+
+use crate::context::GpuContext;
+use crate::gpu_types::{GpuVertex, UniformLightCapacity};
+use crate::plan::Specialization;
+
+use super::{COLOR_FORMAT, DEPTH_FORMAT, MASK_FORMAT, Renderer};
+
+/// WGSL of the lit geometry: the uniform light buffers' sizes, lighting.wgsl, mesh.wgsl.
+#[must_use]
+pub fn mesh_shader_source(capacity: UniformLightCapacity) -> String {
+    format!(
+        "const UNIFORM_LIGHT_CAPACITY: u32 = {}u;\n\
+         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {}u;\n{}\n{}",
+        capacity.lights,
+        capacity.entries,
+        include_str!("../shaders/lighting.wgsl"),
+        include_str!("../shaders/mesh.wgsl")
+    )
+}
+
+/// WGSL of the shadow mask pass.
+#[must_use]
+pub fn shadow_shader_source() -> &'static str {
+    include_str!("../shaders/shadow.wgsl")
+}
+
+/// What decides a mesh pipeline.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) struct MeshPipelineKey {
+    pub(super) spec: Specialization,
+    pub(super) uniform_lights: bool,
+    pub(super) is_ground: bool,
+    pub(super) blended: bool,
+    pub(super) alpha_mask: bool,
+    pub(super) cull_back: bool,
+    pub(super) clockwise: bool,
+    pub(super) samples: u32,
+}
+
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x2, 4 => Float32x4
+];
+
+impl Renderer {
+    /// Creates the pipelines of `keys` and shadow `channels` that do not exist yet, on
+    /// up to four threads (each costs tens of milliseconds on CPU drivers, where shader
+    /// code generation happens at pipeline creation).
+    pub(super) fn prepare_pipelines(
+        &mut self,
+        ctx: &GpuContext,
+        keys: &[MeshPipelineKey],
+        channels: u32,
+    ) {
+        let mut missing: Vec<MeshPipelineKey> = keys
+            .iter()
+            .filter(|k| !self.mesh_pipelines.contains_key(k))
+            .copied()
+            .collect();
+        let mut seen = std::collections::HashSet::new();
+        missing.retain(|k| seen.insert(*k));
+        let missing_channels: Vec<u32> = (0..channels)
+            .filter(|c| !self.shadow_pipelines.contains_key(&(*c, 1)))
+            .collect();
+        let this = &*self;
+        let (meshes, shadows) = std::thread::scope(|scope| {
+            let meshes: Vec<_> = missing
+                .iter()
+                .map(|&key| scope.spawn(move || (key, this.build_mesh_pipeline(ctx, key))))
+                .collect();
+            let shadows: Vec<_> = missing_channels
+                .iter()
+                .map(|&c| scope.spawn(move || (c, this.build_shadow_pipeline(ctx, c))))
+                .collect();
+            (
+                meshes
+                    .into_iter()
+                    .filter_map(|h| h.join().ok())
+                    .collect::<Vec<_>>(),
+                shadows
+                    .into_iter()
+                    .filter_map(|h| h.join().ok())
+                    .collect::<Vec<_>>(),
+            )
+        });
+        for (key, pipeline) in meshes {
+            self.mesh_pipelines.insert(key, pipeline);
+        }
+        for (channel, pipeline) in shadows {
+            self.shadow_pipelines.insert((channel, 1), pipeline);
+        }
+    }
+
+    pub(super) fn mesh_pipeline(
+        &mut self,
+        ctx: &GpuContext,
+        key: MeshPipelineKey,
+    ) -> wgpu::RenderPipeline {
+        if let Some(p) = self.mesh_pipelines.get(&key) {
+            return p.clone();
+        }
+        let pipeline = self.build_mesh_pipeline(ctx, key);
+        self.mesh_pipelines.insert(key, pipeline.clone());
+        pipeline
+    }
+
+    pub(super) fn build_mesh_pipeline(
+        &self,
+        ctx: &GpuContext,
+        key: MeshPipelineKey,
+    ) -> wgpu::RenderPipeline {
+        let mut constants = key.spec.constants(key.is_ground, key.alpha_mask);
+        constants.push(("UNIFORM_LIGHTS", f64::from(u8::from(key.uniform_lights))));
+        let options = wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            zero_initialize_workgroup_memory: false,
+        };
+        let blend = key.blended.then_some(wgpu::BlendState::ALPHA_BLENDING);
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("phong mesh"),
+                layout: Some(&self.mesh_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &self.mesh_module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: options.clone(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: size_of::<GpuVertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &VERTEX_ATTRIBUTES,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: if key.clockwise {
+                        wgpu::FrontFace::Cw
+                    } else {
+                        wgpu::FrontFace::Ccw
+                    },
+                    cull_mode: key.cull_back.then_some(wgpu::Face::Back),
+                    ..wgpu::PrimitiveState::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!key.blended),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: if key.is_ground {
+                        GROUND_DEPTH_BIAS
+                    } else {
+                        wgpu::DepthBiasState::default()
+                    },
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: key.samples,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.mesh_module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: options,
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
+    pub(super) fn shadow_pipeline(
+        &mut self,
+        ctx: &GpuContext,
+        channel: u32,
+    ) -> wgpu::RenderPipeline {
+        if let Some(p) = self.shadow_pipelines.get(&(channel, 1)) {
+            return p.clone();
+        }
+        let pipeline = self.build_shadow_pipeline(ctx, channel);
+        self.shadow_pipelines.insert((channel, 1), pipeline.clone());
+        pipeline
+    }
+
+    pub(super) fn build_shadow_pipeline(
+        &self,
+        ctx: &GpuContext,
+        channel: u32,
+    ) -> wgpu::RenderPipeline {
+        self.mask_channel_pipeline(
+            ctx,
+            "phong shadow mask",
+            &self.shadow_pipeline_layout,
+            (
+                "vs_shadow",
+                &[Some(wgpu::VertexBufferLayout {
+                    array_stride: size_of::<GpuVertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &VERTEX_ATTRIBUTES[..1],
+                })],
+            ),
+            "fs_shadow",
+            channel,
+        )
+    }
+
+    /// A pipeline of `shadow.wgsl` that writes only mask channel `channel`, with both
+    /// windings drawn (a projected triangle may face either way) and no depth. Masks are
+    /// single-sampled: at 4x, projected geometry's overdraw cost more than the rest of a
+    /// 1080p frame on lavapipe, for antialiased shadow edges only.
+    pub(super) fn mask_channel_pipeline(
+        &self,
+        ctx: &GpuContext,
+        label: &str,
+        layout: &wgpu::PipelineLayout,
+        (vertex_entry, buffers): (&str, &[Option<wgpu::VertexBufferLayout<'_>>]),
+        fragment_entry: &str,
+        channel: u32,
+    ) -> wgpu::RenderPipeline {
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: &self.shadow_module,
+                    entry_point: Some(vertex_entry),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.shadow_module,
+                    entry_point: Some(fragment_entry),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: MASK_FORMAT,
+                        blend: None,
+                        write_mask: channel_writes(channel),
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
+    /// The pipeline that sets one mask channel to 0 over the whole target.
+    pub(super) fn mask_clear_pipeline(
+        &mut self,
+        ctx: &GpuContext,
+        channel: u32,
+    ) -> wgpu::RenderPipeline {
+        if let Some(p) = &self.mask_clear_pipelines[channel as usize] {
+            return p.clone();
+        }
+        let layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("phong shadow mask channel clear"),
+                bind_group_layouts: &[],
+                immediate_size: 0,
+            });
+        let pipeline = self.mask_channel_pipeline(
+            ctx,
+            "phong shadow mask channel clear",
+            &layout,
+            ("vs_whole_target", &[]),
+            "fs_clear",
+            channel,
+        );
+        self.mask_clear_pipelines[channel as usize] = Some(pipeline.clone());
+        pipeline
+    }
+}
+
+/// Pushes the ground a little behind whatever lies in its plane, so that a floor of the
+/// scene's own (usually at the bottom of the bounds, where the ground goes) always wins
+/// the depth test instead of z-fighting with it: a few steps of the depth format's
+/// precision, more at grazing angles.
+const GROUND_DEPTH_BIAS: wgpu::DepthBiasState = wgpu::DepthBiasState {
+    constant: 8,
+    slope_scale: 2.0,
+    clamp: 0.0,
+};
+
+/// The colour write mask of mask channel `channel` (0 to 3).
+fn channel_writes(channel: u32) -> wgpu::ColorWrites {
+    [
+        wgpu::ColorWrites::RED,
+        wgpu::ColorWrites::GREEN,
+        wgpu::ColorWrites::BLUE,
+        wgpu::ColorWrites::ALPHA,
+    ][channel as usize % 4]
+}
