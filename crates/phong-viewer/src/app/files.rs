@@ -1,0 +1,209 @@
+//! Scenes in and out: loading off the UI thread, the file dialog, opening (asking over
+//! unsaved edits), saving the edited scene, writing PNGs.
+
+use super::*;
+
+/// A loaded scene, the simplified geometry of its previews and the import's warnings.
+pub(super) type LoadResult = Result<(Scene, PreviewLod, Vec<String>), String>;
+
+/// The bundled default scene (`assets/scenes/default.gltf`), built in so that plain
+/// `phong` opens it from any folder.
+pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../../assets/scenes/default.gltf");
+
+/// The name the default scene is shown under.
+pub const DEFAULT_SCENE_NAME: &str = "(bundled default scene)";
+
+/// Loads a glTF or phong scene JSON file and simplifies its geometry for previews (on
+/// the loader thread).
+pub(super) fn load(path: &Path) -> LoadResult {
+    if path == Path::new(DEFAULT_SCENE_NAME) {
+        let import =
+            phong_gltf::import_slice(DEFAULT_SCENE, None, &phong_gltf::ImportOptions::default())
+                .map_err(|e| format!("the bundled scene does not load: {e}"))?;
+        let lod = preview_lod(&import.scene);
+        return Ok((import.scene, lod, import.report.warnings));
+    }
+    let import = phong_gltf::open_scene(path, &phong_gltf::ImportOptions::default())
+        .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+    let lod = preview_lod(&import.scene);
+    Ok((import.scene, lod, import.report.warnings))
+}
+
+impl App {
+    pub(super) fn open(&mut self, path: PathBuf) {
+        let (sender, receiver) = channel();
+        let name = path.display().to_string();
+        let thread_path = path.clone();
+        std::thread::spawn(move || {
+            let result = std::panic::catch_unwind(|| load(&thread_path)).unwrap_or_else(|_| {
+                Err(format!(
+                    "loading {} failed unexpectedly",
+                    thread_path.display()
+                ))
+            });
+            let _ = sender.send(result);
+        });
+        self.ui_state.open_path = name.clone();
+        self.loader = Some((name, receiver));
+    }
+
+    /// Takes a finished load: a new scene replaces the current one; a failure keeps it
+    /// and says why.
+    pub(super) fn poll_loader(&mut self) {
+        let Some((name, receiver)) = &self.loader else {
+            return;
+        };
+        let Ok(result) = receiver.try_recv() else {
+            return;
+        };
+        let path = PathBuf::from(name);
+        self.loader = None;
+        self.loaded_once = true;
+        match result {
+            Ok((scene, lod, warnings)) => {
+                self.preview_lod = lod;
+                let mut state = ViewerState::new(scene, Some(path.clone()));
+                state
+                    .messages
+                    .extend(warnings.into_iter().map(|w| format!("warning: {w}")));
+                state.messages.push(format!("opened {}", path.display()));
+                self.state = state;
+                self.messages_echoed = 0;
+                let scene_path = (path != Path::new(DEFAULT_SCENE_NAME)).then_some(path.as_path());
+                self.autosave_file =
+                    crate::autosave::folder().map(|f| crate::autosave::file_in(&f, scene_path));
+                self.autosaved = None;
+                self.ui_state.restore_offer = self
+                    .autosave_file
+                    .clone()
+                    .filter(|f| f.exists() && self.options.frames.is_none());
+                if path != Path::new(DEFAULT_SCENE_NAME) {
+                    let absolute = std::path::absolute(&path).unwrap_or_else(|_| path.clone());
+                    let mut settings = self.settings();
+                    settings.remember(&absolute);
+                    self.ui_state.recent = settings.recent;
+                    self.save_settings();
+                }
+                self.ui_state.save_path = path.with_extension("phong.json").display().to_string();
+                if let Some(gpu) = &mut self.gpu {
+                    gpu.gpu_scene = None;
+                    gpu.render_scene = None;
+                    gpu.drawn = None;
+                }
+            }
+            Err(e) => self.state.messages.push(e),
+        }
+    }
+
+    pub(super) fn save(&mut self, path: &Path, gltf: bool) {
+        let output = if gltf {
+            path.with_extension("gltf")
+        } else {
+            path.to_path_buf()
+        };
+        let scene = self.state.edited_scene();
+        let input = self.state.path.clone().unwrap_or_default();
+        match phong_convert::convert(&scene, &input, &output, self.ui_state.overwrite) {
+            Ok(files) => {
+                self.state.dirty = false;
+                self.forget_autosave();
+                self.state.messages.push(format!(
+                    "saved {}",
+                    files
+                        .iter()
+                        .map(|p| p.display().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            Err(e) => self.state.messages.push(format!("not saved: {e}")),
+        }
+    }
+
+    /// Shows the native file dialog (the desktop's, through the XDG portal on Linux) on
+    /// its own thread; its answer is taken by [`Self::poll_file_dialog`].
+    pub(super) fn pick_file(&mut self) {
+        if self.file_dialog.is_some() {
+            return;
+        }
+        #[cfg(all(unix, not(target_os = "macos")))]
+        if std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_none() {
+            self.state.messages.push(
+                "no file dialog: there is no desktop session (D-Bus); type the path in File > open"
+                    .to_owned(),
+            );
+            return;
+        }
+        let folder = self
+            .state
+            .path
+            .as_deref()
+            .and_then(Path::parent)
+            .map(Path::to_path_buf);
+        let (sender, receiver) = channel();
+        std::thread::spawn(move || {
+            let mut dialog = rfd::FileDialog::new()
+                .set_title("Open a scene")
+                .add_filter("glTF and phong scenes", &["gltf", "glb", "json"])
+                .add_filter("all files", &["*"]);
+            if let Some(folder) = folder {
+                dialog = dialog.set_directory(folder);
+            }
+            let _ = sender.send(dialog.pick_file());
+        });
+        self.file_dialog = Some(receiver);
+    }
+
+    /// Takes the file dialog's answer: a picked file opens (asking first if that drops
+    /// unsaved edits); a cancelled dialog changes nothing.
+    pub(super) fn poll_file_dialog(&mut self) {
+        let Some(receiver) = &self.file_dialog else {
+            return;
+        };
+        let answer = match receiver.try_recv() {
+            Ok(answer) => answer,
+            Err(std::sync::mpsc::TryRecvError::Empty) => return,
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
+                self.state
+                    .messages
+                    .push("the file dialog failed; type the path in File > open".to_owned());
+                None
+            }
+        };
+        self.file_dialog = None;
+        if let Some(path) = answer {
+            self.open_asking(path);
+        }
+    }
+
+    /// Opens `path`, first asking when that would drop unsaved edits.
+    pub(super) fn open_asking(&mut self, path: PathBuf) {
+        if self.state.dirty && self.options.frames.is_none() {
+            self.ui_state.confirm_open = Some(path);
+        } else {
+            self.open(path);
+        }
+    }
+}
+
+/// Encodes `image` as PNG and writes it atomically; never over `input`.
+pub(super) fn write_png(
+    image: &image::RgbaImage,
+    path: &Path,
+    input: Option<&Path>,
+    force: bool,
+) -> Result<(), String> {
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| e.to_string())?;
+    let file = phong_convert::OutputFile {
+        path: path.to_path_buf(),
+        bytes,
+    };
+    phong_convert::write_all(&[file], input.unwrap_or(Path::new("")), force)
+        .map_err(|e| e.to_string())
+}
