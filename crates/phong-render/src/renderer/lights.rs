@@ -5,6 +5,8 @@ use crate::gpu_types::{GpuLight, UniformLightCapacity};
 use crate::plan::FramePlan;
 use crate::settings::LightBuffers;
 
+use super::Renderer;
+
 /// The lights and light lists of the frame being drawn, in buffers kept from frame to
 /// frame: the uniform pair at the capacity's size (created once), the storage pair grown
 /// when a frame needs more. Each frame writes only its own bytes into the pair it uses;
@@ -117,5 +119,47 @@ pub(super) fn storage_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
             min_binding_size: None,
         },
         count: None,
+    }
+}
+
+impl Renderer {
+    /// The frame's bind group: its uniforms in `frame_buffer`, both light buffer pairs
+    /// (the pipelines read the one the frame wrote) and the shadow masks.
+    pub(super) fn frame_bind_group(
+        &self,
+        device: &wgpu::Device,
+        frame_buffer: &wgpu::Buffer,
+        mask_array: &wgpu::TextureView,
+    ) -> wgpu::BindGroup {
+        device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("phong frame"),
+            layout: &self.frame_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: frame_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.light_bindings.storage_lights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: self.light_bindings.storage_indices.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(mask_array),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: self.light_bindings.uniform_lights.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: self.light_bindings.uniform_indices.as_entire_binding(),
+                },
+            ],
+        })
     }
 }

@@ -1,11 +1,12 @@
-//! Shadow masks kept between frames: which layers and channels a frame must redraw.
+//! Shadow masks kept between frames: which layers and channels a frame must redraw,
+//! and the passes that redraw them.
 
 use phong_scene::Scene;
 
+use super::{Drawing, Renderer, Targets, primitive_of};
+use crate::gpu_types::{DRAW_STRIDE, SHADOW_PASS_STRIDE};
 use crate::plan::FramePlan;
-use crate::upload::GpuScene;
-
-use super::Renderer;
+use crate::upload::{Detail, GpuScene};
 
 impl Renderer {
     /// Forgets the shadow masks kept from earlier frames: the next frame draws every
@@ -97,4 +98,81 @@ pub(super) enum LayerWork {
     Redraw,
     /// Loaded; these channels cleared and their shadows drawn again.
     Channels(Vec<u32>),
+}
+
+/// The shadow mask passes' pipelines (per channel) and their uniforms.
+pub(super) struct MaskPipelines<'a> {
+    pub(super) shadow: &'a [wgpu::RenderPipeline],
+    pub(super) clear: &'a [wgpu::RenderPipeline],
+    pub(super) group: &'a wgpu::BindGroup,
+}
+
+/// Shadow masks: one pass per layer of four lights, for the layers (and channels) whose
+/// shadows are not already there from an earlier frame (`layer_work`).
+pub(super) fn encode_shadow_masks(
+    encoder: &mut wgpu::CommandEncoder,
+    d: &Drawing<'_>,
+    targets: &Targets,
+    layer_work: &[LayerWork],
+    pipelines: &MaskPipelines<'_>,
+    detail: Detail,
+) {
+    for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
+        let work = &layer_work[layer];
+        if matches!(work, LayerWork::Keep) {
+            continue;
+        }
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("phong shadow masks"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: layer_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: match work {
+                        LayerWork::Channels(_) => wgpu::LoadOp::Load,
+                        _ => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if let LayerWork::Channels(channels) = work {
+            for &channel in channels {
+                pass.set_pipeline(&pipelines.clear[channel as usize]);
+                pass.draw(0..3, 0..1);
+            }
+        }
+        for shadow in d.plan.shadows.iter().filter(|s| {
+            s.slot / 4 == layer as u32
+                && match work {
+                    LayerWork::Channels(channels) => channels.contains(&(s.slot % 4)),
+                    _ => true,
+                }
+        }) {
+            pass.set_pipeline(&pipelines.shadow[(shadow.slot % 4) as usize]);
+            pass.set_bind_group(
+                0,
+                pipelines.group,
+                &[(shadow.slot as u64 * SHADOW_PASS_STRIDE) as u32],
+            );
+            for (k, draw) in d.plan.draws.iter().enumerate() {
+                if draw.blended {
+                    continue;
+                }
+                let Some(primitive) = primitive_of(d.scene, d.gpu, draw) else {
+                    continue;
+                };
+                pass.set_bind_group(1, d.draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
+                let (indices, index_count) = primitive.indices_for(detail);
+                pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..index_count, 0, 0..1);
+            }
+        }
+    }
 }

@@ -14,8 +14,8 @@ use crate::camera::View;
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::gpu_types::{
-    DRAW_ON_SHADOW_PLANE, DRAW_STRIDE, GpuDraw, GpuFrame, GpuShadowPass, GpuVertex,
-    SHADOW_PASS_STRIDE, UniformLightCapacity, mat4, plane,
+    DRAW_STRIDE, GpuDraw, GpuFrame, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE,
+    UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
 use crate::settings::{ColorOutput, RenderSettings};
@@ -27,8 +27,8 @@ mod pipelines;
 mod targets;
 
 use lights::{LightBindings, storage_entry, uniform_entry};
-use masks::LayerWork;
-use pipelines::MeshPipelineKey;
+use masks::{LayerWork, MaskPipelines, encode_shadow_masks};
+use pipelines::{MeshPipelineKey, pipeline_keys};
 pub use pipelines::{mesh_shader_source, shadow_shader_source};
 use targets::Targets;
 
@@ -262,44 +262,7 @@ impl Renderer {
         });
 
         // Pipelines first (they borrow self mutably).
-        // Only draws reaching the plane get the on-plane test: CPU drivers run both sides
-        // of a branch whose condition varies over the pixels, the shadow mask loads of
-        // every light included (5 % of 2CylinderEngine's frame when all had it).
-        let draw_keys: Vec<MeshPipelineKey> = plan
-            .draws
-            .iter()
-            .map(|d| MeshPipelineKey {
-                spec: if settings.specialize {
-                    Specialization {
-                        plane_receivers: d.uniform.flags & DRAW_ON_SHADOW_PLANE != 0,
-                        ..spec
-                    }
-                } else {
-                    spec
-                },
-                uniform_lights,
-                is_ground: false,
-                blended: d.blended,
-                alpha_mask: d.alpha_mask,
-                cull_back: !d.double_sided,
-                clockwise: d.flips_winding,
-                samples,
-            })
-            .collect();
-        let ground_key = plan.ground.as_ref().map(|g| MeshPipelineKey {
-            spec: if settings.specialize {
-                g.specialization
-            } else {
-                g.specialization.generic()
-            },
-            uniform_lights,
-            is_ground: true,
-            blended: false,
-            alpha_mask: false,
-            cull_back: false,
-            clockwise: false,
-            samples,
-        });
+        let (draw_keys, ground_key) = pipeline_keys(&plan, spec, settings, uniform_lights, samples);
         // Only the mask channels in use (pipeline creation is costly on CPU drivers).
         let channels = plan.shadows.len().min(4) as u32;
         let all_keys: Vec<MeshPipelineKey> = draw_keys.iter().copied().chain(ground_key).collect();
@@ -336,36 +299,7 @@ impl Renderer {
             .as_ref()
             .ok_or_else(|| RenderError::Gpu("render targets were not created".to_owned()))?;
 
-        let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("phong frame"),
-            layout: &self.frame_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.light_bindings.storage_lights.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: self.light_bindings.storage_indices.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&targets.mask_array),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: self.light_bindings.uniform_lights.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: self.light_bindings.uniform_indices.as_entire_binding(),
-                },
-            ],
-        });
+        let frame_group = self.frame_bind_group(device, &frame_buffer, &targets.mask_array);
         let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("phong draw"),
             layout: &self.draw_layout,
@@ -399,160 +333,38 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("phong frame"),
         });
-        // Shadow masks: one pass per layer of four lights, for the layers (and channels)
-        // whose shadows are not already there from an earlier frame.
-        for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
-            let work = &layer_work[layer];
-            if matches!(work, LayerWork::Keep) {
-                continue;
-            }
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("phong shadow masks"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: layer_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: match work {
-                            LayerWork::Channels(_) => wgpu::LoadOp::Load,
-                            _ => wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-                        },
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            if let LayerWork::Channels(channels) = work {
-                for &channel in channels {
-                    pass.set_pipeline(&clear_pipelines[channel as usize]);
-                    pass.draw(0..3, 0..1);
-                }
-            }
-            for shadow in plan.shadows.iter().filter(|s| {
-                s.slot / 4 == layer as u32
-                    && match work {
-                        LayerWork::Channels(channels) => channels.contains(&(s.slot % 4)),
-                        _ => true,
-                    }
-            }) {
-                pass.set_pipeline(&shadow_pipelines[(shadow.slot % 4) as usize]);
-                pass.set_bind_group(
-                    0,
-                    &shadow_group,
-                    &[(shadow.slot as u64 * SHADOW_PASS_STRIDE) as u32],
-                );
-                for (k, d) in plan.draws.iter().enumerate() {
-                    if d.blended {
-                        continue;
-                    }
-                    let Some(primitive) = primitive_of(scene, gpu, d) else {
-                        continue;
-                    };
-                    pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
-                    let (indices, index_count) = primitive.indices_for(shadow_detail);
-                    pass.set_vertex_buffer(0, primitive.vertices.slice(..));
-                    pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..index_count, 0, 0..1);
-                }
-            }
-        }
-
-        // The lit scene.
-        {
-            let bg = settings.background;
-            let bg = if settings.color == ColorOutput::Srgb {
-                glam::Vec3::from_array(
-                    bg.truncate()
-                        .to_array()
-                        .map(|c| srgb_encode(f64::from(c.clamp(0.0, 1.0))) as f32),
-                )
-                .extend(bg.w)
-            } else {
-                bg
-            };
-            let (view, resolve) = match &targets.color_msaa {
-                Some(msaa) => (msaa, Some(target)),
-                None => (target, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("phong scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: f64::from(bg.x),
-                            g: f64::from(bg.y),
-                            b: f64::from(bg.z),
-                            a: f64::from(bg.w),
-                        }),
-                        store: if resolve.is_some() {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &frame_group, &[]);
-            let ground_index = plan.draws.len();
-            let first_blended = plan
-                .draws
-                .iter()
-                .position(|d| d.blended)
-                .unwrap_or(plan.draws.len());
-            let color_mode = usize::from(settings.color == ColorOutput::LegacyGl);
-            let draw_one = |pass: &mut wgpu::RenderPass<'_>, k: usize| {
-                let d = &plan.draws[k];
-                let Some(primitive) = primitive_of(scene, gpu, d) else {
-                    return;
-                };
-                pass.set_pipeline(&draw_pipelines[k]);
-                pass.set_bind_group(1, &draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
-                let textures = d
-                    .material
-                    .and_then(|m| gpu.material_bind_groups.get(m))
-                    .map_or(&gpu.default_bind_group, |g| &g[color_mode]);
-                pass.set_bind_group(2, textures, &[]);
-                let (indices, index_count) = primitive.indices_for(lit_detail);
-                pass.set_vertex_buffer(0, primitive.vertices.slice(..));
-                pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..index_count, 0, 0..1);
-            };
-            for k in 0..first_blended {
-                draw_one(&mut pass, k);
-            }
-            if let (Some(pipeline), Some(buffer)) = (&ground_pipeline, &ground_buffer) {
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(
-                    1,
-                    &draw_group,
-                    &[(ground_index as u64 * DRAW_STRIDE) as u32],
-                );
-                pass.set_bind_group(2, &gpu.default_bind_group, &[]);
-                pass.set_vertex_buffer(0, buffer.slice(..));
-                pass.set_index_buffer(ground_indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..6, 0, 0..1);
-            }
-            for k in first_blended..plan.draws.len() {
-                draw_one(&mut pass, k);
-            }
-        }
+        let drawing = Drawing {
+            scene,
+            gpu,
+            plan: &plan,
+            draw_group: &draw_group,
+        };
+        encode_shadow_masks(
+            &mut encoder,
+            &drawing,
+            targets,
+            &layer_work,
+            &MaskPipelines {
+                shadow: &shadow_pipelines,
+                clear: &clear_pipelines,
+                group: &shadow_group,
+            },
+            shadow_detail,
+        );
+        encode_scene(
+            &mut encoder,
+            &drawing,
+            &ScenePass {
+                targets,
+                target,
+                settings,
+                frame_group: &frame_group,
+                draw_pipelines: &draw_pipelines,
+                ground: ground_pipeline.as_ref().zip(ground_buffer.as_ref()),
+                ground_indices: &ground_indices,
+            },
+            lit_detail,
+        );
         ctx.queue.submit([encoder.finish()]);
         Ok(FrameReport {
             draws: plan.draws.len(),
@@ -567,7 +379,126 @@ impl Renderer {
     }
 }
 
-fn primitive_of<'a>(
+/// What both passes of a frame draw from.
+struct Drawing<'a> {
+    pub(super) scene: &'a Scene,
+    pub(super) gpu: &'a GpuScene,
+    pub(super) plan: &'a FramePlan,
+    /// The draws' uniforms, at [`DRAW_STRIDE`] apart.
+    pub(super) draw_group: &'a wgpu::BindGroup,
+}
+
+/// The lit scene's pass: its targets and what it draws with.
+struct ScenePass<'a> {
+    targets: &'a Targets,
+    /// The output (the resolve target with multisampling).
+    target: &'a wgpu::TextureView,
+    settings: &'a RenderSettings,
+    frame_group: &'a wgpu::BindGroup,
+    /// Per draw of the plan, its pipeline.
+    draw_pipelines: &'a [wgpu::RenderPipeline],
+    /// The ground's pipeline and vertices, when it is drawn.
+    ground: Option<(&'a wgpu::RenderPipeline, &'a wgpu::Buffer)>,
+    ground_indices: &'a wgpu::Buffer,
+}
+
+/// The lit scene: opaque draws, the ground, then blended draws.
+fn encode_scene(
+    encoder: &mut wgpu::CommandEncoder,
+    d: &Drawing<'_>,
+    p: &ScenePass<'_>,
+    detail: Detail,
+) {
+    let bg = p.settings.background;
+    let bg = if p.settings.color == ColorOutput::Srgb {
+        glam::Vec3::from_array(
+            bg.truncate()
+                .to_array()
+                .map(|c| srgb_encode(f64::from(c.clamp(0.0, 1.0))) as f32),
+        )
+        .extend(bg.w)
+    } else {
+        bg
+    };
+    let (view, resolve) = match &p.targets.color_msaa {
+        Some(msaa) => (msaa, Some(p.target)),
+        None => (p.target, None),
+    };
+    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("phong scene"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: resolve,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: f64::from(bg.x),
+                    g: f64::from(bg.y),
+                    b: f64::from(bg.z),
+                    a: f64::from(bg.w),
+                }),
+                store: if resolve.is_some() {
+                    wgpu::StoreOp::Discard
+                } else {
+                    wgpu::StoreOp::Store
+                },
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: &p.targets.depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    pass.set_bind_group(0, p.frame_group, &[]);
+    let draws = &d.plan.draws;
+    let ground_index = draws.len();
+    let first_blended = draws.iter().position(|d| d.blended).unwrap_or(draws.len());
+    let color_mode = usize::from(p.settings.color == ColorOutput::LegacyGl);
+    let draw_one = |pass: &mut wgpu::RenderPass<'_>, k: usize| {
+        let draw = &draws[k];
+        let Some(primitive) = primitive_of(d.scene, d.gpu, draw) else {
+            return;
+        };
+        pass.set_pipeline(&p.draw_pipelines[k]);
+        pass.set_bind_group(1, d.draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
+        let textures = draw
+            .material
+            .and_then(|m| d.gpu.material_bind_groups.get(m))
+            .map_or(&d.gpu.default_bind_group, |g| &g[color_mode]);
+        pass.set_bind_group(2, textures, &[]);
+        let (indices, index_count) = primitive.indices_for(detail);
+        pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..index_count, 0, 0..1);
+    };
+    for k in 0..first_blended {
+        draw_one(&mut pass, k);
+    }
+    if let Some((pipeline, buffer)) = p.ground {
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(
+            1,
+            d.draw_group,
+            &[(ground_index as u64 * DRAW_STRIDE) as u32],
+        );
+        pass.set_bind_group(2, &d.gpu.default_bind_group, &[]);
+        pass.set_vertex_buffer(0, buffer.slice(..));
+        pass.set_index_buffer(p.ground_indices.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..6, 0, 0..1);
+    }
+    for k in first_blended..draws.len() {
+        draw_one(&mut pass, k);
+    }
+}
+
+pub(super) fn primitive_of<'a>(
     scene: &Scene,
     gpu: &'a GpuScene,
     d: &crate::plan::DrawPlan,

@@ -2,8 +2,10 @@
 //! use and kept; the shadow mask pipelines, one per mask channel.
 
 use crate::context::GpuContext;
+use crate::gpu_types::DRAW_ON_SHADOW_PLANE;
 use crate::gpu_types::{GpuVertex, UniformLightCapacity};
-use crate::plan::Specialization;
+use crate::plan::{FramePlan, Specialization};
+use crate::settings::RenderSettings;
 
 use super::{COLOR_FORMAT, DEPTH_FORMAT, MASK_FORMAT, Renderer};
 
@@ -294,4 +296,54 @@ fn channel_writes(channel: u32) -> wgpu::ColorWrites {
         wgpu::ColorWrites::BLUE,
         wgpu::ColorWrites::ALPHA,
     ][channel as usize % 4]
+}
+
+/// The pipeline key of each draw of `plan`, and of the ground, for the frame's feature
+/// set `spec` (the generic one where `settings` does not specialise).
+pub(super) fn pipeline_keys(
+    plan: &FramePlan,
+    spec: Specialization,
+    settings: &RenderSettings,
+    uniform_lights: bool,
+    samples: u32,
+) -> (Vec<MeshPipelineKey>, Option<MeshPipelineKey>) {
+    // Only draws reaching the plane get the on-plane test: CPU drivers run both sides
+    // of a branch whose condition varies over the pixels, the shadow mask loads of
+    // every light included (5 % of 2CylinderEngine's frame when all had it).
+    let draw_keys: Vec<MeshPipelineKey> = plan
+        .draws
+        .iter()
+        .map(|d| MeshPipelineKey {
+            spec: if settings.specialize {
+                Specialization {
+                    plane_receivers: d.uniform.flags & DRAW_ON_SHADOW_PLANE != 0,
+                    ..spec
+                }
+            } else {
+                spec
+            },
+            uniform_lights,
+            is_ground: false,
+            blended: d.blended,
+            alpha_mask: d.alpha_mask,
+            cull_back: !d.double_sided,
+            clockwise: d.flips_winding,
+            samples,
+        })
+        .collect();
+    let ground_key = plan.ground.as_ref().map(|g| MeshPipelineKey {
+        spec: if settings.specialize {
+            g.specialization
+        } else {
+            g.specialization.generic()
+        },
+        uniform_lights,
+        is_ground: true,
+        blended: false,
+        alpha_mask: false,
+        cull_back: false,
+        clockwise: false,
+        samples,
+    });
+    (draw_keys, ground_key)
 }
