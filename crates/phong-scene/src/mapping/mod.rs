@@ -1,0 +1,236 @@
+//! glTF PBR materials to Phong/GL parameters: the one function the importer (per
+//! material) and the renderer (per texel of a metallic-roughness texture) both use.
+//!
+//! | GL parameter | from metallic-roughness | reasoning |
+//! |---|---|---|
+//! | diffuse | `baseColor (1 - metallic)` | glTF Appendix B: metals have no diffuse lobe |
+//! | ambient | the diffuse colour | ambient light is reflected diffusely; metals reflect their environment specularly, which GL's model does not represent, so they get none |
+//! | specular | `F0 (n + 2) / 8`, `F0 = mix(0.04, baseColor, metallic)` | the peak of glTF's GGX lobe at normal incidence, `pi F0 D(1) V = F0 / (4 alpha^2)`, equals the normalised Blinn-Phong peak `(n + 2) / 8` at the shininess below |
+//! | shininess | `n = 2 / alpha^2 - 2`, `alpha = roughness^2`, clamped to [0, 128] | Blinn-Phong with this exponent has the same peak value and curvature as Beckmann, the usual stand-in for GGX (Walter et al. 2007); the clamp is reported |
+//! | emission | `emissiveFactor * emissive_strength` | linear radiance, added unlit |
+//! | alpha | `baseColor.a` | in the diffuse alpha, as GL takes it |
+//!
+//! Specular-glossiness uses its diffuse and specular factors directly with
+//! `roughness = 1 - glossiness`. Unlit materials put the base colour into the emission
+//! and switch lighting off. The error of these closed forms against the glTF reference
+//! BRDF is measured here too (`MappingErrors`), and `docs/MAPPING.md` compares them.
+//!
+//! This file is the closed forms and the choice between them and the fit; `brdf.rs` is
+//! glTF's reference BRDF and the error of a GL material against it, `fit.rs` the
+//! least-squares fit of the specular terms.
+
+use glam::{Vec3, Vec4};
+use phong_core::Material;
+
+mod brdf;
+#[cfg(test)]
+mod brdf_tests;
+mod fit;
+
+pub use brdf::{
+    BrdfError, brdf_error, from_specular_glossiness, gl_colour, reference_brdf_colour,
+    reference_specular_glossiness_colour, specular_glossiness_errors,
+};
+use brdf::{error_over, samples};
+use fit::fit_over;
+pub use fit::{FittedTerms, fit_metallic_roughness};
+
+/// OpenGL's largest legal shininess.
+pub const MAX_SHININESS: f32 = 128.0;
+
+/// Dielectric reflectance at normal incidence in glTF's metallic-roughness model.
+pub const DIELECTRIC_F0: f32 = 0.04;
+
+/// The Phong terms of a PBR surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PhongTerms {
+    /// Diffuse (and ambient) reflectance, RGB.
+    pub diffuse: Vec3,
+    /// Specular reflectance, RGB.
+    pub specular: Vec3,
+    /// Shininess clamped to [0, 128].
+    pub shininess: f32,
+    /// Shininess before clamping.
+    pub shininess_unclamped: f32,
+}
+
+/// Blinn-Phong exponent of a perceptual roughness: `2 / alpha^2 - 2`, `alpha = r^2`.
+/// Roughness is clamped to [0.01, 1] first (r = 0 would be a mirror: infinite exponent).
+#[must_use]
+pub fn shininess_from_roughness(roughness: f32) -> f32 {
+    let r = roughness.clamp(0.01, 1.0);
+    let alpha2 = (r * r) * (r * r);
+    (2.0 / alpha2 - 2.0).max(0.0)
+}
+
+/// The terms for a specular reflectance `f0` and diffuse albedo at a roughness.
+#[must_use]
+pub fn phong_terms(diffuse: Vec3, f0: Vec3, roughness: f32) -> PhongTerms {
+    let n = shininess_from_roughness(roughness);
+    let shininess = n.min(MAX_SHININESS);
+    PhongTerms {
+        diffuse,
+        specular: f0 * ((shininess + 2.0) / 8.0),
+        shininess,
+        shininess_unclamped: n,
+    }
+}
+
+/// `F0 = mix(0.04, baseColor, metallic)`.
+fn metallic_f0(base_color: Vec3, metallic: f32) -> Vec3 {
+    Vec3::splat(DIELECTRIC_F0).lerp(base_color, metallic.clamp(0.0, 1.0))
+}
+
+/// Metallic-roughness to Phong: see the module table.
+#[must_use]
+pub fn from_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> PhongTerms {
+    let f0 = metallic_f0(base_color, metallic);
+    phong_terms(base_color * (1.0 - metallic.clamp(0.0, 1.0)), f0, roughness)
+}
+
+/// The GL material of Phong terms with an emission and an alpha.
+#[must_use]
+pub fn gl_material(terms: &PhongTerms, emission: Vec3, alpha: f32) -> Material {
+    Material {
+        emission: emission.extend(1.0),
+        ambient: terms.diffuse.extend(1.0),
+        diffuse: terms.diffuse.extend(alpha),
+        specular: terms.specular.extend(1.0),
+        shininess: terms.shininess,
+    }
+}
+
+/// The GL material of an unlit surface: its colour as emission, nothing reflected.
+#[must_use]
+pub fn unlit_material(base_color: Vec4) -> Material {
+    Material {
+        emission: base_color.truncate().extend(1.0),
+        ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        diffuse: Vec3::ZERO.extend(base_color.w),
+        specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
+        shininess: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dielectric_keeps_its_colour_as_diffuse_and_a_grey_specular() {
+        let t = from_metallic_roughness(Vec3::new(0.8, 0.4, 0.2), 0.0, 0.5);
+        assert_eq!(t.diffuse, Vec3::new(0.8, 0.4, 0.2));
+        // alpha = 0.25, n = 2 / 0.0625 - 2 = 30, specular = 0.04 * 32 / 8.
+        assert_eq!(t.shininess, 30.0);
+        assert!((t.specular - Vec3::splat(0.16)).abs().max_element() < 1e-6);
+        // Smoother: alpha = 0.04, n = 1248 -> clamped to 128 and reported.
+        let t = from_metallic_roughness(Vec3::ONE, 0.0, 0.2);
+        assert!((t.shininess_unclamped - 1248.0).abs() < 0.1);
+        assert_eq!(t.shininess, 128.0);
+        assert!(
+            (t.specular - Vec3::splat(0.04 * 130.0 / 8.0))
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+    }
+
+    #[test]
+    fn metal_has_no_diffuse_and_a_coloured_specular() {
+        let t = from_metallic_roughness(Vec3::new(1.0, 0.8, 0.3), 1.0, 1.0);
+        assert_eq!(t.diffuse, Vec3::ZERO);
+        assert_eq!(t.shininess, 0.0);
+        assert!(
+            (t.specular - Vec3::new(1.0, 0.8, 0.3) * 0.25)
+                .abs()
+                .max_element()
+                < 1e-6
+        );
+    }
+
+    #[test]
+    fn shininess_falls_with_roughness_and_stays_legal() {
+        let mut last = f32::INFINITY;
+        for i in 0..=100 {
+            let n = shininess_from_roughness(i as f32 / 100.0);
+            assert!(n <= last && n >= 0.0);
+            last = n;
+        }
+        assert_eq!(shininess_from_roughness(1.0), 0.0);
+        assert!(shininess_from_roughness(0.0).is_finite());
+    }
+
+    #[test]
+    fn unlit_is_pure_emission() {
+        let m = unlit_material(Vec4::new(0.1, 0.2, 0.3, 0.5));
+        assert_eq!(m.emission, Vec4::new(0.1, 0.2, 0.3, 1.0));
+        assert_eq!(m.diffuse, Vec4::new(0.0, 0.0, 0.0, 0.5));
+        m.validate().expect("legal");
+    }
+}
+
+/// Which mapping a material uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MappingChoice {
+    /// [`from_metallic_roughness`].
+    ClosedForm,
+    /// [`fit_metallic_roughness`], where it beats the closed form.
+    Fitted,
+}
+
+/// The errors of the candidate mappings of one material against the reference BRDF.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MappingErrors {
+    /// The mapping in use.
+    pub used: MappingChoice,
+    /// Closed form.
+    pub closed_form: BrdfError,
+    /// Least-squares fit.
+    pub fitted: BrdfError,
+    /// assimp's `Kd = base colour, Ns = 1000 (1 - r)^2`, for comparison.
+    pub assimp: BrdfError,
+}
+
+/// The terms a metallic-roughness material uses (the fit where it beats the closed
+/// form by RMS) and the errors of all three mappings.
+#[must_use]
+pub fn choose_metallic_roughness(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+) -> (PhongTerms, MappingErrors) {
+    let samples = samples(base_color, metallic, roughness);
+    let closed = from_metallic_roughness(base_color, metallic, roughness);
+    let closed_error = error_over(&samples, closed.diffuse, closed.specular, closed.shininess);
+    let fit = fit_over(&samples, closed.diffuse, metallic_f0(base_color, metallic));
+    let assimp = assimp_terms(base_color, roughness);
+    let assimp_error = error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess);
+    let (terms, used) = if fit.error.rms < closed_error.rms {
+        (fit.terms, MappingChoice::Fitted)
+    } else {
+        (closed, MappingChoice::ClosedForm)
+    };
+    (
+        terms,
+        MappingErrors {
+            used,
+            closed_form: closed_error,
+            fitted: fit.error,
+            assimp: assimp_error,
+        },
+    )
+}
+
+/// assimp's mapping, for comparison: diffuse = base colour, no specular colour,
+/// `Ns = 1000 (1 - roughness)^2` (clamped to GL's 128).
+#[must_use]
+pub fn assimp_terms(base_color: Vec3, roughness: f32) -> PhongTerms {
+    let n = 1000.0 * (1.0 - roughness.clamp(0.0, 1.0)).powi(2);
+    PhongTerms {
+        diffuse: base_color,
+        specular: Vec3::ZERO,
+        shininess: n.min(MAX_SHININESS),
+        shininess_unclamped: n,
+    }
+}
