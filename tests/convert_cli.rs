@@ -222,3 +222,26 @@ fn never_overwrites_the_input_or_an_existing_output() {
     assert!(leftovers.is_empty());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--lights` edits of the light model are kept in the converted file: the bundled
+/// scene converted with `assets/examples/light-edits.json` (local viewer, ambient 0.1)
+/// reads back with that light model, and its edited light.
+#[test]
+fn light_edits_with_a_light_model_survive_conversion() {
+    let root = phong_test_support::repo_root();
+    let dir = temp_dir("convert-light-model");
+    let output = dir.join("edited.gltf");
+    let edits = root.join("assets/examples/light-edits.json");
+    ok(&convert(
+        &root.join("assets/scenes/default.gltf"),
+        &output,
+        &["--lights", edits.to_str().expect("utf-8")],
+    ));
+    let back = import_file(&output, &ImportOptions::default()).expect("imports");
+    let model = back.scene.light_model.expect("the light model is kept");
+    assert!(model.local_viewer);
+    assert_eq!(model.ambient, glam::Vec4::new(0.1, 0.1, 0.1, 1.0));
+    assert_eq!(back.scene.lights[0].gl.spot_cutoff, 30.0);
+    assert!(!back.scene.lights[1].enabled);
+    let _ = std::fs::remove_dir_all(dir);
+}

@@ -177,9 +177,11 @@ fn convert(
     phong_convert::Format::of(output)?;
     let mut scene = load_scene(input, import)?;
     if let Some(edits) = lights {
-        // The light model of the edits has no place in a scene file; lights do.
-        let mut model = phong_core::LightModel::GL_DEFAULT;
+        // The edits start from the light model the scene is rendered with, and the
+        // scene keeps what they make of it.
+        let mut model = phong_render::RenderSettings::for_scene(&scene).light_model;
         light_edits::apply(edits, &mut scene, &mut model)?;
+        scene.light_model = Some(model);
     }
     let written = phong_convert::convert(&scene, input, output, force)?;
     Ok(written

@@ -338,6 +338,9 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
         "nodes": nodes,
         "extras": {"phong": {"shadow_plane": scene.shadow_plane.to_array()}},
     });
+    if let Some(model) = &scene.light_model {
+        root["extras"]["phong"]["light_model"] = json!(model);
+    }
     fn put(root: &mut Value, key: &str, v: Vec<Value>) {
         if !v.is_empty() {
             root[key] = Value::Array(v);

@@ -1,5 +1,6 @@
-//! What `phong convert` writes to glTF comes back through the importer: the shadow plane
-//! and the edited GL lights (in `extras.phong`), through both `.gltf` and `.glb`.
+//! What `phong convert` writes to glTF comes back through the importer: the shadow plane,
+//! the light model and the edited GL lights (in `extras.phong`), through both `.gltf`
+//! and `.glb`, and through phong's scene JSON.
 
 use std::path::Path;
 
@@ -14,22 +15,29 @@ fn edited_scene() -> phong_scene::Scene {
         .expect("the fixture imports")
         .scene;
     scene.shadow_plane = DVec4::new(0.0, 0.0, 1.0, 2.0);
+    scene.light_model = Some(phong_core::LightModel {
+        ambient: glam::Vec4::new(0.1, 0.05, 0.0, 1.0),
+        local_viewer: true,
+        two_side: true,
+        separate_specular: true,
+    });
     let light = scene.lights.first_mut().expect("the fixture has lights");
     light.gl.diffuse = glam::Vec4::new(0.25, 0.5, 0.75, 1.0);
     scene
 }
 
 #[test]
-fn shadow_plane_and_edited_lights_survive_gltf_and_glb() {
+fn shadow_plane_light_model_and_edited_lights_survive_gltf_glb_and_json() {
     let scene = edited_scene();
     let dir = phong_test_support::temp_dir("convert-round-trip");
-    for name in ["scene.gltf", "scene.glb"] {
+    for name in ["scene.gltf", "scene.glb", "scene.json"] {
         let out = dir.join(name);
         phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false)
             .expect("converts");
-        let back = import_file(&out, &ImportOptions::default())
+        let back = phong_gltf::open_scene(&out, &ImportOptions::default())
             .unwrap_or_else(|e| panic!("{name} imports: {e}"));
         assert_eq!(back.scene.shadow_plane, scene.shadow_plane, "{name}");
+        assert_eq!(back.scene.light_model, scene.light_model, "{name}");
         assert_eq!(back.scene.lights.len(), scene.lights.len(), "{name}");
         for (a, b) in back.scene.lights.iter().zip(&scene.lights) {
             assert_eq!(a.gl, b.gl, "{name}");
@@ -38,12 +46,17 @@ fn shadow_plane_and_edited_lights_survive_gltf_and_glb() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// A saved plane that is not one (a zero normal) falls back to the ground plane, with a
-/// warning naming the field.
+/// A saved plane that is not one (a zero normal) falls back to the ground plane, and a
+/// light model that is not legal (a NaN ambient, written as null) is ignored, each with
+/// a warning naming the field.
 #[test]
-fn an_unusable_saved_plane_falls_back_with_a_warning() {
+fn unusable_saved_values_fall_back_with_a_warning() {
     let mut scene = edited_scene();
     scene.shadow_plane = DVec4::new(0.0, 0.0, 0.0, 1.0);
+    scene.light_model = Some(phong_core::LightModel {
+        ambient: glam::Vec4::NAN,
+        ..phong_core::LightModel::GL_DEFAULT
+    });
     let dir = phong_test_support::temp_dir("convert-bad-plane");
     let out = dir.join("scene.gltf");
     phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false).expect("converts");
@@ -54,6 +67,15 @@ fn an_unusable_saved_plane_falls_back_with_a_warning() {
             .warnings
             .iter()
             .any(|w| w.starts_with("extras.phong.shadow_plane:")),
+        "{:?}",
+        back.report.warnings
+    );
+    assert_eq!(back.scene.light_model, None);
+    assert!(
+        back.report
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("extras.phong.light_model ignored")),
         "{:?}",
         back.report.warnings
     );

@@ -285,7 +285,28 @@ fn import_document(
     scene.bounds = bounds;
     scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
         .unwrap_or_else(|| scene.bounds.ground_plane());
+    scene.light_model = saved_light_model(document, &mut report.warnings);
     Ok(Import { scene, report })
+}
+
+/// The light model phong saved in the root's extras (`extras.phong.light_model`), when
+/// it is legal; one that is there but is not gets a warning and is ignored.
+fn saved_light_model(
+    document: &gltf::Document,
+    warnings: &mut Vec<String>,
+) -> Option<phong_core::LightModel> {
+    let extras = &document.as_json().extras;
+    let saved = phong_extra::<serde_json::Value>(extras, "light_model")?;
+    let model = serde_json::from_value::<phong_core::LightModel>(saved)
+        .map_err(|e| e.to_string())
+        .and_then(|m| m.validate().map(|()| m).map_err(|e| e.to_string()));
+    match model {
+        Ok(model) => Some(model),
+        Err(e) => {
+            warnings.push(format!("extras.phong.light_model ignored: {e}"));
+            None
+        }
+    }
 }
 
 /// The shadow plane phong saved in the root's extras (`extras.phong.shadow_plane`, as

@@ -109,12 +109,16 @@ impl Default for RenderSettings {
 }
 
 impl RenderSettings {
-    /// The defaults for `scene`: two-sided lighting when any material is double-sided
-    /// (so that glTF's double-sided surfaces are lit from both sides).
+    /// The defaults for `scene`: its own light model where it has one, else two-sided
+    /// lighting when any material is double-sided (so that glTF's double-sided surfaces
+    /// are lit from both sides).
     #[must_use]
     pub fn for_scene(scene: &Scene) -> Self {
         let mut settings = Self::default();
-        settings.light_model.two_side = scene.materials.iter().any(|m| m.double_sided);
+        match scene.light_model {
+            Some(model) => settings.light_model = model,
+            None => settings.light_model.two_side = scene.materials.iter().any(|m| m.double_sided),
+        }
         settings
     }
 }

@@ -139,6 +139,7 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         cameras: Vec::new(),
         lights,
         shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
+        light_model: None,
         bounds,
     }
 }

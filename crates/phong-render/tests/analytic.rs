@@ -75,6 +75,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
             .map(|gl| SceneLight::added(None, gl))
             .collect(),
         shadow_plane: DVec4::new(0.0, 0.0, 1.0, 0.0),
+        light_model: None,
         bounds,
     }
 }

@@ -12,7 +12,7 @@ mod light_edits;
 pub mod mapping;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};
-use phong_core::{Falloff, Light, Materials};
+use phong_core::{Falloff, Light, LightModel, Materials};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene.
@@ -32,6 +32,10 @@ pub struct Scene {
     pub lights: Vec<SceneLight>,
     /// Plane `(A, B, C, D)` shadows are cast on.
     pub shadow_plane: DVec4,
+    /// The light model the scene was edited to (`--lights`, the viewer), kept when it is
+    /// saved; `None`: the renderer's default for the scene.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub light_model: Option<LightModel>,
     /// Axis-aligned bounds of every drawn triangle in world space.
     pub bounds: Bounds,
 }
@@ -48,6 +52,7 @@ impl Scene {
             cameras: Vec::new(),
             lights: Vec::new(),
             shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
+            light_model: None,
             bounds: Bounds::EMPTY,
         }
     }

@@ -188,6 +188,7 @@ impl ViewerState {
     pub fn apply_edits(&self, scene: &mut Scene) {
         scene.lights.clone_from(&self.edits.lights);
         scene.shadow_plane = self.edits.plane;
+        scene.light_model = Some(self.edits.light_model);
         for ((m, original), phong) in scene
             .materials
             .iter_mut()

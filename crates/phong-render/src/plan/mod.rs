@@ -395,6 +395,7 @@ mod tests {
                 .map(|gl| phong_scene::SceneLight::added(None, gl))
                 .collect(),
             shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
+            light_model: None,
             bounds: phong_scene::Bounds::EMPTY,
         }
     }
