@@ -3,7 +3,7 @@
 //! `Renderer::render` as `phong snapshot`). Files load off the UI thread. This file is
 //! the application and its frame; `quality.rs` decides how the view is drawn (preview or
 //! full), `gpu.rs` owns the device and draws the view, `files.rs` opens, loads and saves
-//! scenes and images, `persistence.rs` keeps autosaves and settings.
+//! scenes and images, `persistence.rs` keeps autosaves and settings, `scripted.rs` runs `--frames`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -27,6 +27,7 @@ mod files;
 mod gpu;
 mod persistence;
 mod quality;
+mod scripted;
 
 pub use files::{DEFAULT_SCENE, DEFAULT_SCENE_NAME};
 use files::{LoadResult, write_png};
@@ -262,48 +263,7 @@ impl App {
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
         self.poll_file_dialog();
-        if let Some(degrees) = self.options.orbit_each_frame
-            && self.loaded_once
-            && self.loader.is_none()
-            && let ViewCamera::Orbit { orbit, .. } = &mut self.state.camera
-        {
-            orbit.yaw_deg += degrees;
-        }
-        if let Some(degrees) = self.options.move_light_each_frame
-            && self.loaded_once
-            && self.loader.is_none()
-        {
-            let centre = self.state.scene.bounds.center();
-            if let Some(light) = self.state.edits.lights.first_mut() {
-                let turn = glam::Quat::from_rotation_y(degrees.to_radians());
-                let p = light.gl.position;
-                let moved = if p.w == 0.0 {
-                    turn * p.truncate()
-                } else {
-                    centre + turn * (p.truncate() / p.w - centre)
-                };
-                light.gl.position = moved.extend(if p.w == 0.0 { 0.0 } else { 1.0 });
-            }
-        }
-        if let (Some(n), Some(gpu)) = (self.options.lose_device_at_frame, &self.gpu)
-            && self.frames_after_load == n
-        {
-            // Once: the counter moves on before the next frame.
-            gpu.ctx.device.destroy();
-            let _ = gpu.ctx.device.poll(wgpu::PollType::Poll);
-        }
-        if self.options.zero_size_at_frame == Some(self.frames_after_load)
-            && self.zero_size_redraws_left.is_none()
-            && let Some(window) = self.window.clone()
-        {
-            self.options.zero_size_at_frame = None;
-            self.zero_size_redraws_left = Some(ZERO_SIZE_REDRAWS);
-            self.window_event(
-                event_loop,
-                window.id(),
-                WindowEvent::Resized(winit::dpi::PhysicalSize::new(0, 0)),
-            );
-            window.request_redraw();
+        if !self.scripted_changes(event_loop) {
             return;
         }
         if !self.recover_lost_device() {
@@ -378,23 +338,7 @@ impl App {
             }
         }
         // --frames N --screenshot: count frames once the scene is there.
-        let mut capture = Vec::new();
-        if self.loaded_once && self.loader.is_none() {
-            self.frames_after_load += 1;
-            if let Some(n) = self.options.frames
-                && self.frames_after_load == n.max(2)
-            {
-                if self.options.screenshot.is_some() {
-                    let (sender, receiver) = channel();
-                    capture.push(egui::ScreenshotCallback::new(move |image| {
-                        let _ = sender.send(image);
-                    }));
-                    self.screenshot = Some(receiver);
-                } else {
-                    event_loop.exit();
-                }
-            }
-        }
+        let capture = self.count_scripted_frame(event_loop);
         let clipped = self
             .egui_ctx
             .tessellate(full_output.shapes, full_output.pixels_per_point);
@@ -440,31 +384,7 @@ impl App {
         if self.loaded_once && self.loader.is_none() {
             self.frame_times.push(self.frame_ms);
         }
-        if let Some(receiver) = &self.screenshot
-            && let Ok(image) = receiver.recv_timeout(std::time::Duration::from_secs(10))
-        {
-            self.screenshot = None;
-            if let Some(path) = self.options.screenshot.clone() {
-                let [w, h] = image.size;
-                let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
-                match image::RgbaImage::from_raw(w as u32, h as u32, pixels) {
-                    Some(rgba) => {
-                        if let Err(reason) =
-                            write_png(&rgba, &path, self.options.file.as_deref(), true)
-                        {
-                            self.result = Err(ViewerError::Screenshot { path, reason });
-                        }
-                    }
-                    None => {
-                        self.result = Err(ViewerError::Screenshot {
-                            path,
-                            reason: "the captured image does not match its size".to_owned(),
-                        });
-                    }
-                }
-            }
-            event_loop.exit();
-        }
+        self.save_screenshot(event_loop);
         self.echo_messages();
         self.save_layout_if_changed(false);
         let repaint = self.loader.is_some()
