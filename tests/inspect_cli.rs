@@ -104,8 +104,10 @@ fn the_stable_fields_are_there_and_gl_lights_are_eval_lights() {
     );
     assert!(report["cameras"].as_array().is_some_and(|c| c.len() == 4));
     assert!(report["warnings"].as_array().is_some_and(|w| {
-        w.iter()
-            .any(|w| w.as_str().is_some_and(|s| s.contains("ignored extensions")))
+        w.iter().any(|w| {
+            w.as_str()
+                .is_some_and(|s| s.starts_with("ignored extension "))
+        })
     }));
     let lights = report["lights"].as_array().expect("lights");
     let types: Vec<&str> = lights.iter().filter_map(|l| l["type"].as_str()).collect();

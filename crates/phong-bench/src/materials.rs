@@ -1,12 +1,13 @@
 //! Material mapping: glTF metallic-roughness to Phong by the closed form, by the
-//! least-squares fit of the shininess, and by assimp's `1000 (1 - r)^2`, each measured
-//! against the glTF reference BRDF over the importer's grid of light and view
-//! directions (`phong_scene::mapping`), and timed per material.
+//! least-squares fits of the shininess (to the radiance, and to the displayed colour:
+//! phong's default), and by assimp's `1000 (1 - r)^2`, each measured against the glTF
+//! reference BRDF over the importer's grid of light and view directions
+//! (`phong_scene::mapping`) on both measures, and timed per material.
 
 use glam::Vec3;
 use phong_scene::mapping::{
-    BrdfError, assimp_terms, choose_metallic_roughness, fit_metallic_roughness,
-    from_metallic_roughness,
+    BrdfError, MappingChoice, MaterialFit, assimp_terms, fit_metallic_roughness,
+    from_metallic_roughness, map_metallic_roughness,
 };
 use phong_scene::{MaterialSource, Scene};
 
@@ -80,13 +81,21 @@ pub fn groups(real: &[(String, Scene)]) -> Vec<(String, Vec<MrMaterial>)> {
 }
 
 /// Aggregate over materials: the largest max, the RMS of the RMS errors, and the
-/// fraction of materials whose RMS error exceeds 1/255.
-fn aggregate(errors: &[BrdfError]) -> ErrorSummary {
+/// fraction of materials whose RMS error exceeds 1/255; of the displayed colours when
+/// `displayed`, else of the radiance.
+fn aggregate(errors: &[BrdfError], displayed: bool) -> ErrorSummary {
     let n = errors.len().max(1) as f64;
+    let measure = |e: &BrdfError| {
+        if displayed {
+            (e.displayed_rms, e.displayed_max)
+        } else {
+            (e.rms, e.max)
+        }
+    };
     ErrorSummary {
-        max: errors.iter().map(|e| e.max).fold(0.0, f64::max),
-        rms: (errors.iter().map(|e| e.rms * e.rms).sum::<f64>() / n).sqrt(),
-        over_one_step: errors.iter().filter(|e| e.rms > ONE_STEP).count() as f64 / n,
+        max: errors.iter().map(|e| measure(e).1).fold(0.0, f64::max),
+        rms: (errors.iter().map(|e| measure(e).0.powi(2)).sum::<f64>() / n).sqrt(),
+        over_one_step: errors.iter().filter(|e| measure(e).0 > ONE_STEP).count() as f64 / n,
         count: errors.len(),
     }
 }
@@ -102,7 +111,10 @@ pub fn section(
         progress.step(&format!("Material mapping: {group}"));
         let errors: Vec<_> = materials
             .iter()
-            .map(|m| choose_metallic_roughness(m.base_color, m.metallic, m.roughness).1)
+            .map(|m| {
+                map_metallic_roughness(m.base_color, m.metallic, m.roughness, MaterialFit::Radiance)
+                    .1
+            })
             .collect();
         let per_material = |t: crate::timing::Timing| crate::timing::Timing {
             median_s: t.median_s / materials.len() as f64,
@@ -110,60 +122,37 @@ pub fn section(
             max_s: t.max_s / materials.len() as f64,
             runs: t.runs,
         };
-        let (closed, _) = measure(sizes.runs, || {
-            Ok::<_, BenchError>(std::hint::black_box(
-                materials
-                    .iter()
-                    .map(|m| {
-                        from_metallic_roughness(m.base_color, m.metallic, m.roughness).shininess
-                    })
-                    .sum::<f32>(),
-            ))
-        })?;
-        let (fitted, _) = measure(sizes.runs, || {
-            Ok::<_, BenchError>(std::hint::black_box(
-                materials
-                    .iter()
-                    .map(|m| {
-                        fit_metallic_roughness(m.base_color, m.metallic, m.roughness)
-                            .terms
-                            .shininess
-                    })
-                    .sum::<f32>(),
-            ))
-        })?;
-        let (assimp, _) = measure(sizes.runs, || {
-            Ok::<_, BenchError>(std::hint::black_box(
-                materials
-                    .iter()
-                    .map(|m| assimp_terms(m.base_color, m.roughness).shininess)
-                    .sum::<f32>(),
-            ))
-        })?;
-        let (chosen, _) = measure(sizes.runs, || {
-            Ok::<_, BenchError>(std::hint::black_box(
-                materials
-                    .iter()
-                    .map(|m| {
-                        choose_metallic_roughness(m.base_color, m.metallic, m.roughness)
-                            .0
-                            .shininess
-                    })
-                    .sum::<f32>(),
-            ))
-        })?;
-        let used: Vec<BrdfError> = errors
-            .iter()
-            .map(|e| match e.used {
-                phong_scene::mapping::MappingChoice::ClosedForm => e.closed_form,
-                phong_scene::mapping::MappingChoice::Fitted => e.fitted,
+        let time = |terms: &dyn Fn(&MrMaterial) -> f32| {
+            measure(sizes.runs, || {
+                Ok::<_, BenchError>(std::hint::black_box(
+                    materials.iter().map(terms).sum::<f32>(),
+                ))
             })
-            .collect();
+            .map(|(t, _)| t)
+        };
+        let closed =
+            time(&|m| from_metallic_roughness(m.base_color, m.metallic, m.roughness).shininess)?;
+        let fitted = time(&|m| {
+            fit_metallic_roughness(m.base_color, m.metallic, m.roughness)
+                .terms
+                .shininess
+        })?;
+        let assimp = time(&|m| assimp_terms(m.base_color, m.roughness).shininess)?;
+        let mapped = |fit| {
+            time(&move |m: &MrMaterial| {
+                map_metallic_roughness(m.base_color, m.metallic, m.roughness, fit)
+                    .0
+                    .shininess
+            })
+        };
+        let radiance_choice = mapped(MaterialFit::Radiance)?;
+        let displayed_fit = mapped(MaterialFit::Displayed)?;
+        let chosen: Vec<BrdfError> = errors.iter().map(|e| e.of_used()).collect();
         let fitted_count = errors
             .iter()
-            .filter(|e| e.used == phong_scene::mapping::MappingChoice::Fitted)
+            .filter(|e| e.used == MappingChoice::Fitted)
             .count();
-        for (variant, time, errs, note) in [
+        let candidates = [
             (
                 "closed form",
                 closed,
@@ -171,7 +160,7 @@ pub fn section(
                 String::new(),
             ),
             (
-                "fitted shininess",
+                "radiance fit",
                 fitted,
                 errors.iter().map(|e| e.fitted).collect(),
                 String::new(),
@@ -183,17 +172,27 @@ pub fn section(
                 String::new(),
             ),
             (
-                "phong's choice (the better of closed form and fit)",
+                "radiance choice (the better of closed form and fit; --material-fit radiance)",
+                radiance_choice,
                 chosen,
-                used,
                 format!("fit chosen for {fitted_count} of {}", materials.len()),
             ),
-        ] {
-            let mut row = Row::new(&group, variant);
-            row.time = Some(per_material(time));
-            row.error = Some(aggregate(&errs));
-            row.note = note;
-            rows.push(row);
+            (
+                "displayed fit (phong's default)",
+                displayed_fit,
+                errors.iter().map(|e| e.displayed).collect(),
+                String::new(),
+            ),
+        ];
+        for displayed in [false, true] {
+            for (variant, time, errs, note) in &candidates {
+                let measure = if displayed { "displayed" } else { "radiance" };
+                let mut row = Row::new(&group, format!("{variant}, {measure} error"));
+                row.time = Some(per_material(*time));
+                row.error = Some(aggregate(errs, displayed));
+                row.note.clone_from(note);
+                rows.push(row);
+            }
         }
     }
     let mut section = Section {
@@ -202,8 +201,10 @@ pub fn section(
         text: "Each mapping's Phong colour (diffuse n.l plus specular (n.h)^shininess under \
                a unit white light) against the glTF 2.0 reference BRDF times pi n.l, over \
                the importer's 33 x 33 grid of light and view directions (polar angles up \
-               to 60 degrees), linear RGB, unclamped (the reference's highlight of smooth \
-               materials far exceeds 1). Per group: max is the largest difference of \
+               to 60 degrees), linear RGB, on two measures: the radiance, unclamped (the \
+               reference's highlight of smooth materials far exceeds 1), and the \
+               displayed colour (both clamped to [0, 1], as a display shows them). \
+               Per group: max is the largest difference of \
                any material, RMS the RMS over materials of each material's RMS error. \
                Times are per material. Real models: the materials' factors (their \
                textures modulate these per texel)."
@@ -214,14 +215,17 @@ pub fn section(
     };
     let mut findings = String::from("Measured in this run (lowest RMS error per group):\n\n");
     for case in crate::cases(&section) {
-        let best = section
-            .rows
-            .iter()
-            .filter(|r| r.case == case && !r.variant.starts_with("phong's choice"))
-            .filter_map(|r| Some((r, r.error?.rms)))
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((row, rms)) = best {
-            findings.push_str(&format!("- {case}: {} (RMS {rms:.3e}).\n", row.variant));
+        for measure in ["radiance error", "displayed error"] {
+            let best = section
+                .rows
+                .iter()
+                .filter(|r| r.case == case && r.variant.ends_with(measure))
+                .filter(|r| !r.variant.starts_with("radiance choice"))
+                .filter_map(|r| Some((r, r.error?.rms)))
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((row, rms)) = best {
+                findings.push_str(&format!("- {case}: {} (RMS {rms:.3e}).\n", row.variant));
+            }
         }
     }
     section.findings = findings;

@@ -124,46 +124,57 @@ enum Command {
         /// resolution).
         #[arg(long)]
         no_previews: bool,
+        #[command(flatten)]
+        import: ImportArgs,
     },
 }
 
-/// How glTF lights are imported (inspect, convert).
+/// How glTF lights are imported (inspect, convert, snapshot, view).
 #[derive(clap::Args)]
 struct ImportArgs {
-    /// GL light colour per candela (point, spot) or lux (directional) of glTF lights.
-    #[arg(long, default_value_t = 1.0)]
-    exposure: f32,
+    /// GL light colour per candela (point, spot) or lux (directional) of glTF lights:
+    /// `auto` keys the brightest light at the scene's centre to a fixed display level
+    /// (docs/MAPPING.md), a scene phong saved keeps its own; or a number > 0.
+    #[arg(long, default_value = "auto", value_name = "auto|VALUE")]
+    exposure: phong_scene::exposure::Exposure,
     /// Give glTF lights KHR_lights_punctual's exact range window and smooth cone instead
     /// of the fitted GL terms.
     #[arg(long)]
     gltf_falloff: bool,
+    /// What glTF materials' GL terms are fitted to: `displayed` (the colour as shown,
+    /// Ka, Kd and Ks within [0, 1]) or `radiance` (unclamped; smooth materials get Ks
+    /// far above 1).
+    #[arg(long, default_value = "displayed", value_name = "displayed|radiance")]
+    material_fit: phong_scene::mapping::MaterialFit,
 }
 
 impl ImportArgs {
-    /// Imports a glTF file with these options.
-    fn import(&self, path: &Path) -> anyhow::Result<phong_gltf::Import> {
-        anyhow::ensure!(
-            self.exposure.is_finite() && self.exposure >= 0.0,
-            "--exposure {} must be a finite number >= 0",
-            self.exposure
-        );
-        let options = phong_gltf::ImportOptions {
+    /// The library's import options of these arguments.
+    fn options(&self) -> phong_gltf::ImportOptions {
+        phong_gltf::ImportOptions {
             exposure: self.exposure,
             gltf_falloff: self.gltf_falloff,
+            material_fit: self.material_fit,
             ..phong_gltf::ImportOptions::default()
-        };
-        phong_gltf::open_scene(path, &options)
+        }
+    }
+
+    /// Imports a glTF file with these options.
+    fn import(&self, path: &Path) -> anyhow::Result<phong_gltf::Import> {
+        phong_gltf::open_scene(path, &self.options())
             .with_context(|| format!("cannot load {}", path.display()))
     }
 }
 
-/// Loads a scene from glTF/GLB or phong scene JSON, printing import warnings.
-fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<phong_scene::Scene> {
+/// Loads a scene from glTF/GLB or phong scene JSON, printing import warnings; returns it
+/// with the line that says its exposure.
+fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<(phong_scene::Scene, String)> {
     let import = import.import(input)?;
     for warning in &import.report.warnings {
         eprintln!("warning: {warning}");
     }
-    Ok(import.scene)
+    let exposure = format!("exposure {}\n", import.report.exposure.describe());
+    Ok((import.scene, exposure))
 }
 
 fn convert(
@@ -173,9 +184,15 @@ fn convert(
     lights: Option<&Path>,
     import: &ImportArgs,
 ) -> anyhow::Result<String> {
-    // Checked before loading, so a bad output name costs nothing.
+    // Checked before loading, so a bad or existing output costs nothing (the files
+    // written beside an OBJ are checked again when it is written).
     phong_convert::Format::of(output)?;
-    let mut scene = load_scene(input, import)?;
+    anyhow::ensure!(
+        force || !output.exists(),
+        "{} exists: pass --force to replace it",
+        output.display()
+    );
+    let (mut scene, exposure) = load_scene(input, import)?;
     if let Some(edits) = lights {
         // The edits start from the light model the scene is rendered with, and the
         // scene keeps what they make of it.
@@ -184,10 +201,11 @@ fn convert(
         scene.light_model = Some(model);
     }
     let written = phong_convert::convert(&scene, input, output, force)?;
-    Ok(written
-        .iter()
-        .map(|p| format!("wrote {}\n", p.display()))
-        .collect())
+    Ok(exposure
+        + &written
+            .iter()
+            .map(|p| format!("wrote {}\n", p.display()))
+            .collect::<String>())
 }
 
 /// Exit status of a file that does not load or convert.
@@ -265,7 +283,25 @@ fn eval(file: Option<&PathBuf>, unclamped: bool) -> anyhow::Result<String> {
     phong_eval::run(&text, unclamped).with_context(|| format!("invalid input in {source}"))
 }
 
+/// Without `XDG_RUNTIME_DIR` (headless runs, CI), Mesa's Vulkan device-select layer
+/// tries to reach a Wayland compositor and prints `error: XDG_RUNTIME_DIR is invalid or
+/// not set` twice, on runs that then succeed. The layer only reorders GPUs for
+/// `DRI_PRIME`, which such a run does not use, and wgpu chooses the adapter itself, so
+/// it is switched off there (`NODEVICE_SELECT`, Mesa's own switch), unless the user set
+/// that variable.
+#[allow(unsafe_code)]
+fn quiet_headless_vulkan() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none()
+        && std::env::var_os("NODEVICE_SELECT").is_none()
+    {
+        // SAFETY: called first in `main`, before any thread exists, so no other code
+        // reads or writes the environment concurrently.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_headless_vulkan();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::View {
         file: None,
@@ -278,6 +314,11 @@ fn main() -> ExitCode {
         orbit_each_frame: None,
         move_light_each_frame: None,
         no_previews: false,
+        import: ImportArgs {
+            exposure: phong_scene::exposure::Exposure::Auto,
+            gltf_falloff: false,
+            material_fit: phong_scene::mapping::MaterialFit::Displayed,
+        },
     });
     match command {
         Command::View {
@@ -291,6 +332,7 @@ fn main() -> ExitCode {
             orbit_each_frame,
             move_light_each_frame,
             no_previews,
+            import,
         } => {
             let options = phong_viewer::app::ViewerOptions {
                 file,
@@ -302,6 +344,7 @@ fn main() -> ExitCode {
                 orbit_each_frame,
                 move_light_each_frame,
                 no_previews,
+                import: import.options(),
             };
             match phong_viewer::app::run(options) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -313,8 +356,9 @@ fn main() -> ExitCode {
         }
         Command::Snapshot { args, import } => {
             let device = snapshot::PendingDevice::start();
-            match load_scene(&args.file, &import)
-                .and_then(|scene| snapshot::run(&args, scene, device))
+            match snapshot::refuse_existing_outputs(&args)
+                .and_then(|()| load_scene(&args.file, &import))
+                .and_then(|(scene, exposure)| Ok(exposure + &snapshot::run(&args, scene, device)?))
             {
                 Ok(text) => print(&text),
                 Err(e) => {

@@ -171,6 +171,19 @@ impl Drop for PendingDevice {
     }
 }
 
+/// Refuses outputs that exist unless `--force`: checked before the scene is loaded (so
+/// that its warnings are not printed for nothing) and again before rendering.
+pub fn refuse_existing_outputs(args: &SnapshotArgs) -> anyhow::Result<()> {
+    for path in output_paths(&args.output, args.turntable) {
+        anyhow::ensure!(
+            args.force || !path.exists(),
+            "{} exists: pass --force to replace it",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// Renders the PNG file(s) `args` asks for of `scene`, on the device from `device`.
 pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyhow::Result<String> {
     let is_png = args
@@ -220,13 +233,7 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyh
         );
     }
     let outputs = output_paths(&args.output, args.turntable);
-    for path in &outputs {
-        anyhow::ensure!(
-            args.force || !path.exists(),
-            "{} exists: pass --force to replace it",
-            path.display()
-        );
-    }
+    refuse_existing_outputs(args)?;
 
     let ctx = device.wait().context("cannot set up rendering")?;
     let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;

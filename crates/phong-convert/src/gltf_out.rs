@@ -1,6 +1,7 @@
 //! glTF 2.0 output: meshes, materials (their source model, and the GL material under
 //! `extras.phong.gl`), PNG textures, cameras, instances and KHR_lights_punctual lights
-//! (their source values, and the GL light under `extras.phong.gl`).
+//! (their source values, and the GL light under `extras.phong.gl`); the root's
+//! `extras.phong` keeps the shadow plane, the exposure and an edited light model.
 
 use base64::Engine;
 use glam::{Mat4, Quat, Vec3};
@@ -336,7 +337,10 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
         "scene": 0,
         "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
         "nodes": nodes,
-        "extras": {"phong": {"shadow_plane": scene.shadow_plane.to_array()}},
+        "extras": {"phong": {
+            "shadow_plane": scene.shadow_plane.to_array(),
+            "exposure": scene.exposure,
+        }},
     });
     if let Some(model) = &scene.light_model {
         root["extras"]["phong"]["light_model"] = json!(model);

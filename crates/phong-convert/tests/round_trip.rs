@@ -1,6 +1,6 @@
 //! What `phong convert` writes to glTF comes back through the importer: the shadow plane,
-//! the light model and the edited GL lights (in `extras.phong`), through both `.gltf`
-//! and `.glb`, and through phong's scene JSON.
+//! the light model, the exposure and the edited GL lights (in `extras.phong`), through
+//! both `.gltf` and `.glb`, and through phong's scene JSON.
 
 use std::path::Path;
 
@@ -38,6 +38,12 @@ fn shadow_plane_light_model_and_edited_lights_survive_gltf_glb_and_json() {
             .unwrap_or_else(|e| panic!("{name} imports: {e}"));
         assert_eq!(back.scene.shadow_plane, scene.shadow_plane, "{name}");
         assert_eq!(back.scene.light_model, scene.light_model, "{name}");
+        assert_eq!(back.scene.exposure, scene.exposure, "{name}");
+        assert_eq!(
+            back.report.exposure.rule,
+            phong_scene::exposure::ExposureRule::Saved,
+            "{name}"
+        );
         assert_eq!(back.scene.lights.len(), scene.lights.len(), "{name}");
         for (a, b) in back.scene.lights.iter().zip(&scene.lights) {
             assert_eq!(a.gl, b.gl, "{name}");
@@ -79,5 +85,27 @@ fn unusable_saved_values_fall_back_with_a_warning() {
         "{:?}",
         back.report.warnings
     );
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// An exposure given when a saved scene is opened again rescales its lights from the
+/// exposure they were saved at, edited ones included.
+#[test]
+fn a_requested_exposure_rescales_a_saved_scene() {
+    let scene = edited_scene();
+    assert_ne!(scene.exposure, 1.0, "the fixture is exposed automatically");
+    let dir = phong_test_support::temp_dir("convert-exposure");
+    let out = dir.join("scene.glb");
+    phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false).expect("converts");
+    let doubled = scene.exposure * 2.0;
+    let options = ImportOptions {
+        exposure: phong_scene::exposure::Exposure::Fixed(doubled),
+        ..ImportOptions::default()
+    };
+    let back = import_file(&out, &options).expect("imports");
+    assert_eq!(back.scene.exposure, doubled);
+    for (a, b) in back.scene.lights.iter().zip(&scene.lights) {
+        assert_eq!(a.gl.diffuse.truncate(), b.gl.diffuse.truncate() * 2.0);
+    }
     let _ = std::fs::remove_dir_all(dir);
 }

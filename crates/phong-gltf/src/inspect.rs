@@ -4,11 +4,14 @@
 //! [`InspectReport`]'s JSON form is a stable interface: `triangles` (drawn, after
 //! instancing), `materials`, `lights` (each with `type` = `directional`, `point` or
 //! `spot`, its `source` values and `gl`: the GL light in `phong eval`'s field names),
-//! `cameras` and `warnings` are always present.
+//! `cameras`, `exposure` (`value` in GL units per cd or lux, `ev`, and the `rule` that
+//! chose it: `auto` with the key `light` and its `illuminance_lux`, `saved`,
+//! `requested` or `no_photometric_light`) and `warnings` are always present.
 
 use std::fmt::Write;
 
 use phong_core::{Light, Material};
+use phong_scene::exposure::ExposureUsed;
 use phong_scene::mapping::MappingErrors;
 use phong_scene::{AlphaMode, MaterialSource, Projection, PunctualKind, PunctualSource};
 use serde::Serialize;
@@ -96,6 +99,8 @@ pub struct InspectReport {
     pub bounds: Option<[[f32; 3]; 2]>,
     /// The default shadow plane `(A, B, C, D)`.
     pub shadow_plane: [f64; 4],
+    /// The exposure the lights were given, and why.
+    pub exposure: ExposureUsed,
     /// Every warning of the import.
     pub warnings: Vec<String>,
 }
@@ -188,6 +193,7 @@ impl InspectReport {
             bounds: (!scene.bounds.is_empty())
                 .then(|| [scene.bounds.min.to_array(), scene.bounds.max.to_array()]),
             shadow_plane: scene.shadow_plane.to_array(),
+            exposure: import.report.exposure,
             warnings: import.report.warnings.clone(),
         }
     }
@@ -215,6 +221,7 @@ impl InspectReport {
                 self.shadow_plane
             );
         }
+        let _ = writeln!(out, "exposure {}", self.exposure.describe());
         for m in &self.materials {
             let name = m.name.as_deref().unwrap_or("(unnamed)");
             let _ = writeln!(out, "\nmaterial {} {name}: {:?}", m.index, m.source);
@@ -230,15 +237,16 @@ impl InspectReport {
                 if m.double_sided { ", two-sided" } else { "" }
             );
             if let Some(e) = m.mapping_error {
+                let pair = |b: phong_scene::mapping::BrdfError| {
+                    format!("{:.4} / {:.4}", b.displayed_rms, b.rms)
+                };
                 let _ = writeln!(
                     out,
-                    "  error against the glTF BRDF (RMS / max): closed form {:.4} / {:.4}, fitted {:.4} / {:.4}, assimp {:.4} / {:.4}; using {:?}",
-                    e.closed_form.rms,
-                    e.closed_form.max,
-                    e.fitted.rms,
-                    e.fitted.max,
-                    e.assimp.rms,
-                    e.assimp.max,
+                    "  RMS error against the glTF BRDF (displayed / radiance): displayed fit {}, closed form {}, radiance fit {}, assimp {}; using {:?}",
+                    pair(e.displayed),
+                    pair(e.closed_form),
+                    pair(e.fitted),
+                    pair(e.assimp),
                     e.used
                 );
             }

@@ -42,6 +42,8 @@ pub use source::decode_texture;
 use std::path::Path;
 
 use glam::DVec4;
+use phong_scene::exposure::{Exposure, ExposureUsed};
+use phong_scene::mapping::MaterialFit;
 use phong_scene::{Bounds, Mesh, Scene};
 
 pub use error::ImportError;
@@ -84,11 +86,14 @@ impl Default for Limits {
 /// Options of an import.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImportOptions {
-    /// GL light colour per candela (point, spot) or lux (directional): see [`light`].
-    pub exposure: f32,
+    /// GL light colour per candela (point, spot) or lux (directional): chosen from the
+    /// scene's lights by default ([`phong_scene::exposure`]).
+    pub exposure: Exposure,
     /// Give every imported light `Falloff::Gltf` (KHR's exact range window and smooth
     /// cone) instead of the fitted GL terms.
     pub gltf_falloff: bool,
+    /// What lit materials' GL terms are fitted to (the displayed colour by default).
+    pub material_fit: MaterialFit,
     /// Resource bounds.
     pub limits: Limits,
 }
@@ -96,8 +101,9 @@ pub struct ImportOptions {
 impl Default for ImportOptions {
     fn default() -> Self {
         Self {
-            exposure: 1.0,
+            exposure: Exposure::Auto,
             gltf_falloff: false,
+            material_fit: MaterialFit::Displayed,
             limits: Limits::default(),
         }
     }
@@ -110,6 +116,8 @@ pub struct ImportReport {
     pub warnings: Vec<String>,
     /// Per scene light (same order as `Scene::lights`), its fit errors.
     pub light_fits: Vec<LightFit>,
+    /// The exposure the scene's lights were given, and why.
+    pub exposure: ExposureUsed,
 }
 
 /// A scene and its report.
@@ -141,7 +149,8 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
-/// or else glTF / GLB through [`import_file`]. A scene JSON has no import report.
+/// or else glTF / GLB through [`import_file`]. A scene JSON's report has no warnings; it
+/// keeps the exposure it was saved at unless `options` give one.
 pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
     let is_json = path
         .extension()
@@ -155,13 +164,17 @@ pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, Import
         path: path.to_path_buf(),
         reason: format!("not UTF-8 text: {e}"),
     })?;
-    let scene = Scene::from_json(&text).map_err(|e| ImportError::SceneJson {
+    let mut scene = Scene::from_json(&text).map_err(|e| ImportError::SceneJson {
         path: path.to_path_buf(),
         reason: e.to_string(),
     })?;
+    let exposure = phong_scene::exposure::expose(&mut scene, options.exposure, true);
     Ok(Import {
         scene,
-        report: ImportReport::default(),
+        report: ImportReport {
+            exposure,
+            ..ImportReport::default()
+        },
     })
 }
 
@@ -200,15 +213,7 @@ fn import_document(
         warnings,
         ..ImportReport::default()
     };
-    let ignored: Vec<&str> = document
-        .extensions_used()
-        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
-        .collect();
-    if !ignored.is_empty() {
-        report
-            .warnings
-            .push(format!("ignored extensions: {}", ignored.join(", ")));
-    }
+    report.warnings.extend(ignored_extensions(document));
     let buffers = source::load_buffers(document, blob, base, &options.limits);
     let (images, image_facts) = source::load_images(
         document,
@@ -244,10 +249,9 @@ fn import_document(
         &options.limits,
         &mut placement_warnings,
     )?;
-    let mut fits = material::FitMemo::default();
     scene.materials = document
         .materials()
-        .map(|m| material::convert(&m, &image_facts, &mut fits, &mut report.warnings))
+        .map(|m| material::convert(&m, &image_facts, options.material_fit, &mut report.warnings))
         .collect();
     let (meshes, bounds, unreadable) =
         convert_meshes(document, &buffers, &scene, options, &mut report.warnings);
@@ -261,10 +265,34 @@ fn import_document(
             "mesh {mesh} is not drawn by the scene and cannot be read: {error}"
         ));
     }
+    // The lights are made at the exposure the file was saved at (1 for other files), so
+    // that GL values phong saved and fresh ones agree; the chosen one is applied last.
+    let saved_exposure = saved_exposure(document, &mut report.warnings);
+    scene.exposure = saved_exposure.unwrap_or(1.0);
     for (i, (source, placement)) in sources.into_iter().zip(light_placement).enumerate() {
-        let (light, fit) = light::scene_light(i, source, placement, options, &mut report.warnings);
+        let (light, fit) = light::scene_light(
+            i,
+            source,
+            placement,
+            scene.exposure,
+            options,
+            &mut report.warnings,
+        );
         scene.lights.push(light);
         report.light_fits.push(fit);
+    }
+    let with_normal_maps: Vec<String> = scene
+        .materials
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.textures.normal.is_some())
+        .map(|(i, _)| i.to_string())
+        .collect();
+    if !with_normal_maps.is_empty() {
+        report.warnings.push(format!(
+            "normal textures not used yet (lit with vertex normals), in materials {}",
+            with_normal_maps.join(", ")
+        ));
     }
     for (i, m) in scene.materials.iter().enumerate() {
         if let Some(n) = m.shininess_unclamped {
@@ -286,7 +314,66 @@ fn import_document(
     scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
         .unwrap_or_else(|| scene.bounds.ground_plane());
     scene.light_model = saved_light_model(document, &mut report.warnings);
+    report.exposure =
+        phong_scene::exposure::expose(&mut scene, options.exposure, saved_exposure.is_some());
     Ok(Import { scene, report })
+}
+
+/// The exposure phong saved in the root's extras (`extras.phong.exposure`), when it is
+/// one (finite, > 0); one that is there but is not gets a warning and is ignored.
+fn saved_exposure(document: &gltf::Document, warnings: &mut Vec<String>) -> Option<f32> {
+    let saved = phong_extra::<serde_json::Value>(&document.as_json().extras, "exposure")?;
+    let exposure = saved
+        .as_f64()
+        .map(|e| e as f32)
+        .filter(|e| e.is_finite() && *e > 0.0);
+    if exposure.is_none() {
+        warnings.push(format!(
+            "extras.phong.exposure: {saved} is not an exposure (a finite number > 0); it is ignored"
+        ));
+    }
+    exposure
+}
+
+/// One warning per extension the file uses that phong does not implement, naming the
+/// materials that carry it (`extensionsUsed`, and any material extension not listed
+/// there).
+fn ignored_extensions(document: &gltf::Document) -> Vec<String> {
+    let mut materials_of = std::collections::BTreeMap::<String, Vec<String>>::new();
+    for name in document
+        .extensions_used()
+        .filter(|e| !SUPPORTED_EXTENSIONS.contains(e))
+    {
+        materials_of.entry(name.to_owned()).or_default();
+    }
+    for m in document.materials() {
+        let label = match m.name() {
+            Some(name) => format!("{} \"{name}\"", m.index().unwrap_or(0)),
+            None => m.index().unwrap_or(0).to_string(),
+        };
+        for key in m.extensions().into_iter().flat_map(|e| e.keys()) {
+            if !material::MAPPED.contains(&key.as_str()) {
+                materials_of
+                    .entry(key.clone())
+                    .or_default()
+                    .push(label.clone());
+            }
+        }
+    }
+    materials_of
+        .into_iter()
+        .map(|(extension, materials)| match materials.len() {
+            0 => format!("ignored extension {extension} (not implemented)"),
+            1 => format!(
+                "ignored extension {extension}, in material {}",
+                materials[0]
+            ),
+            n => format!(
+                "ignored extension {extension}, in {n} materials: {}",
+                materials.join(", ")
+            ),
+        })
+        .collect()
 }
 
 /// The light model phong saved in the root's extras (`extras.phong.light_model`), when
@@ -414,8 +501,13 @@ mod tests {
             );
             assert!(import.report.warnings.contains(&expected), "{expected}");
             let base = Vec4::from(base_color).truncate();
-            let mapped =
-                phong_scene::mapping::choose_metallic_roughness(base, metallic, roughness).1;
+            let mapped = phong_scene::mapping::map_metallic_roughness(
+                base,
+                metallic,
+                roughness,
+                MaterialFit::Displayed,
+            )
+            .1;
             assert_eq!(m.mapping_error, Some(mapped), "material {i}");
             checked += 1;
         }

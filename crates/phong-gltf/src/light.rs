@@ -2,7 +2,7 @@
 //!
 //! | GL | from KHR_lights_punctual | note |
 //! |---|---|---|
-//! | diffuse, specular | `color * intensity * exposure` | candela (point, spot) and lux (directional) share one exposure constant, since a point light of I cd gives I lux at 1 unit; default 1 |
+//! | diffuse, specular | `color * intensity * exposure` | candela (point, spot) and lux (directional) share one exposure constant, since a point light of I cd gives I lux at 1 unit; chosen from the scene's lights by default (`phong_scene::exposure`) |
 //! | ambient | black | punctual lights have no ambient part |
 //! | position | node's world origin, w = 1; directional: towards the light, w = 0 | lights shine down local -z; scale never changes anything |
 //! | spot direction | node's world -z, normalised | |
@@ -204,11 +204,13 @@ fn punctual_source(light: &gltf::khr_lights_punctual::Light<'_>) -> PunctualSour
 }
 
 /// The scene light of file light `index`, placed by `placement` (`None`: no node places
-/// it, so it is listed but disabled), with its fit errors; warnings name the light.
+/// it, so it is listed but disabled), at `exposure`, with its fit errors; warnings name
+/// the light.
 pub(crate) fn scene_light(
     index: usize,
     light: FileLight,
     placement: Option<Mat4>,
+    exposure: f32,
     options: &crate::ImportOptions,
     warnings: &mut Vec<String>,
 ) -> (SceneLight, LightFit) {
@@ -222,11 +224,7 @@ pub(crate) fn scene_light(
             "light {index}: no node places it; it is listed but disabled"
         ));
     }
-    let (mut gl, fit) = gl_light(
-        &source,
-        placement.unwrap_or(Mat4::IDENTITY),
-        options.exposure,
-    );
+    let (mut gl, fit) = gl_light(&source, placement.unwrap_or(Mat4::IDENTITY), exposure);
     if options.gltf_falloff && !gl.is_directional() {
         gl.falloff = source.exact_falloff(gl.spot_cutoff);
     }

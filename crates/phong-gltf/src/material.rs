@@ -1,13 +1,11 @@
 //! glTF materials to [`SceneMaterial`]s: source values kept, GL material from
 //! [`phong_scene::mapping`], textures referenced with their colour space.
 
-use std::collections::HashMap;
-
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
 use phong_scene::mapping::{
-    MappingErrors, PhongTerms, choose_metallic_roughness, from_specular_glossiness, gl_material,
-    specular_glossiness_errors, unlit_material,
+    MaterialFit, PhongTerms, gl_material, map_metallic_roughness, map_specular_glossiness,
+    unlit_material,
 };
 use phong_scene::{
     AlphaMode, ColorSpace, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
@@ -15,7 +13,7 @@ use phong_scene::{
 };
 
 /// Material extensions phong maps (any other is listed as ignored).
-const MAPPED: &[&str] = &[
+pub(crate) const MAPPED: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_pbrSpecularGlossiness",
     "KHR_materials_unlit",
@@ -130,55 +128,14 @@ pub(crate) fn mean_green_blue(rgba8: &[u8]) -> (f32, f32) {
     ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
 }
 
-/// The metallic-roughness mappings one import has made, by the bits of their base
-/// colour, metallic and roughness: files often repeat a material under several names
-/// (2CylinderEngine: 7 distinct of 34), and the BRDF fit is most of a material's time.
-#[derive(Default)]
-pub(crate) struct FitMemo(HashMap<[u32; 5], (PhongTerms, MappingErrors)>);
-
-impl FitMemo {
-    /// [`choose_metallic_roughness`] of these factors, fitted once.
-    fn mapping(
-        &mut self,
-        base: Vec3,
-        metallic: f32,
-        roughness: f32,
-    ) -> (PhongTerms, MappingErrors) {
-        let key = [
-            base.x.to_bits(),
-            base.y.to_bits(),
-            base.z.to_bits(),
-            metallic.to_bits(),
-            roughness.to_bits(),
-        ];
-        *self
-            .0
-            .entry(key)
-            .or_insert_with(|| choose_metallic_roughness(base, metallic, roughness))
-    }
-}
-
-/// Converts one material.
+/// Converts one material, its GL terms fitted as `fit` says.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
     images: &ImageFacts,
-    fits: &mut FitMemo,
+    fit: MaterialFit,
     warnings: &mut Vec<String>,
 ) -> SceneMaterial {
     let index = material.index().unwrap_or(0);
-    if let Some(extensions) = material.extensions() {
-        let ignored: Vec<&str> = extensions
-            .keys()
-            .map(String::as_str)
-            .filter(|k| !MAPPED.contains(k))
-            .collect();
-        if !ignored.is_empty() {
-            warnings.push(format!(
-                "material {index}: ignored extensions {}",
-                ignored.join(", ")
-            ));
-        }
-    }
     let strength = material.emissive_strength().unwrap_or(1.0);
     let emissive = Vec3::from(material.emissive_factor()) * strength;
     let pbr = material.pbr_metallic_roughness();
@@ -193,9 +150,6 @@ pub(crate) fn convert(
             .and_then(|t| linear_ref(&t.texture(), t.tex_coord(), images)),
         ..MaterialTextures::default()
     };
-    if textures.normal.is_some() {
-        warnings.push(format!("material {index}: normal texture listed but not used (the GL model lights with vertex normals)"));
-    }
     let mut mapping_error = None;
     let (source, phong, lit, shininess_unclamped) = if material.unlit() {
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
@@ -216,16 +170,13 @@ pub(crate) fn convert(
             ));
         }
         let diffuse = Vec4::from(sg.diffuse_factor());
-        mapping_error = Some(specular_glossiness_errors(
+        let (terms, errors) = map_specular_glossiness(
             diffuse.truncate(),
             Vec3::from(sg.specular_factor()),
             sg.glossiness_factor(),
-        ));
-        let terms = from_specular_glossiness(
-            diffuse.truncate(),
-            Vec3::from(sg.specular_factor()),
-            sg.glossiness_factor(),
+            fit,
         );
+        mapping_error = Some(errors);
         (
             MaterialSource::SpecularGlossiness {
                 diffuse: diffuse.to_array(),
@@ -255,7 +206,7 @@ pub(crate) fn convert(
             ));
         }
         let base = base_color.truncate();
-        let (terms, errors) = fits.mapping(base, metallic, roughness);
+        let (terms, errors) = map_metallic_roughness(base, metallic, roughness, fit);
         mapping_error = Some(errors);
         (
             MaterialSource::MetallicRoughness {

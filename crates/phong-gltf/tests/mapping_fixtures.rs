@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use glam::{Vec3, Vec4};
 use phong_gltf::{Import, ImportError, ImportOptions, import_file};
-use phong_scene::mapping::MappingChoice;
+use phong_scene::exposure::{Exposure, ExposureRule};
+use phong_scene::mapping::{MappingChoice, MaterialFit};
 use phong_scene::{AlphaMode, MaterialSource};
 
 fn fixture(name: &str) -> PathBuf {
@@ -15,7 +16,19 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn load(name: &str) -> Import {
-    import_file(&fixture(name), &ImportOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"))
+    load_with(name, &ImportOptions::default())
+}
+
+fn load_with(name: &str, options: &ImportOptions) -> Import {
+    import_file(&fixture(name), options).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The import options of the radiance mapping (`--material-fit radiance`).
+fn radiance() -> ImportOptions {
+    ImportOptions {
+        material_fit: MaterialFit::Radiance,
+        ..ImportOptions::default()
+    }
 }
 
 fn close(a: Vec4, b: Vec4) -> bool {
@@ -35,7 +48,16 @@ fn dielectric_keeps_its_colour_and_gets_a_grey_fitted_specular() {
     let errors = m.mapping_error.expect("measured");
     assert!(errors.fitted.rms <= errors.closed_form.rms);
     assert!(errors.closed_form.rms < errors.assimp.rms);
-    assert_eq!(errors.used, MappingChoice::Fitted);
+    // The default fits the displayed colour, and is the closest there.
+    assert_eq!(errors.used, MappingChoice::Displayed);
+    for other in [errors.closed_form, errors.fitted, errors.assimp] {
+        assert!(errors.displayed.displayed_rms <= other.displayed_rms + 1e-12);
+    }
+    // The radiance option takes the radiance fit.
+    let radiance = load_with("mr_dielectric", &radiance());
+    let e = radiance.scene.materials[0].mapping_error.expect("measured");
+    assert_eq!(e.used, MappingChoice::Fitted);
+    assert_eq!(e.of_used(), errors.fitted);
     assert!(matches!(
         m.source,
         MaterialSource::MetallicRoughness {
@@ -72,7 +94,13 @@ fn a_very_smooth_surface_stays_within_gl_shininess() {
 
 #[test]
 fn specular_glossiness_maps_its_factors_directly() {
-    let import = load("spec_gloss");
+    let displayed = load("spec_gloss");
+    let e = displayed.scene.materials[0]
+        .mapping_error
+        .expect("measured");
+    assert_eq!(e.used, MappingChoice::Displayed);
+    assert!(e.displayed.displayed_rms <= e.closed_form.displayed_rms + 1e-12);
+    let import = load_with("spec_gloss", &radiance());
     let gl = import.scene.materials[0].phong.front;
     // The extension's c_diff = diffuse (1 - max(specular)) = (0.5, 0.6, 0.7) * 0.8.
     assert!(close(gl.diffuse, Vec4::new(0.4, 0.48, 0.56, 1.0)), "{gl:?}");
@@ -161,7 +189,14 @@ fn a_required_unknown_extension_is_rejected_by_name() {
 
 #[test]
 fn punctual_lights_map_to_gl_lights() {
-    let import = load("lights");
+    let import = load_with(
+        "lights",
+        &ImportOptions {
+            exposure: Exposure::Fixed(1.0),
+            ..ImportOptions::default()
+        },
+    );
+    assert_eq!(import.report.exposure.rule, ExposureRule::Requested);
     let lights = &import.scene.lights;
     assert_eq!(lights.len(), 4);
     // Directional: towards the light (+y), scale ignored, colour times intensity.
@@ -251,4 +286,35 @@ fn the_exact_gltf_falloff_switch_keeps_khr_range_and_cone() {
             .iter()
             .all(|l| l.gl.falloff == phong_core::Falloff::Gl)
     );
+}
+
+/// By default the brightest light at the scene's centre sets the exposure, and the GL
+/// colours are the KHR ones times it, exactly.
+#[test]
+fn the_default_exposure_keys_on_the_brightest_light() {
+    let fixed = load_with(
+        "lights",
+        &ImportOptions {
+            exposure: Exposure::Fixed(1.0),
+            ..ImportOptions::default()
+        },
+    );
+    let auto = load("lights");
+    let used = auto.report.exposure;
+    let ExposureRule::Auto { key } = used.rule else {
+        panic!("{used:?}");
+    };
+    assert!(key.illuminance_lux > 0.0);
+    assert!(
+        (f64::from(used.value) * key.illuminance_lux - phong_scene::exposure::KEY_DISPLAY_LEVEL)
+            .abs()
+            < 1e-6
+    );
+    assert_eq!(auto.scene.exposure, used.value);
+    for (a, f) in auto.scene.lights.iter().zip(&fixed.scene.lights) {
+        assert_eq!(
+            a.gl.diffuse.truncate(),
+            f.gl.diffuse.truncate() * used.value
+        );
+    }
 }

@@ -34,6 +34,9 @@ pub const DRAW_VERTEX_COLORS: u32 = 32;
 /// `Draw.flags`: the draw reaches the shadow plane, so its fragments lying on the plane
 /// (within `Frame.plane_tolerance`) receive the shadows there.
 pub const DRAW_ON_SHADOW_PLANE: u32 = 64;
+/// `Draw.flags`: the per-texel mapping bounds its specular colour to [0, 1]
+/// (`phong_scene::mapping::texel_terms` with the displayed fit).
+pub const DRAW_BOUNDED_SPECULAR: u32 = 128;
 
 /// WGSL `Light`.
 #[repr(C)]

@@ -141,5 +141,6 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
         light_model: None,
         bounds,
+        exposure: 1.0,
     }
 }

@@ -14,6 +14,7 @@ use phong_render::{Offscreen, RenderSettings, Shading};
 
 mod gpu_support;
 use gpu_support::context;
+use phong_scene::mapping::{BrdfError, MappingChoice, MappingErrors, MaterialFit};
 use phong_scene::{
     AlphaMode, Bounds, Instance, MaterialSource, MaterialTextures, Mesh, Primitive, Scene,
     SceneLight, SceneMaterial,
@@ -77,6 +78,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         shadow_plane: DVec4::new(0.0, 0.0, 1.0, 0.0),
         light_model: None,
         bounds,
+        exposure: 1.0,
     }
 }
 
@@ -1137,11 +1139,19 @@ fn textured_quad_modulates_the_lit_colour_texel_by_texel() {
     }
 }
 
-/// A metallic-roughness texture maps each texel to Phong with the importer's closed form
-/// (`phong_scene::mapping::from_metallic_roughness`): the renderer's WGSL copy agrees.
+/// A metallic-roughness texture maps each texel to Phong with the importer's closed form,
+/// its specular bounded to [0, 1] under the displayed fit
+/// (`phong_scene::mapping::texel_terms`): the renderer's WGSL copy agrees under both fits
+/// (the texture's metals at low roughness have Ks up to 16 unbounded).
 #[test]
 fn metallic_roughness_texels_use_the_importers_mapping() {
-    let Some(ctx) = context() else { return };
+    for fit in [MaterialFit::Displayed, MaterialFit::Radiance] {
+        let Some(ctx) = context() else { return };
+        metallic_roughness_texels_under(ctx, fit);
+    }
+}
+
+fn metallic_roughness_texels_under(ctx: phong_render::GpuContext, fit: MaterialFit) {
     let (_, light) = light_kinds()[1];
     let base = [0.9f32, 0.6, 0.3, 1.0];
     let mut m = material(plastic(), false);
@@ -1151,6 +1161,17 @@ fn metallic_roughness_texels_use_the_importers_mapping() {
         roughness: 1.0,
         emissive: [0.0; 3],
     };
+    let used = match fit {
+        MaterialFit::Displayed => MappingChoice::Displayed,
+        MaterialFit::Radiance => MappingChoice::ClosedForm,
+    };
+    m.mapping_error = Some(MappingErrors {
+        used,
+        displayed: BrdfError::default(),
+        closed_form: BrdfError::default(),
+        fitted: BrdfError::default(),
+        assimp: BrdfError::default(),
+    });
     let mut mr = phong_scene::Image {
         name: None,
         width: 4,
@@ -1181,10 +1202,11 @@ fn metallic_roughness_texels_use_the_importers_mapping() {
         let at = (tj * 4 + ti) * 4;
         let roughness = f32::from(mr.rgba8[at + 1]) / 255.0;
         let metallic = f32::from(mr.rgba8[at + 2]) / 255.0;
-        let terms = phong_scene::mapping::from_metallic_roughness(
+        let terms = phong_scene::mapping::texel_terms(
             Vec3::new(base[0], base[1], base[2]),
             metallic,
             roughness,
+            fit,
         );
         // The material's own emission stays (the texture maps the reflectances only).
         let texel_material =
@@ -1194,7 +1216,7 @@ fn metallic_roughness_texels_use_the_importers_mapping() {
     });
     assert!(
         c.over_one == 0,
-        "{} pixels over 1/255 (max {:.2})",
+        "{fit:?}: {} pixels over 1/255 (max {:.2})",
         c.over_one,
         c.max_error
     );

@@ -24,6 +24,7 @@ const CHANNEL_TOLERANCE: u8 = 3;
 const MAX_DIFFERING_FRACTION: f64 = 0.005;
 
 fn check(model: &str, golden: &str, default_lights: bool, exposure: f32) {
+    let exposure = phong_scene::exposure::Exposure::Fixed(exposure);
     let Some(shared) = shared_dir("golden images of real models") else {
         return;
     };

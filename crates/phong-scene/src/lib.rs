@@ -8,6 +8,7 @@
 //! [`Scene::to_json`] and [`Scene::from_json`] are its documented JSON form (serde, the
 //! field names below), which `phong convert` writes and the viewer saves.
 
+pub mod exposure;
 mod light_edits;
 pub mod mapping;
 
@@ -16,7 +17,7 @@ use phong_core::{Falloff, Light, LightModel, Materials};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     /// Unique meshes (a mesh drawn by several nodes appears once here).
     pub meshes: Vec<Mesh>,
@@ -38,10 +39,25 @@ pub struct Scene {
     pub light_model: Option<LightModel>,
     /// Axis-aligned bounds of every drawn triangle in world space.
     pub bounds: Bounds,
+    /// GL light-colour units per candela or lux that the imported lights' GL colours
+    /// are at ([`exposure`]); 1 in scene files written before it was kept.
+    #[serde(default = "unit_exposure")]
+    pub exposure: f32,
+}
+
+/// The exposure of a scene file that does not say.
+fn unit_exposure() -> f32 {
+    1.0
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self::empty()
+    }
 }
 
 impl Scene {
-    /// A scene with nothing in it (shadow plane y = 0).
+    /// A scene with nothing in it (shadow plane y = 0, exposure 1).
     #[must_use]
     pub fn empty() -> Self {
         Self {
@@ -54,6 +70,7 @@ impl Scene {
             shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
             light_model: None,
             bounds: Bounds::EMPTY,
+            exposure: 1.0,
         }
     }
 
@@ -74,16 +91,18 @@ impl Scene {
                 0.0,
             )
         };
+        // Levels: a white Lambertian surface facing the key gets 0.6, plus OpenGL's
+        // default global ambient 0.2 and at most 0.18 of fill: below 1, so that white
+        // materials stay shaded (the key's 0.85 of before saturated them).
         let key = Light {
             position: from(-15.0, 55.0),
-            ambient: glam::Vec4::new(0.05, 0.05, 0.05, 1.0),
-            diffuse: glam::Vec4::new(0.85, 0.83, 0.8, 1.0),
-            specular: glam::Vec4::new(0.8, 0.8, 0.8, 1.0),
+            diffuse: glam::Vec4::new(0.6, 0.59, 0.57, 1.0),
+            specular: glam::Vec4::new(0.6, 0.6, 0.6, 1.0),
             ..Light::gl_default(1)
         };
         let fill = Light {
             position: from(100.0, 20.0),
-            diffuse: glam::Vec4::new(0.3, 0.32, 0.36, 1.0),
+            diffuse: glam::Vec4::new(0.16, 0.17, 0.18, 1.0),
             ..Light::gl_default(1)
         };
         for (name, gl) in [("default key light", key), ("default fill light", fill)] {

@@ -38,6 +38,9 @@ pub struct SavedEdits {
     pub plane: [f64; 4],
     /// The GL materials, per scene material.
     pub materials: Vec<Materials>,
+    /// The exposure the lights are at (files saved before it was kept: the scene's).
+    #[serde(default)]
+    pub exposure: Option<f32>,
 }
 
 /// The `format` of a saved edits file.
@@ -57,6 +60,7 @@ impl SavedEdits {
             show_ground: edits.show_ground,
             plane: edits.plane.to_array(),
             materials: edits.materials.clone(),
+            exposure: Some(edits.exposure),
         }
     }
 
@@ -104,6 +108,10 @@ impl SavedEdits {
             show_ground: self.show_ground,
             plane,
             materials: self.materials,
+            exposure: self
+                .exposure
+                .filter(|e| e.is_finite() && *e > 0.0)
+                .unwrap_or(scene.exposure),
         })
     }
 }

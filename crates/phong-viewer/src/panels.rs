@@ -305,9 +305,41 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
     }
 }
 
+/// The exposure in EV stops (log2 of GL units per cd or lux): changing it rescales the
+/// imported lights, exactly as the importer applies it.
+fn exposure_row(ui: &mut Ui, edits: &mut Edits) {
+    let photometric = edits.lights.iter().any(|l| l.source.is_some());
+    ui.horizontal(|ui| {
+        ui.label("exposure");
+        let mut ev = phong_scene::exposure::exposure_ev(edits.exposure);
+        let field = ui.add_enabled(
+            photometric,
+            number(&mut ev)
+                .speed(0.05)
+                .range(-40.0..=40.0)
+                .fixed_decimals(2)
+                .prefix("EV "),
+        );
+        let field = if photometric {
+            field.on_hover_text(
+                "stops (log2) of GL light colour per candela or lux of the file's lights",
+            )
+        } else {
+            field.on_disabled_hover_text("the scene has no glTF lights to expose")
+        };
+        if field.changed() {
+            let exposure = phong_scene::exposure::exposure_from_ev(ev);
+            if phong_scene::exposure::rescale_lights(&mut edits.lights, edits.exposure, exposure) {
+                edits.exposure = exposure;
+            }
+        }
+    });
+}
+
 /// The light-model panel, shading and colour output.
 pub fn light_model_panel(ui: &mut Ui, state: &mut ViewerState) {
     let mut edits = state.edits.clone();
+    exposure_row(ui, &mut edits);
     colour_row(ui, "global ambient", &mut edits.light_model.ambient);
     ui.checkbox(&mut edits.light_model.local_viewer, "local viewer");
     ui.checkbox(&mut edits.light_model.two_side, "two-sided lighting");

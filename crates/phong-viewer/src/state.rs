@@ -27,6 +27,8 @@ pub struct Edits {
     pub plane: DVec4,
     /// The GL materials, per scene material.
     pub materials: Vec<phong_core::Materials>,
+    /// GL units per cd or lux the imported lights are at (`phong_scene::exposure`).
+    pub exposure: f32,
 }
 
 /// How the 3D view is seen.
@@ -92,6 +94,7 @@ impl ViewerState {
             show_ground: defaults.show_ground,
             plane,
             materials: scene.materials.iter().map(|m| m.phong).collect(),
+            exposure: scene.exposure,
         };
         Self {
             scene,
@@ -189,6 +192,7 @@ impl ViewerState {
         scene.lights.clone_from(&self.edits.lights);
         scene.shadow_plane = self.edits.plane;
         scene.light_model = Some(self.edits.light_model);
+        scene.exposure = self.edits.exposure;
         for ((m, original), phong) in scene
             .materials
             .iter_mut()

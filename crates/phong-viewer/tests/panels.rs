@@ -303,3 +303,38 @@ fn file_open_and_ctrl_o_ask_for_the_native_file_dialog_and_recent_files_open() {
     h.run();
     assert_eq!(h.state().2.last(), Some(&Action::PickFile));
 }
+
+/// Typing an exposure about one stop up (the field keeps two decimals) scales the
+/// imported lights' GL colours by the exposure's ratio, leaves the lights added in
+/// phong and the global ambient alone; the rendered scene carries the new exposure.
+#[test]
+fn typing_an_exposure_rescales_the_imported_lights() {
+    let mut h = harness(default_state(), light_model_panel);
+    let before = h.state().edits.clone();
+    let ev = phong_scene::exposure::exposure_ev(before.exposure);
+    h.get_by_role_and_label(Role::SpinButton, "EV").click();
+    h.run();
+    h.get_by_role_and_label(Role::SpinButton, "EV")
+        .type_text(&format!("{:.2}", ev + 1.0));
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+    let after = &h.state().edits;
+    let typed: f32 = format!("{:.2}", ev + 1.0).parse().expect("a number");
+    let ratio = after.exposure / before.exposure;
+    assert!(
+        (ratio - (typed - ev).exp2()).abs() < 1e-4,
+        "exposure ratio {ratio} for EV {ev} to {typed}"
+    );
+    for (a, b) in after.lights.iter().zip(&before.lights) {
+        let want = if b.source.is_some() { ratio } else { 1.0 };
+        let got = a.gl.diffuse.truncate();
+        assert!(
+            (got - b.gl.diffuse.truncate() * want).abs().max_element() <= 1e-6 * got.max_element(),
+            "{got} against {} times {want}",
+            b.gl.diffuse
+        );
+    }
+    assert_eq!(after.light_model, before.light_model);
+    assert_eq!(h.state().edited_scene().exposure, after.exposure);
+}

@@ -3,15 +3,16 @@
 
 use glam::{DVec3, DVec4, Mat4, Vec3};
 use phong_core::{Falloff, Light, Material};
+use phong_scene::mapping::MaterialFit;
 use phong_scene::{AlphaMode, Scene};
 
 use super::{DrawPlan, GroundPlan, SceneSummary, Specialization, Sphere, has_specular};
 use crate::camera::{View, bounding_radius};
 use crate::error::RenderError;
 use crate::gpu_types::{
-    DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE,
-    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuMaterial, IDENTITY_UV, mat3_columns,
-    mat4,
+    DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_BOUNDED_SPECULAR,
+    DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE, DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw,
+    GpuMaterial, IDENTITY_UV, mat3_columns, mat4,
 };
 use crate::settings::RenderSettings;
 
@@ -255,6 +256,12 @@ fn draw_uniform(
         uniform.base_color_factor = base_color;
         uniform.metallic = metallic;
         uniform.roughness = roughness;
+        let fit = m
+            .mapping_error
+            .map_or(MaterialFit::Displayed, |e| e.used.fit());
+        if fit == MaterialFit::Displayed {
+            uniform.flags |= DRAW_BOUNDED_SPECULAR;
+        }
     }
     let slots = [
         (0, m.textures.base_color, DRAW_BASE_TEXTURE),

@@ -385,18 +385,11 @@ mod tests {
 
     fn scene_with_lights(lights: Vec<Light>) -> Scene {
         Scene {
-            meshes: Vec::new(),
-            instances: Vec::new(),
-            materials: Vec::new(),
-            images: Vec::new(),
-            cameras: Vec::new(),
             lights: lights
                 .into_iter()
                 .map(|gl| phong_scene::SceneLight::added(None, gl))
                 .collect(),
-            shadow_plane: DVec4::new(0.0, 1.0, 0.0, 0.0),
-            light_model: None,
-            bounds: phong_scene::Bounds::EMPTY,
+            ..Scene::empty()
         }
     }
 

@@ -9,6 +9,7 @@ const DRAW_EMISSIVE_TEXTURE: u32 = 8u;
 const DRAW_MR_TEXTURE: u32 = 16u;
 const DRAW_VERTEX_COLORS: u32 = 32u;
 const DRAW_ON_SHADOW_PLANE: u32 = 64u;
+const DRAW_BOUNDED_SPECULAR: u32 = 128u;
 
 struct Draw {
     world_from_local: mat4x4f,
@@ -192,9 +193,10 @@ fn vs_main(in: VertexIn) -> VertexOut {
     return out;
 }
 
-// glTF's metallic-roughness at one texel mapped to Phong by the importer's closed form
-// (phong-scene `mapping::from_metallic_roughness`; the renderer's tests compare the two).
-fn material_from_metallic_roughness(base: vec4f, metallic_in: f32, roughness_in: f32, emission: vec4f) -> Material {
+// glTF's metallic-roughness at one texel mapped to Phong by the importer's closed form,
+// its specular scaled into [0, 1] when `bounded` (phong-scene `mapping::texel_terms`; the
+// renderer's tests compare the two).
+fn material_from_metallic_roughness(base: vec4f, metallic_in: f32, roughness_in: f32, emission: vec4f, bounded: bool) -> Material {
     let metallic = clamp(metallic_in, 0.0, 1.0);
     let r = clamp(roughness_in, 0.01, 1.0);
     let alpha2 = (r * r) * (r * r);
@@ -205,7 +207,12 @@ fn material_from_metallic_roughness(base: vec4f, metallic_in: f32, roughness_in:
     m.emission = emission;
     m.ambient = vec4f(diffuse, 1.0);
     m.diffuse = vec4f(diffuse, base.a);
-    m.specular = vec4f(f0 * ((shininess + 2.0) / 8.0), 1.0);
+    var specular = f0 * ((shininess + 2.0) / 8.0);
+    let brightest = max(specular.r, max(specular.g, specular.b));
+    if bounded && brightest > 1.0 {
+        specular = specular / brightest;
+    }
+    m.specular = vec4f(specular, 1.0);
     m.shininess = shininess;
     return m;
 }
@@ -253,7 +260,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0)
             if (draw.flags & DRAW_VERTEX_COLORS) != 0u {
                 base *= in.color;
             }
-            material = material_from_metallic_roughness(base, draw.metallic * mr_texel.b, draw.roughness * mr_texel.g, material.emission);
+            material = material_from_metallic_roughness(base, draw.metallic * mr_texel.b, draw.roughness * mr_texel.g, material.emission, (draw.flags & DRAW_BOUNDED_SPECULAR) != 0u);
             modulate = vec4f(1.0);
         } else {
             material = colored(material, in.color);

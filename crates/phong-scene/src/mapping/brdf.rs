@@ -3,16 +3,24 @@
 
 use glam::Vec3;
 
-use super::fit::fit_over;
+use super::fit::{fit_displayed, fit_over};
 use super::*;
 
-/// Error statistics of a mapping against the glTF reference BRDF, linear RGB.
+/// Error statistics of a mapping against the glTF reference BRDF, linear RGB, on two
+/// measures: the reflected radiance, and the displayed colour (both colours clamped to
+/// [0, 1], as the display shows them).
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BrdfError {
     /// Root mean square difference over the direction grid and the three channels.
     pub rms: f64,
     /// Largest difference.
     pub max: f64,
+    /// Root mean square difference of the displayed colours.
+    #[serde(default)]
+    pub displayed_rms: f64,
+    /// Largest difference of the displayed colours.
+    #[serde(default)]
+    pub displayed_max: f64,
 }
 
 /// glTF's specular microfacet lobe `V D` (Appendix B): GGX distribution with
@@ -213,6 +221,7 @@ pub(super) fn grid_lobes(n: f64) -> Vec<f64> {
 
 /// Per distinct light-view geometry of the grid: the reference colour, the geometry GL
 /// needs and the number of grid pairs it stands for.
+#[derive(Clone, Copy)]
 pub(super) struct Sample {
     pub(super) reference: glam::DVec3,
     pub(super) n_dot_l: f64,
@@ -284,23 +293,41 @@ pub fn from_specular_glossiness(diffuse: Vec3, specular: Vec3, glossiness: f32) 
     )
 }
 
-/// The errors of a specular-glossiness material's direct mapping (used, as the extension
-/// gives the colours directly), of the fit and of assimp's mapping.
+/// A specular-glossiness material's terms under `fit` (the displayed fit, or the
+/// extension's colours used directly), with the errors of the direct mapping, the
+/// radiance and displayed fits and assimp's mapping.
 #[must_use]
-pub fn specular_glossiness_errors(diffuse: Vec3, specular: Vec3, glossiness: f32) -> MappingErrors {
+pub fn map_specular_glossiness(
+    diffuse: Vec3,
+    specular: Vec3,
+    glossiness: f32,
+    fit: MaterialFit,
+) -> (PhongTerms, MappingErrors) {
     let (d, s) = (diffuse.as_dvec3(), specular.as_dvec3());
     let samples = samples_of(|nl, nv, nh, vh| {
         reference_specular_glossiness_colour(d, s, f64::from(glossiness), nl, nv, nh, vh)
     });
     let direct = from_specular_glossiness(diffuse, specular, glossiness);
-    let fit = fit_over(&samples, direct.diffuse, specular);
+    let radiance = fit_over(&samples, direct.diffuse, specular);
+    let displayed = fit_displayed(
+        &samples,
+        direct.diffuse,
+        specular,
+        &[direct, radiance.terms],
+    );
     let assimp = assimp_terms(diffuse, 1.0 - glossiness);
-    MappingErrors {
-        used: MappingChoice::ClosedForm,
+    let (terms, used) = match fit {
+        MaterialFit::Displayed => (displayed.terms, MappingChoice::Displayed),
+        MaterialFit::Radiance => (direct, MappingChoice::ClosedForm),
+    };
+    let errors = MappingErrors {
+        used,
+        displayed: displayed.error,
         closed_form: error_over(&samples, direct.diffuse, direct.specular, direct.shininess),
-        fitted: fit.error,
+        fitted: radiance.error,
         assimp: error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess),
-    }
+    };
+    (terms, errors)
 }
 
 pub(super) fn error_over(
@@ -310,7 +337,9 @@ pub(super) fn error_over(
     shininess: f32,
 ) -> BrdfError {
     let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0.0);
+    let (mut displayed_sum, mut displayed_max) = (0.0, 0.0f64);
     let lobes = grid_lobes(f64::from(shininess));
+    let one = glam::DVec3::ONE;
     for s in samples {
         count += s.weight;
         let gl = gl_colour_of_lobe(
@@ -323,10 +352,16 @@ pub(super) fn error_over(
             sum += s.weight * d * d;
             max = max.max(d);
         }
+        for d in (gl.min(one) - s.reference.min(one)).abs().to_array() {
+            displayed_sum += s.weight * d * d;
+            displayed_max = displayed_max.max(d);
+        }
     }
     BrdfError {
         rms: (sum / (3.0 * count)).sqrt(),
         max,
+        displayed_rms: (displayed_sum / (3.0 * count)).sqrt(),
+        displayed_max,
     }
 }
 

@@ -208,3 +208,81 @@ fn the_closed_form_beats_assimp_on_a_shiny_dielectric_and_a_metal() {
         );
     }
 }
+
+/// The boundaries of metallic-roughness (roughness 0 and 1, metallic 0 and 1), and
+/// the corners of the base colour: the default mapping keeps Ka, Kd and Ks within
+/// [0, 1] and a legal shininess, and is at least as close on what is displayed as the
+/// radiance mapping and assimp's. Prints each case (--nocapture) for docs/MAPPING.md.
+#[test]
+fn the_displayed_fit_stays_displayable_at_the_boundaries() {
+    let within = |c: Vec3| c.min_element() >= 0.0 && c.max_element() <= 1.0;
+    for base in [Vec3::ZERO, Vec3::new(0.9, 0.7, 0.3), Vec3::ONE] {
+        for metallic in [0.0, 1.0] {
+            for roughness in [0.0, 1.0] {
+                let case = format!("base {base} metallic {metallic} roughness {roughness}");
+                let (terms, e) =
+                    map_metallic_roughness(base, metallic, roughness, MaterialFit::Displayed);
+                let m = gl_material(&terms, Vec3::ZERO, 1.0);
+                assert_eq!(e.used, MappingChoice::Displayed, "{case}");
+                for colour in [m.ambient, m.diffuse, m.specular] {
+                    assert!(within(colour.truncate()), "{case}: {m:?}");
+                }
+                assert!((0.0..=MAX_SHININESS).contains(&m.shininess), "{case}");
+                m.validate().expect("legal");
+                let radiance =
+                    map_metallic_roughness(base, metallic, roughness, MaterialFit::Radiance).1;
+                let old = radiance.of_used();
+                eprintln!(
+                    "{case}: displayed RMS {:.4} (radiance mapping {:.4}, assimp {:.4}); Ks {}",
+                    e.displayed.displayed_rms,
+                    old.displayed_rms,
+                    e.assimp.displayed_rms,
+                    terms.specular
+                );
+                assert!(
+                    e.displayed.displayed_rms <= old.displayed_rms + 1e-9,
+                    "{case}: {e:?}"
+                );
+                assert!(
+                    e.displayed.displayed_rms <= e.assimp.displayed_rms + 1e-9,
+                    "{case}: {e:?}"
+                );
+                let texel = texel_terms(base, metallic, roughness, MaterialFit::Displayed);
+                assert!(within(texel.specular), "{case}: texel {texel:?}");
+            }
+        }
+    }
+}
+
+/// The radiance mapping of a mirror-smooth metal is what the displayed fit exists for:
+/// its Ks is far above 1 (the 25,616,794 for the fitted mapping; the bounded
+/// texel form divides it back to the hue).
+#[test]
+fn smooth_materials_explode_only_under_the_radiance_fit() {
+    let gold = Vec3::new(1.0, 0.77, 0.34);
+    let (radiance, _) = map_metallic_roughness(gold, 1.0, 0.0, MaterialFit::Radiance);
+    assert!(radiance.specular.max_element() > 10.0, "{radiance:?}");
+    let (displayed, _) = map_metallic_roughness(gold, 1.0, 0.0, MaterialFit::Displayed);
+    assert!(displayed.specular.max_element() <= 1.0, "{displayed:?}");
+    let texel = texel_terms(gold, 1.0, 0.0, MaterialFit::Displayed);
+    assert!(
+        (texel.specular - gold).abs().max_element() < 1e-6,
+        "{texel:?}"
+    );
+}
+
+/// A bounded scale is the least-squares one clamped, and the error it reports is the
+/// weighted squared error at that scale.
+#[test]
+fn the_bounded_scale_is_the_clamped_least_squares_one() {
+    let base = Vec3::new(0.9, 0.7, 0.3);
+    let samples = samples(base, 1.0, 0.05);
+    let fit = SpecularFit::new(&samples, glam::DVec3::ZERO, base.as_dvec3());
+    let (free, free_error) = fit.at(100.0);
+    let (bounded, bounded_error) = fit.bounded_at(100.0, free * 10.0);
+    assert_eq!(bounded, free);
+    assert!((bounded_error - free_error).abs() <= 1e-9 * free_error.abs().max(1.0));
+    let (clamped, clamped_error) = fit.bounded_at(100.0, free / 2.0);
+    assert_eq!(clamped, free / 2.0);
+    assert!(clamped_error > free_error);
+}

@@ -1,5 +1,5 @@
-//! The least-squares fit of a metallic-roughness material's specular colour and
-//! shininess against the reference BRDF.
+//! The least-squares fits of a material's specular colour and shininess against the
+//! reference BRDF: to its radiance, and to its displayed colour.
 
 use glam::Vec3;
 
@@ -47,6 +47,68 @@ pub(super) fn fit_over(samples: &[Sample], diffuse_colour: Vec3, f0: Vec3) -> Fi
     }
 }
 
+/// Fits shininess and the scale of `f0` to what is displayed: the reference colour
+/// clamped to [0, 1], with `k max(f0) <= 1` so that the specular colour stays within
+/// [0, 1] (and the diffuse colour clamped there too). At each shininess the best bounded
+/// scale is the least-squares one clamped to `[0, 1 / max(f0)]` (the error is a parabola
+/// in `k`); the shininess by the same golden-section search as [`fit_over`]. The error
+/// reported is [`BrdfError`]'s. That search minimises the unclamped GL colour's distance
+/// to the clamped reference, a stand-in for the displayed error; so the result is the
+/// best on the displayed error itself of the search's terms and of `alternatives` (the
+/// radiance mappings), each with its specular bounded ([`bounded_specular`]).
+pub(super) fn fit_displayed(
+    samples: &[Sample],
+    diffuse_colour: Vec3,
+    f0: Vec3,
+    alternatives: &[PhongTerms],
+) -> FittedTerms {
+    let diffuse_colour = diffuse_colour.clamp(Vec3::ZERO, Vec3::ONE);
+    let displayed: Vec<Sample> = samples
+        .iter()
+        .map(|s| Sample {
+            reference: s.reference.min(glam::DVec3::ONE),
+            ..*s
+        })
+        .collect();
+    let fit = SpecularFit::new(&displayed, diffuse_colour.as_dvec3(), f0.as_dvec3());
+    let brightest = f64::from(f0.max_element());
+    let k_max = if brightest > 0.0 {
+        1.0 / brightest
+    } else {
+        0.0
+    };
+    let n = minimise_shininess(|n| fit.bounded_at(n, k_max).1);
+    let specular = (f0.as_dvec3() * fit.bounded_at(n, k_max).0)
+        .as_vec3()
+        .min(Vec3::ONE);
+    let searched = PhongTerms {
+        diffuse: diffuse_colour,
+        specular,
+        shininess: n as f32,
+        shininess_unclamped: n as f32,
+    };
+    let measured = |terms: PhongTerms| FittedTerms {
+        terms,
+        error: error_over(samples, terms.diffuse, terms.specular, terms.shininess),
+    };
+    alternatives
+        .iter()
+        .map(|t| {
+            measured(PhongTerms {
+                diffuse: diffuse_colour,
+                shininess_unclamped: t.shininess,
+                ..bounded_specular(*t)
+            })
+        })
+        .fold(measured(searched), |best, candidate| {
+            if candidate.error.displayed_rms < best.error.displayed_rms {
+                candidate
+            } else {
+                best
+            }
+        })
+}
+
 /// The least-squares fit of the specular scale `k` (`specular = k F0`) for a fixed
 /// diffuse colour, at any shininess.
 ///
@@ -86,20 +148,37 @@ impl SpecularFit {
         }
     }
 
-    /// The best scale at shininess `n` and the weighted squared error it leaves.
-    pub(super) fn at(&self, n: f64) -> (f64, f64) {
+    /// `r.b` and `b.b` at shininess `n`.
+    fn products(&self, n: f64) -> (f64, f64) {
         let (mut rb, mut ww) = (0.0, 0.0);
         for &(ln_nh, rf, w) in &self.lobes {
             let lobe = if n == 0.0 { 1.0 } else { (n * ln_nh).exp() };
             rb += rf * lobe;
             ww += w * lobe * lobe;
         }
-        let bb = self.f0_squared * ww;
+        (rb, self.f0_squared * ww)
+    }
+
+    /// The best scale at shininess `n` and the weighted squared error it leaves.
+    pub(super) fn at(&self, n: f64) -> (f64, f64) {
+        let (rb, bb) = self.products(n);
         if bb > 0.0 && rb > 0.0 {
             (rb / bb, self.rr - rb * rb / bb)
         } else {
             (0.0, self.rr)
         }
+    }
+
+    /// The best scale within `[0, k_max]` at shininess `n`, and the weighted squared
+    /// error `r.r - 2 k r.b + k^2 b.b` it leaves.
+    pub(super) fn bounded_at(&self, n: f64, k_max: f64) -> (f64, f64) {
+        let (rb, bb) = self.products(n);
+        let k = if bb > 0.0 && rb > 0.0 {
+            (rb / bb).min(k_max)
+        } else {
+            0.0
+        };
+        (k, self.rr - 2.0 * k * rb + k * k * bb)
     }
 }
 

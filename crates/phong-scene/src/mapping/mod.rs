@@ -10,6 +10,14 @@
 //! | emission | `emissiveFactor * emissive_strength` | linear radiance, added unlit |
 //! | alpha | `baseColor.a` | in the diffuse alpha, as GL takes it |
 //!
+//! These closed forms match the reflected radiance, which is unbounded: a smooth
+//! surface's peak is far above 1 (roughness 0.2 gives `Ks = 0.65` for a dielectric and
+//! 16 for a metal) and GL's `(n.h)^s`, with `s <= 128`, then fills a whole lobe with
+//! white. The default mapping ([`MaterialFit::Displayed`]) fits what is displayed
+//! instead: the reference colour clamped to [0, 1] under a unit light, with Ka, Kd and Ks
+//! kept within [0, 1]. Per texel of a metallic-roughness texture the renderer uses the
+//! closed form with its specular scale bounded the same way ([`texel_terms`]).
+//!
 //! Specular-glossiness uses its diffuse and specular factors directly with
 //! `roughness = 1 - glossiness`. Unlit materials put the base colour into the emission
 //! and switch lighting off. The error of these closed forms against the glTF reference
@@ -28,12 +36,12 @@ mod brdf_tests;
 mod fit;
 
 pub use brdf::{
-    BrdfError, brdf_error, from_specular_glossiness, gl_colour, reference_brdf_colour,
-    reference_specular_glossiness_colour, specular_glossiness_errors,
+    BrdfError, brdf_error, from_specular_glossiness, gl_colour, map_specular_glossiness,
+    reference_brdf_colour, reference_specular_glossiness_colour,
 };
 use brdf::{error_over, samples};
-use fit::fit_over;
 pub use fit::{FittedTerms, fit_metallic_roughness};
+use fit::{fit_displayed, fit_over};
 
 /// OpenGL's largest legal shininess.
 pub const MAX_SHININESS: f32 = 128.0;
@@ -86,6 +94,38 @@ fn metallic_f0(base_color: Vec3, metallic: f32) -> Vec3 {
 pub fn from_metallic_roughness(base_color: Vec3, metallic: f32, roughness: f32) -> PhongTerms {
     let f0 = metallic_f0(base_color, metallic);
     phong_terms(base_color * (1.0 - metallic.clamp(0.0, 1.0)), f0, roughness)
+}
+
+/// The terms with their specular colour scaled down, hue kept, so that no channel is
+/// above 1 (terms within [0, 1] are returned as they are).
+#[must_use]
+pub fn bounded_specular(terms: PhongTerms) -> PhongTerms {
+    let brightest = terms.specular.max_element();
+    PhongTerms {
+        specular: if brightest > 1.0 {
+            terms.specular / brightest
+        } else {
+            terms.specular
+        },
+        ..terms
+    }
+}
+
+/// The terms of one texel of a metallic-roughness texture under `fit`: the closed form,
+/// its specular bounded to [0, 1] for [`MaterialFit::Displayed`]. The renderer's WGSL
+/// `material_from_metallic_roughness` is this function (its tests compare the two).
+#[must_use]
+pub fn texel_terms(
+    base_color: Vec3,
+    metallic: f32,
+    roughness: f32,
+    fit: MaterialFit,
+) -> PhongTerms {
+    let terms = from_metallic_roughness(base_color, metallic, roughness);
+    match fit {
+        MaterialFit::Displayed => bounded_specular(terms),
+        MaterialFit::Radiance => terms,
+    }
 }
 
 /// The GL material of Phong terms with an emission and an alpha.
@@ -169,54 +209,117 @@ mod tests {
     }
 }
 
+/// What a lit glTF material's GL terms are fitted to.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MaterialFit {
+    /// The displayed colour (the reference clamped to [0, 1] under a unit light), with
+    /// Ka, Kd and Ks within [0, 1]: the default.
+    #[default]
+    Displayed,
+    /// The reflected radiance, unclamped: the closed form or the least-squares fit,
+    /// whichever is closer (smooth materials get Ks far above 1).
+    Radiance,
+}
+
+impl std::str::FromStr for MaterialFit {
+    type Err = String;
+
+    /// `displayed` or `radiance`.
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "displayed" => Ok(Self::Displayed),
+            "radiance" => Ok(Self::Radiance),
+            _ => Err(format!(
+                "'{text}' is not a material fit: give 'displayed' or 'radiance'"
+            )),
+        }
+    }
+}
+
 /// Which mapping a material uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MappingChoice {
-    /// [`from_metallic_roughness`].
+    /// The fit to the displayed colour ([`MaterialFit::Displayed`]).
+    Displayed,
+    /// [`from_metallic_roughness`] (or specular-glossiness's direct colours).
     ClosedForm,
     /// [`fit_metallic_roughness`], where it beats the closed form.
     Fitted,
 }
 
-/// The errors of the candidate mappings of one material against the reference BRDF.
+impl MappingChoice {
+    /// The fit this mapping belongs to.
+    #[must_use]
+    pub fn fit(self) -> MaterialFit {
+        match self {
+            Self::Displayed => MaterialFit::Displayed,
+            Self::ClosedForm | Self::Fitted => MaterialFit::Radiance,
+        }
+    }
+}
+
+/// The errors of the candidate mappings of one material against the reference BRDF,
+/// each on both measures ([`BrdfError`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MappingErrors {
     /// The mapping in use.
     pub used: MappingChoice,
+    /// The fit to the displayed colour (the default).
+    pub displayed: BrdfError,
     /// Closed form.
     pub closed_form: BrdfError,
-    /// Least-squares fit.
+    /// Least-squares fit to the radiance.
     pub fitted: BrdfError,
     /// assimp's `Kd = base colour, Ns = 1000 (1 - r)^2`, for comparison.
     pub assimp: BrdfError,
 }
 
-/// The terms a metallic-roughness material uses (the fit where it beats the closed
-/// form by RMS) and the errors of all three mappings.
+impl MappingErrors {
+    /// The errors of the mapping in use.
+    #[must_use]
+    pub fn of_used(&self) -> BrdfError {
+        match self.used {
+            MappingChoice::Displayed => self.displayed,
+            MappingChoice::ClosedForm => self.closed_form,
+            MappingChoice::Fitted => self.fitted,
+        }
+    }
+}
+
+/// The terms of a metallic-roughness material under `fit` and the errors of every
+/// mapping. [`MaterialFit::Radiance`] takes the least-squares fit where it beats the
+/// closed form by RMS.
 #[must_use]
-pub fn choose_metallic_roughness(
+pub fn map_metallic_roughness(
     base_color: Vec3,
     metallic: f32,
     roughness: f32,
+    fit: MaterialFit,
 ) -> (PhongTerms, MappingErrors) {
     let samples = samples(base_color, metallic, roughness);
+    let f0 = metallic_f0(base_color, metallic);
     let closed = from_metallic_roughness(base_color, metallic, roughness);
     let closed_error = error_over(&samples, closed.diffuse, closed.specular, closed.shininess);
-    let fit = fit_over(&samples, closed.diffuse, metallic_f0(base_color, metallic));
+    let radiance = fit_over(&samples, closed.diffuse, f0);
+    let displayed = fit_displayed(&samples, closed.diffuse, f0, &[closed, radiance.terms]);
     let assimp = assimp_terms(base_color, roughness);
     let assimp_error = error_over(&samples, assimp.diffuse, assimp.specular, assimp.shininess);
-    let (terms, used) = if fit.error.rms < closed_error.rms {
-        (fit.terms, MappingChoice::Fitted)
-    } else {
-        (closed, MappingChoice::ClosedForm)
+    let (terms, used) = match fit {
+        MaterialFit::Displayed => (displayed.terms, MappingChoice::Displayed),
+        MaterialFit::Radiance if radiance.error.rms < closed_error.rms => {
+            (radiance.terms, MappingChoice::Fitted)
+        }
+        MaterialFit::Radiance => (closed, MappingChoice::ClosedForm),
     };
     (
         terms,
         MappingErrors {
             used,
+            displayed: displayed.error,
             closed_form: closed_error,
-            fitted: fit.error,
+            fitted: radiance.error,
             assimp: assimp_error,
         },
     )

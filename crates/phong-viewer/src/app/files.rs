@@ -3,8 +3,8 @@
 
 use super::*;
 
-/// A loaded scene, the simplified geometry of its previews and the import's warnings.
-pub(super) type LoadResult = Result<(Scene, PreviewLod, Vec<String>), String>;
+/// A loaded scene, the simplified geometry of its previews and the import's report.
+pub(super) type LoadResult = Result<(Scene, PreviewLod, phong_gltf::ImportReport), String>;
 
 /// The bundled default scene (`assets/scenes/default.gltf`), built in so that plain
 /// `phong` opens it from any folder.
@@ -13,20 +13,18 @@ pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../../assets/scenes/defau
 /// The name the default scene is shown under.
 pub const DEFAULT_SCENE_NAME: &str = "(bundled default scene)";
 
-/// Loads a glTF or phong scene JSON file and simplifies its geometry for previews (on
-/// the loader thread).
-pub(super) fn load(path: &Path) -> LoadResult {
-    if path == Path::new(DEFAULT_SCENE_NAME) {
-        let import =
-            phong_gltf::import_slice(DEFAULT_SCENE, None, &phong_gltf::ImportOptions::default())
-                .map_err(|e| format!("the bundled scene does not load: {e}"))?;
-        let lod = preview_lod(&import.scene);
-        return Ok((import.scene, lod, import.report.warnings));
-    }
-    let import = phong_gltf::open_scene(path, &phong_gltf::ImportOptions::default())
-        .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+/// Loads a glTF or phong scene JSON file with `options` and simplifies its geometry for
+/// previews (on the loader thread).
+pub(super) fn load(path: &Path, options: &phong_gltf::ImportOptions) -> LoadResult {
+    let import = if path == Path::new(DEFAULT_SCENE_NAME) {
+        phong_gltf::import_slice(DEFAULT_SCENE, None, options)
+            .map_err(|e| format!("the bundled scene does not load: {e}"))?
+    } else {
+        phong_gltf::open_scene(path, options)
+            .map_err(|e| format!("cannot load {}: {e}", path.display()))?
+    };
     let lod = preview_lod(&import.scene);
-    Ok((import.scene, lod, import.report.warnings))
+    Ok((import.scene, lod, import.report))
 }
 
 impl App {
@@ -34,13 +32,15 @@ impl App {
         let (sender, receiver) = channel();
         let name = path.display().to_string();
         let thread_path = path.clone();
+        let options = self.options.import;
         std::thread::spawn(move || {
-            let result = std::panic::catch_unwind(|| load(&thread_path)).unwrap_or_else(|_| {
-                Err(format!(
-                    "loading {} failed unexpectedly",
-                    thread_path.display()
-                ))
-            });
+            let result =
+                std::panic::catch_unwind(|| load(&thread_path, &options)).unwrap_or_else(|_| {
+                    Err(format!(
+                        "loading {} failed unexpectedly",
+                        thread_path.display()
+                    ))
+                });
             let _ = sender.send(result);
         });
         self.ui_state.open_path = name.clone();
@@ -60,12 +60,15 @@ impl App {
         self.loader = None;
         self.loaded_once = true;
         match result {
-            Ok((scene, lod, warnings)) => {
+            Ok((scene, lod, report)) => {
                 self.preview_lod = lod;
                 let mut state = ViewerState::new(scene, Some(path.clone()));
                 state
                     .messages
-                    .extend(warnings.into_iter().map(|w| format!("warning: {w}")));
+                    .extend(report.warnings.into_iter().map(|w| format!("warning: {w}")));
+                state
+                    .messages
+                    .push(format!("exposure {}", report.exposure.describe()));
                 state.messages.push(format!("opened {}", path.display()));
                 self.state = state;
                 self.messages_echoed = 0;

@@ -84,6 +84,8 @@ pub struct ViewerOptions {
     pub move_light_each_frame: Option<f32>,
     /// Draw the view at full quality also while it changes (no previews).
     pub no_previews: bool,
+    /// How files are imported (`--exposure`, `--gltf-falloff`).
+    pub import: phong_gltf::ImportOptions,
 }
 
 /// Redraw requests a simulated zero-size window skips before its size comes back.
