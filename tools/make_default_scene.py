@@ -161,6 +161,9 @@ def main():
         "accessors": accessors,
         "bufferViews": views,
         "buffers": [{"byteLength": len(data), "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(data)).decode()}],
+        # Its light intensities are chosen for 1 GL unit per cd or lux: the exposure is
+        # recorded as phong records it, so that --exposure auto keeps it.
+        "extras": {"phong": {"exposure": 1.0}},
     }
     os.makedirs(os.path.dirname(OUT), exist_ok=True)
     with open(OUT, "w") as f:
