@@ -151,12 +151,23 @@ fn obj_reads_back_with_tobj() {
                 < 1e-4 * (1.0 + v.abs().max_element()),
             "{model}"
         );
-        // Materials: Kd, Ks, Ns as the GL material.
+        // Materials, after `default` and in the scene's order: Kd, Ks, Ns as the GL
+        // material, under the glTF name.
+        assert_eq!(materials.len(), scene.materials.len() + 1, "{model}");
         for (i, m) in scene.materials.iter().enumerate() {
-            let mtl = materials
-                .iter()
-                .find(|x| x.name == format!("material{i}"))
-                .expect("material written");
+            let mtl = &materials[i + 1];
+            if let Some(name) = m.name.as_deref().filter(|n| {
+                n.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+            }) {
+                // A name the file repeats (2CylinderEngine: 34 materials, 7 names) is
+                // made unique with the material's index.
+                assert!(
+                    mtl.name == name || mtl.name == format!("{name}_{i}"),
+                    "{model} material {i}: {} for {name}",
+                    mtl.name
+                );
+            }
             let kd = mtl.diffuse.expect("Kd");
             assert_eq!(
                 kd,
@@ -174,6 +185,80 @@ fn obj_reads_back_with_tobj() {
             }
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every real model converts to an MTL whose colours are all within [0, 1] (the GL
+/// values of the displayed fit; emission above 1 is clamped and said), whose material
+/// names are the glTF names made safe and unique, and which says what it could not
+/// carry, as the command does on stderr.
+#[test]
+fn mtl_colours_are_displayable_and_names_are_kept() {
+    let Some(shared) = shared_dir("the MTL test on real models") else {
+        return;
+    };
+    let dir = temp_dir("mtl-names");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(shared.join("gltf/real")).expect("the corpus") {
+        let folder = entry.expect("an entry").path();
+        if !folder.is_dir() {
+            continue;
+        }
+        let Some(input) = phong_test_support::gltf_files(&folder).into_iter().next() else {
+            continue;
+        };
+        let output = dir.join("out.obj");
+        let run = convert(&input, &output, &["--force"]);
+        ok(&run);
+        let mtl = std::fs::read_to_string(dir.join("out.mtl")).expect("the MTL");
+        let mut names = std::collections::HashSet::new();
+        for line in mtl.lines() {
+            let mut words = line.split_whitespace();
+            match words.next() {
+                Some("newmtl") => {
+                    let name = words.next().expect("a name");
+                    assert!(names.insert(name.to_owned()), "{input:?}: {name} twice");
+                }
+                Some("Ka" | "Kd" | "Ks" | "Ke") => {
+                    for c in words {
+                        let c: f32 = c.parse().expect("a number");
+                        assert!((0.0..=1.0).contains(&c), "{input:?}: {line}");
+                    }
+                }
+                _ => {}
+            }
+        }
+        let scene = import_file(&input, &ImportOptions::default())
+            .expect("imports")
+            .scene;
+        for m in &scene.materials {
+            if let Some(name) = &m.name {
+                let safe: String = name
+                    .chars()
+                    .map(|c| {
+                        if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                            c
+                        } else {
+                            '_'
+                        }
+                    })
+                    .collect();
+                assert!(
+                    names.iter().any(|n| n.starts_with(&safe)),
+                    "{input:?}: {name} not kept"
+                );
+            }
+        }
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        for comment in mtl
+            .lines()
+            .filter_map(|l| l.strip_prefix("# not carried: "))
+        {
+            assert!(stderr.contains(comment), "{input:?}: {comment} not said");
+        }
+        checked += 1;
+    }
+    assert!(checked >= 20, "only {checked} models");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

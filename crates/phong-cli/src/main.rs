@@ -201,6 +201,9 @@ fn convert(
         scene.light_model = Some(model);
     }
     let written = phong_convert::convert(&scene, input, output, force)?;
+    for line in phong_convert::not_carried(&scene, phong_convert::Format::of(output)?) {
+        eprintln!("note: not carried into {}: {line}", output.display());
+    }
     Ok(exposure
         + &written
             .iter()

@@ -1,7 +1,8 @@
 //! glTF 2.0 output: meshes, materials (their source model, and the GL material under
 //! `extras.phong.gl`), PNG textures, cameras, instances and KHR_lights_punctual lights
 //! (their source values, and the GL light under `extras.phong.gl`); the root's
-//! `extras.phong` keeps the shadow plane, the exposure and an edited light model.
+//! `extras.phong` keeps the shadow plane, the exposure, an edited light model and what
+//! the scene's own file held that could not be carried (`not_carried`).
 
 use base64::Engine;
 use glam::{Mat4, Quat, Vec3};
@@ -344,6 +345,10 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
     });
     if let Some(model) = &scene.light_model {
         root["extras"]["phong"]["light_model"] = json!(model);
+    }
+    let not_carried = crate::not_carried(scene, crate::Format::Gltf);
+    if !not_carried.is_empty() {
+        root["extras"]["phong"]["not_carried"] = json!(not_carried);
     }
     fn put(root: &mut Value, key: &str, v: Vec<Value>) {
         if !v.is_empty() {

@@ -160,6 +160,18 @@ pub(crate) fn png(scene: &Scene, index: usize) -> Result<Vec<u8>, ConvertError> 
     Ok(bytes)
 }
 
+/// What `scene` holds, or its own file held, that `format` cannot carry: one line each,
+/// for the user (the CLI prints them once) and for the output (an `.mtl` comment, glTF
+/// `extras.phong.not_carried`). glTF and phong's JSON carry everything phong holds.
+#[must_use]
+pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
+    let mut lines = scene.not_imported.clone();
+    if format == Format::Obj {
+        lines.extend(obj::not_carried(scene));
+    }
+    lines
+}
+
 /// Writes `scene` (read from `input`) to `output`; returns the files written.
 pub fn convert(
     scene: &Scene,

@@ -1,5 +1,6 @@
 //! Wavefront OBJ and MTL: world-space geometry, one object per mesh instance, one MTL
-//! material per scene material (and `default` for primitives without one).
+//! material per scene material under its glTF name made safe for MTL (and `default`
+//! for primitives without one); the `.mtl` opens with what OBJ cannot carry.
 
 use std::fmt::Write;
 use std::path::Path;
@@ -26,7 +27,9 @@ fn material_block(
     let _ = writeln!(out, "Kd {}", rgb(m.diffuse));
     let _ = writeln!(out, "Ks {}", rgb(m.specular));
     let _ = writeln!(out, "Ns {}", m.shininess);
-    let _ = writeln!(out, "Ke {}", rgb(m.emission));
+    // MTL colours are reflectances in [0, 1]; emission above 1 (emissive_strength) is
+    // clamped, and `not_carried` says so.
+    let _ = writeln!(out, "Ke {}", rgb(m.emission.min(glam::Vec4::ONE)));
     let _ = writeln!(out, "d {}", m.diffuse.w);
     let _ = writeln!(out, "illum 2");
     if let Some(t) = map_kd {
@@ -36,6 +39,110 @@ fn material_block(
         let _ = writeln!(out, "map_Ke {t}");
     }
     out.push('\n');
+}
+
+/// The MTL name of each scene material: its glTF name with every character other than
+/// ASCII letters, digits, `-`, `_` and `.` made `_` (MTL names end at white space, and
+/// other tools choke on the rest), `materialN` without one; a name already taken (or
+/// `default`, the material of primitives without one) gets `_N`, its index.
+fn material_names(scene: &Scene) -> Vec<String> {
+    let mut taken = std::collections::HashSet::from(["default".to_owned()]);
+    scene
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let safe: String = m
+                .name
+                .as_deref()
+                .unwrap_or_default()
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            let mut name = if safe.is_empty() {
+                format!("material{i}")
+            } else {
+                safe
+            };
+            while !taken.insert(name.clone()) {
+                name = format!("{name}_{i}");
+            }
+            name
+        })
+        .collect()
+}
+
+/// What a scene holds that OBJ and MTL cannot carry, naming the materials affected.
+pub(crate) fn not_carried(scene: &Scene) -> Vec<String> {
+    let names = material_names(scene);
+    let materials_where = |what: &str, pick: &dyn Fn(&phong_scene::SceneMaterial) -> bool| {
+        let hit: Vec<&str> = scene
+            .materials
+            .iter()
+            .zip(&names)
+            .filter(|(m, _)| pick(m))
+            .map(|(_, n)| n.as_str())
+            .collect();
+        (!hit.is_empty()).then(|| format!("{what} (materials {})", hit.join(", ")))
+    };
+    let textures = |m: &phong_scene::SceneMaterial| {
+        let t = &m.textures;
+        [
+            t.base_color,
+            t.emissive,
+            t.metallic_roughness,
+            t.normal,
+            t.occlusion,
+        ]
+    };
+    let mut lines: Vec<String> = [
+        materials_where("normal textures", &|m| m.textures.normal.is_some()),
+        materials_where("occlusion textures", &|m| m.textures.occlusion.is_some()),
+        materials_where(
+            "metallic-roughness textures: the GL values of their mean texel are written",
+            &|m| m.textures.metallic_roughness.is_some(),
+        ),
+        materials_where("texture transforms (KHR_texture_transform)", &|m| {
+            textures(m).iter().flatten().any(|t| t.transform.is_some())
+        }),
+        materials_where("textures on a second UV set", &|m| {
+            textures(m).iter().flatten().any(|t| t.tex_coord > 0)
+        }),
+        materials_where("back-face GL materials unlike the front", &|m| {
+            m.phong.back != m.phong.front
+        }),
+        materials_where("emission above 1, clamped to 1 in Ke", &|m| {
+            m.phong.front.emission.truncate().max_element() > 1.0
+        }),
+        materials_where("alpha-mask cutoffs (MTL has only d)", &|m| {
+            matches!(m.alpha, phong_scene::AlphaMode::Mask { .. })
+        }),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    if scene
+        .meshes
+        .iter()
+        .flat_map(|m| &m.primitives)
+        .any(|p| p.colors.is_some())
+    {
+        lines.push("vertex colours".to_owned());
+    }
+    if !scene.lights.is_empty() || !scene.cameras.is_empty() {
+        lines.push(format!(
+            "the lights ({}), cameras ({}), light model, shadow plane and exposure (OBJ has none)",
+            scene.lights.len(),
+            scene.cameras.len()
+        ));
+    }
+    lines
 }
 
 /// The `.obj`, its `.mtl` and the texture PNGs.
@@ -50,7 +157,12 @@ pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, Con
     let texture_name = |image: usize| format!("{stem}_texture{image}.png");
     let mut textures = std::collections::BTreeSet::new();
 
-    let mut mtl = String::from("# written by phong: GL parameters of each material\n\n");
+    let names = material_names(scene);
+    let mut mtl = String::from("# written by phong: GL parameters of each material\n");
+    for line in crate::not_carried(scene, crate::Format::Obj) {
+        let _ = writeln!(mtl, "# not carried: {line}");
+    }
+    mtl.push('\n');
     material_block(&mut mtl, "default", &Material::GL_DEFAULT, None, None);
     for (i, m) in scene.materials.iter().enumerate() {
         let kd = m.textures.base_color.map(|t| t.image);
@@ -59,7 +171,7 @@ pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, Con
         textures.extend(ke);
         material_block(
             &mut mtl,
-            &format!("material{i}"),
+            &names[i],
             &m.phong.front,
             kd.map(texture_name).as_deref(),
             ke.map(texture_name).as_deref(),
@@ -98,7 +210,8 @@ pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, Con
             }
             let material = p
                 .material
-                .map_or_else(|| "default".to_owned(), |m| format!("material{m}"));
+                .and_then(|m| names.get(m))
+                .map_or("default", String::as_str);
             let _ = writeln!(obj, "usemtl {material}");
             for tri in p.indices.chunks_exact(3) {
                 let order = if instance.flips_winding {

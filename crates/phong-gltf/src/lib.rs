@@ -213,7 +213,8 @@ fn import_document(
         warnings,
         ..ImportReport::default()
     };
-    report.warnings.extend(ignored_extensions(document));
+    let not_imported = ignored_extensions(document);
+    report.warnings.extend(not_imported.iter().cloned());
     let buffers = source::load_buffers(document, blob, base, &options.limits);
     let (images, image_facts) = source::load_images(
         document,
@@ -314,6 +315,10 @@ fn import_document(
     scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
         .unwrap_or_else(|| scene.bounds.ground_plane());
     scene.light_model = saved_light_model(document, &mut report.warnings);
+    // What an earlier conversion could not carry is still missing from this file.
+    scene.not_imported =
+        phong_extra::<Vec<String>>(&document.as_json().extras, "not_carried").unwrap_or_default();
+    scene.not_imported.extend(not_imported);
     report.exposure =
         phong_scene::exposure::expose(&mut scene, options.exposure, saved_exposure.is_some());
     Ok(Import { scene, report })

@@ -79,6 +79,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         light_model: None,
         bounds,
         exposure: 1.0,
+        not_imported: Vec::new(),
     }
 }
 

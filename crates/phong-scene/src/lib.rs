@@ -43,6 +43,10 @@ pub struct Scene {
     /// are at ([`exposure`]); 1 in scene files written before it was kept.
     #[serde(default = "unit_exposure")]
     pub exposure: f32,
+    /// What the scene's file held that phong could not carry (ignored extensions), one
+    /// line each, so that every conversion can say so.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_imported: Vec<String>,
 }
 
 /// The exposure of a scene file that does not say.
@@ -71,6 +75,7 @@ impl Scene {
             light_model: None,
             bounds: Bounds::EMPTY,
             exposure: 1.0,
+            not_imported: Vec::new(),
         }
     }
 
