@@ -24,7 +24,7 @@
 //! The import reads like the specification, one module a step: `parse` (JSON to a
 //! validated document), `source` (buffers and images), `nodes` (the hierarchy:
 //! instances, cameras and where lights are), `material`, `mesh` (through `accessor`),
-//! `bounds`, and [`light`]. Only the image decode runs on several threads (a texture
+//! `bounds`, `tangents` (MikkTSpace, for normal textures) and [`light`]. Only the image decode runs on several threads (a texture
 //! takes milliseconds); everything else is sequential.
 
 mod accessor;
@@ -37,6 +37,7 @@ mod mesh;
 mod nodes;
 mod parse;
 mod source;
+mod tangents;
 pub use source::decode_texture;
 
 use std::path::Path;
@@ -282,19 +283,7 @@ fn import_document(
         scene.lights.push(light);
         report.light_fits.push(fit);
     }
-    let with_normal_maps: Vec<String> = scene
-        .materials
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| m.textures.normal.is_some())
-        .map(|(i, _)| i.to_string())
-        .collect();
-    if !with_normal_maps.is_empty() {
-        report.warnings.push(format!(
-            "normal textures not used yet (lit with vertex normals), in materials {}",
-            with_normal_maps.join(", ")
-        ));
-    }
+    tangents::add_missing(&mut scene, &mut report.warnings);
     for (i, m) in scene.materials.iter().enumerate() {
         if let Some(n) = m.shininess_unclamped {
             report.warnings.push(format!(

@@ -148,6 +148,15 @@ pub(crate) fn convert(
         occlusion: material
             .occlusion_texture()
             .and_then(|t| linear_ref(&t.texture(), t.tex_coord(), images)),
+        normal_scale: material
+            .normal_texture()
+            .map(|t| t.scale())
+            .filter(|s| s.is_finite())
+            .unwrap_or(1.0),
+        occlusion_strength: material
+            .occlusion_texture()
+            .map_or(1.0, |t| t.strength())
+            .clamp(0.0, 1.0),
         ..MaterialTextures::default()
     };
     let mut mapping_error = None;

@@ -85,6 +85,16 @@ fn convert_primitive(
         }
         None => None,
     };
+    // Tangents belong to the file's normals: with generated (flat) normals they are
+    // generated too.
+    let tangents = match (&normals, primitive.get(&Semantic::Tangents)) {
+        (Some(_), Some(a)) => {
+            let v = accessor::read_floats::<4>(&a, buffers, max)?;
+            same_length("TANGENT", v.len())?;
+            Some(v)
+        }
+        _ => None,
+    };
     let mut tex_coords = Vec::new();
     for set in 0.. {
         let Some(a) = primitive.get(&Semantic::TexCoords(set)) else {
@@ -171,6 +181,7 @@ fn convert_primitive(
         indices,
         material,
         generated_normals: false,
+        tangents,
     };
     match normals {
         Some(mut normals) => {

@@ -37,6 +37,14 @@ pub const DRAW_ON_SHADOW_PLANE: u32 = 64;
 /// `Draw.flags`: the per-texel mapping bounds its specular colour to [0, 1]
 /// (`phong_scene::mapping::texel_terms` with the displayed fit).
 pub const DRAW_BOUNDED_SPECULAR: u32 = 128;
+/// `Draw.flags`: a normal texture is bound and the primitive has tangents (per-fragment
+/// shading perturbs the normal).
+pub const DRAW_NORMAL_TEXTURE: u32 = 256;
+/// `Draw.flags`: an occlusion texture is bound (per-fragment shading scales ambient).
+pub const DRAW_OCCLUSION_TEXTURE: u32 = 512;
+/// Texture slots of group 2, in binding order (texture `2k`, sampler `2k + 1`): base
+/// colour, emissive, metallic-roughness, normal, occlusion.
+pub const TEXTURE_SLOTS: usize = 5;
 
 /// WGSL `Light`.
 #[repr(C)]
@@ -262,7 +270,7 @@ pub struct GpuDraw {
     /// glTF base colour factor (for per-texel metallic-roughness).
     pub base_color_factor: [f32; 4],
     /// Texture slot k's UV transform rows `2k, 2k+1`; `w` of row `2k` is the UV set.
-    pub uv_transform: [[f32; 4]; 6],
+    pub uv_transform: [[f32; 4]; 2 * TEXTURE_SLOTS],
     /// glTF metallic factor.
     pub metallic: f32,
     /// glTF roughness factor.
@@ -275,10 +283,12 @@ pub struct GpuDraw {
     pub light_offset: u32,
     /// Number of lights in the list.
     pub light_count: u32,
-    /// Padding.
-    pub pad: [u32; 2],
+    /// glTF `normalTexture.scale`.
+    pub normal_scale: f32,
+    /// glTF `occlusionTexture.strength`.
+    pub occlusion_strength: f32,
 }
-const _: () = assert!(size_of::<GpuDraw>() == 416);
+const _: () = assert!(size_of::<GpuDraw>() == 480);
 
 /// Byte stride between draws in the dynamic uniform buffer (a multiple of 256, the
 /// largest `min_uniform_buffer_offset_alignment` wgpu allows).
@@ -286,14 +296,16 @@ pub const DRAW_STRIDE: u64 = 512;
 const _: () = assert!(size_of::<GpuDraw>() as u64 <= DRAW_STRIDE);
 
 /// The identity UV transform of every slot, UV set 0.
-pub const IDENTITY_UV: [[f32; 4]; 6] = [
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-    [1.0, 0.0, 0.0, 0.0],
-    [0.0, 1.0, 0.0, 0.0],
-];
+pub const IDENTITY_UV: [[f32; 4]; 2 * TEXTURE_SLOTS] = {
+    let mut rows = [[0.0; 4]; 2 * TEXTURE_SLOTS];
+    let mut k = 0;
+    while k < TEXTURE_SLOTS {
+        rows[2 * k] = [1.0, 0.0, 0.0, 0.0];
+        rows[2 * k + 1] = [0.0, 1.0, 0.0, 0.0];
+        k += 1;
+    }
+    rows
+};
 
 /// WGSL `ShadowPass` (shadow.wgsl).
 #[repr(C)]
@@ -331,8 +343,10 @@ pub struct GpuVertex {
     pub uv1: [f32; 2],
     /// COLOR_0 (white without).
     pub color: [f32; 4],
+    /// TANGENT, xyz and the bitangent's sign (+x without).
+    pub tangent: [f32; 4],
 }
-const _: () = assert!(size_of::<GpuVertex>() == 56);
+const _: () = assert!(size_of::<GpuVertex>() == 72);
 
 /// Columns of a `Mat4` as WGSL's `mat4x4f`.
 #[must_use]

@@ -8,7 +8,7 @@ use wgpu::util::DeviceExt;
 
 use crate::context::GpuContext;
 use crate::error::RenderError;
-use crate::gpu_types::GpuVertex;
+use crate::gpu_types::{GpuVertex, TEXTURE_SLOTS};
 use crate::lod::PreviewLod;
 use crate::plan::SceneSummary;
 use crate::settings::ColorOutput;
@@ -108,10 +108,11 @@ pub fn texture_and_sampler_entries(binding: u32) -> [wgpu::BindGroupLayoutEntry;
     ]
 }
 
-/// The layout of group 2 (textures): three texture + sampler pairs.
+/// The layout of group 2 (textures): a texture + sampler pair per slot
+/// ([`TEXTURE_SLOTS`]).
 #[must_use]
 pub fn texture_bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..3)
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = (0..TEXTURE_SLOTS as u32)
         .flat_map(|k| texture_and_sampler_entries(2 * k))
         .collect();
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -151,6 +152,12 @@ pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
                 .and_then(|c| c.get(i))
                 .copied()
                 .unwrap_or([1.0; 4]),
+            tangent: primitive
+                .tangents
+                .as_ref()
+                .and_then(|t| t.get(i))
+                .copied()
+                .unwrap_or([1.0, 0.0, 0.0, 1.0]),
         })
         .collect()
 }
@@ -350,7 +357,7 @@ impl GpuScene {
                 })
             })
         };
-        let bind_group = |views: [(wgpu::TextureView, wgpu::Sampler); 3]| {
+        let bind_group = |views: [(wgpu::TextureView, wgpu::Sampler); TEXTURE_SLOTS]| {
             let entries: Vec<wgpu::BindGroupEntry> = views
                 .iter()
                 .enumerate()
@@ -382,6 +389,8 @@ impl GpuScene {
                 material.textures.base_color,
                 material.textures.emissive,
                 material.textures.metallic_roughness,
+                material.textures.normal,
+                material.textures.occlusion,
             ];
             let mut group = |output: ColorOutput| {
                 let views = slots.map(|slot| match slot {

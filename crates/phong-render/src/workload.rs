@@ -42,6 +42,7 @@ pub fn uv_sphere(rings: u32, segments: u32) -> Primitive {
         indices,
         material: Some(0),
         generated_normals: false,
+        tangents: None,
     }
 }
 

@@ -108,6 +108,7 @@ fn quad(z: f32, half: f32, n: u32, material: usize) -> Primitive {
         indices,
         material: Some(material),
         generated_normals: false,
+        tangents: None,
     }
 }
 
@@ -1417,4 +1418,97 @@ fn vertex_colours_scale_ambient_and_diffuse() {
             }
         }
     }
+}
+
+/// A plane with a known normal texture (4 x 4 texels of tilted normals, scaled by
+/// `normalTexture.scale`) and an occlusion texture, shaded per fragment, equals the f64
+/// model at the perturbed normals (tangent +x, bitangent `cross(n, t) w` = +y, as glTF
+/// defines the frame) with the ambient terms scaled by `1 + strength (texel - 1)`, within
+/// the 1/255 of the other analytic tests.
+#[test]
+fn normal_and_occlusion_textures_match_the_reference_at_the_perturbed_normals() {
+    let Some(ctx) = context() else { return };
+    let (_, light) = light_kinds()[1];
+    let (normal_scale, occlusion_strength) = (0.8f32, 0.5f32);
+    let mut normals = phong_scene::Image {
+        name: None,
+        width: 4,
+        height: 4,
+        rgba8: Vec::new(),
+    };
+    let mut occlusion = normals.clone();
+    for j in 0..4u8 {
+        for i in 0..4u8 {
+            // x and y tilted both ways, z towards the viewer.
+            normals
+                .rgba8
+                .extend([40 + 58 * i, 215 - 58 * j, 200 + 15 * (i % 2), 255]);
+            occlusion.rgba8.extend([30 + 70 * ((i + j) % 4), 0, 0, 255]);
+        }
+    }
+    let mut m = material(plastic(), false);
+    let linear = |image| phong_scene::TextureRef {
+        image,
+        color_space: phong_scene::ColorSpace::Linear,
+        ..texture_ref(None)
+    };
+    m.textures.normal = Some(linear(0));
+    m.textures.occlusion = Some(linear(1));
+    m.textures.normal_scale = normal_scale;
+    m.textures.occlusion_strength = occlusion_strength;
+    let mut q = textured_quad();
+    q.tangents = Some(vec![[1.0, 0.0, 0.0, 1.0]; q.positions.len()]);
+    let mut s = scene(vec![q], vec![m], vec![light]);
+    s.images.push(normals.clone());
+    s.images.push(occlusion.clone());
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let model = LightModel::GL_DEFAULT;
+    let (image, _) = off
+        .render_view(&s, &view, &settings(Shading::Fragment, model), SIZE, SIZE)
+        .expect("render");
+    let c = compare(&image, |i, j| {
+        let p = pixel_point(&view, i, j, 0.0);
+        let (u, v) = ((p.x + 1.0) / 2.0, (1.0 - p.y) / 2.0);
+        let (ti, tj) = ((u * 4.0).floor() as usize, (v * 4.0).floor() as usize);
+        let at = (tj * 4 + ti) * 4;
+        let channel = |image: &phong_scene::Image, k: usize| f64::from(image.rgba8[at + k]) / 255.0;
+        let scale = f64::from(normal_scale);
+        let texel = DVec3::new(
+            (channel(&normals, 0) * 2.0 - 1.0) * scale,
+            (channel(&normals, 1) * 2.0 - 1.0) * scale,
+            channel(&normals, 2) * 2.0 - 1.0,
+        );
+        let (t, b, n) = (DVec3::X, DVec3::Z.cross(DVec3::X), DVec3::Z);
+        let perturbed = (t * texel.x + b * texel.y + n * texel.z).normalize();
+        let ambient_scale = 1.0 + f64::from(occlusion_strength) * (channel(&occlusion, 0) - 1.0);
+        let mut occluded = plastic();
+        let ambient = (occluded.ambient.truncate().as_dvec3() * ambient_scale).as_vec3();
+        occluded.ambient = ambient.extend(occluded.ambient.w);
+        let lighting = eye_lighting(&[light], Materials::both(occluded), model, &view);
+        Some(reference_at(&lighting, &view, p, perturbed, false))
+    });
+    assert!(
+        c.over_one == 0,
+        "{} pixels over 1/255 (max {:.2})",
+        c.over_one,
+        c.max_error
+    );
+    // The texture changes the picture: the unperturbed plane differs.
+    let flat = compare(&image, |i, j| {
+        let lighting = eye_lighting(&[light], Materials::both(plastic()), model, &view);
+        Some(reference_at(
+            &lighting,
+            &view,
+            pixel_point(&view, i, j, 0.0),
+            DVec3::Z,
+            false,
+        ))
+    });
+    assert!(
+        flat.over_one > flat.covered / 2,
+        "{} of {}",
+        flat.over_one,
+        flat.covered
+    );
 }

@@ -228,6 +228,11 @@ pub struct Primitive {
     pub material: Option<usize>,
     /// Whether the normals were generated (flat) because the file had none.
     pub generated_normals: bool,
+    /// Tangents (xyz, and w = +-1 the bitangent's sign), for normal textures: the
+    /// file's, or generated with MikkTSpace (glTF's convention) where the material has
+    /// a normal texture and the file gives none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangents: Option<Vec<[f32; 4]>>,
 }
 
 /// A mesh placed by a node.
@@ -475,7 +480,7 @@ pub struct TextureRef {
 }
 
 /// Textures of a material.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MaterialTextures {
     /// Base colour (or spec-gloss diffuse): modulates ambient and diffuse.
     pub base_color: Option<TextureRef>,
@@ -483,10 +488,35 @@ pub struct MaterialTextures {
     pub emissive: Option<TextureRef>,
     /// Metallic (blue) and roughness (green), mapped per texel.
     pub metallic_roughness: Option<TextureRef>,
-    /// Tangent-space normals (listed; not used by the GL model).
+    /// Tangent-space normals, perturbing the normal per fragment.
     pub normal: Option<TextureRef>,
-    /// Ambient occlusion (red): scales the ambient terms.
+    /// Ambient occlusion (red): scales the ambient terms (global and per light).
     pub occlusion: Option<TextureRef>,
+    /// glTF's `normalTexture.scale`: the scale of the texel's x and y.
+    #[serde(default = "one")]
+    pub normal_scale: f32,
+    /// glTF's `occlusionTexture.strength`: `1 + strength (texel - 1)` scales ambient.
+    #[serde(default = "one")]
+    pub occlusion_strength: f32,
+}
+
+impl Default for MaterialTextures {
+    fn default() -> Self {
+        Self {
+            base_color: None,
+            emissive: None,
+            metallic_roughness: None,
+            normal: None,
+            occlusion: None,
+            normal_scale: 1.0,
+            occlusion_strength: 1.0,
+        }
+    }
+}
+
+/// The default of a factor a file may leave out.
+fn one() -> f32 {
+    1.0
 }
 
 /// A material: its source values and the Phong/GL material they map to.

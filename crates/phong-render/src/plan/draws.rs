@@ -11,8 +11,9 @@ use crate::camera::{View, bounding_radius};
 use crate::error::RenderError;
 use crate::gpu_types::{
     DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_BOUNDED_SPECULAR,
-    DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE, DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw,
-    GpuMaterial, IDENTITY_UV, mat3_columns, mat4,
+    DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE, DRAW_NORMAL_TEXTURE, DRAW_OCCLUSION_TEXTURE,
+    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuMaterial, IDENTITY_UV, mat3_columns,
+    mat4,
 };
 use crate::settings::RenderSettings;
 
@@ -97,6 +98,7 @@ pub(super) fn plan_draws(
                 scene,
                 material,
                 primitive.colors.is_some(),
+                primitive.tangents.is_some(),
                 &instance.world_from_local,
                 instance.normal_matrix,
                 light_offset,
@@ -195,6 +197,7 @@ fn draw_uniform(
     scene: &Scene,
     material: Option<&phong_scene::SceneMaterial>,
     has_colors: bool,
+    has_tangents: bool,
     world_from_local: &Mat4,
     normal_matrix: glam::Mat3,
     light_offset: u32,
@@ -219,7 +222,8 @@ fn draw_uniform(
         flags,
         light_offset,
         light_count,
-        pad: [0; 2],
+        normal_scale: 1.0,
+        occlusion_strength: 1.0,
     };
     let Some(m) = material else {
         return (uniform, false, false);
@@ -263,10 +267,14 @@ fn draw_uniform(
             uniform.flags |= DRAW_BOUNDED_SPECULAR;
         }
     }
+    uniform.normal_scale = m.textures.normal_scale;
+    uniform.occlusion_strength = m.textures.occlusion_strength;
     let slots = [
         (0, m.textures.base_color, DRAW_BASE_TEXTURE),
         (1, m.textures.emissive, DRAW_EMISSIVE_TEXTURE),
         (2, m.textures.metallic_roughness, DRAW_MR_TEXTURE),
+        (3, m.textures.normal, DRAW_NORMAL_TEXTURE),
+        (4, m.textures.occlusion, DRAW_OCCLUSION_TEXTURE),
     ];
     for (slot, texture, flag) in slots {
         let Some(t) = texture else { continue };
@@ -281,6 +289,13 @@ fn draw_uniform(
                     m.source,
                     phong_scene::MaterialSource::MetallicRoughness { .. }
                 ))
+        {
+            continue;
+        }
+        // Normal and occlusion textures change lighting only: unlit materials have none
+        // to change, and a normal texture needs the primitive's tangents.
+        if (flag == DRAW_NORMAL_TEXTURE && !(m.lit && has_tangents))
+            || (flag == DRAW_OCCLUSION_TEXTURE && !m.lit)
         {
             continue;
         }
@@ -364,7 +379,8 @@ pub(super) fn ground_plan(
         flags: 0,
         light_offset,
         light_count,
-        pad: [0; 2],
+        normal_scale: 1.0,
+        occlusion_strength: 1.0,
     };
     GroundPlan {
         corners,

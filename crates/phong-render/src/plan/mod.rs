@@ -266,6 +266,17 @@ pub fn plan_frame(
         })?;
     let mut warnings = Vec::new();
     let plane = shadows::normalized_plane(scene.shadow_plane)?;
+    if settings.shading == Shading::Vertex
+        && scene
+            .materials
+            .iter()
+            .any(|m| m.textures.normal.is_some() || m.textures.occlusion.is_some())
+    {
+        warnings.push(
+            "per-vertex shading ignores normal and occlusion textures (they apply per fragment)"
+                .to_owned(),
+        );
+    }
 
     // Enabled lights, validated.
     let mut enabled: Vec<(usize, Light)> = Vec::new();

@@ -247,6 +247,7 @@ impl Renderer {
                     uv0: [0.0; 2],
                     uv1: [0.0; 2],
                     color: [1.0; 4],
+                    tangent: [1.0, 0.0, 0.0, 1.0],
                 })
                 .collect();
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {

@@ -10,6 +10,8 @@ const DRAW_MR_TEXTURE: u32 = 16u;
 const DRAW_VERTEX_COLORS: u32 = 32u;
 const DRAW_ON_SHADOW_PLANE: u32 = 64u;
 const DRAW_BOUNDED_SPECULAR: u32 = 128u;
+const DRAW_NORMAL_TEXTURE: u32 = 256u;
+const DRAW_OCCLUSION_TEXTURE: u32 = 512u;
 
 struct Draw {
     world_from_local: mat4x4f,
@@ -20,17 +22,18 @@ struct Draw {
     front: Material,
     back: Material,
     base_color_factor: vec4f,
-    // Texture slot k (0 base colour, 1 emissive, 2 metallic-roughness): rows 2k and 2k+1
-    // of its 2x3 UV transform in xyz; w of row 2k is the UV set (0 or 1).
-    uv_transform: array<vec4f, 6>,
+    // Texture slot k (0 base colour, 1 emissive, 2 metallic-roughness, 3 normal,
+    // 4 occlusion): rows 2k and 2k+1 of its 2x3 UV transform in xyz; w of row 2k is the
+    // UV set (0 or 1).
+    uv_transform: array<vec4f, 10>,
     metallic: f32,
     roughness: f32,
     alpha_cutoff: f32,
     flags: u32,
     light_offset: u32,
     light_count: u32,
-    _pad0: u32,
-    _pad1: u32,
+    normal_scale: f32,
+    occlusion_strength: f32,
 }
 
 // The lights and the draws' light lists come from uniform buffers when they fit
@@ -69,6 +72,10 @@ fn draw_light(k: u32) -> Light {
 @group(2) @binding(3) var emissive_sampler: sampler;
 @group(2) @binding(4) var metallic_roughness_texture: texture_2d<f32>;
 @group(2) @binding(5) var metallic_roughness_sampler: sampler;
+@group(2) @binding(6) var normal_texture: texture_2d<f32>;
+@group(2) @binding(7) var normal_sampler: sampler;
+@group(2) @binding(8) var occlusion_texture: texture_2d<f32>;
+@group(2) @binding(9) var occlusion_sampler: sampler;
 
 struct VertexIn {
     @location(0) position: vec3f,
@@ -76,6 +83,7 @@ struct VertexIn {
     @location(2) uv0: vec2f,
     @location(3) uv1: vec2f,
     @location(4) color: vec4f,
+    @location(5) tangent: vec4f,
 }
 
 struct VertexOut {
@@ -90,6 +98,8 @@ struct VertexOut {
     @location(6) front_secondary: vec3f,
     @location(7) back_primary: vec4f,
     @location(8) back_secondary: vec3f,
+    // World-space tangent, and in w the bitangent's sign (the model's mirroring included).
+    @location(9) tangent: vec4f,
 }
 
 fn safe_normalize(v: vec3f) -> vec3f {
@@ -178,6 +188,9 @@ fn vs_main(in: VertexIn) -> VertexOut {
     out.uv0 = in.uv0;
     out.uv1 = in.uv1;
     out.color = in.color;
+    let model = mat3x3f(draw.world_from_local[0].xyz, draw.world_from_local[1].xyz, draw.world_from_local[2].xyz);
+    let mirrored = select(1.0, -1.0, determinant(model) < 0.0);
+    out.tangent = vec4f(safe_normalize(model * in.tangent.xyz), in.tangent.w * mirrored);
     if !PER_FRAGMENT && !IS_GROUND {
         let front_material = colored(draw.front, in.color);
         let front = shade_side(front_material, out.world_position, out.normal, vec2u(0u), false);
@@ -215,6 +228,20 @@ fn material_from_metallic_roughness(base: vec4f, metallic_in: f32, roughness_in:
     m.specular = vec4f(specular, 1.0);
     m.shininess = shininess;
     return m;
+}
+
+// glTF's normal texture: the texel (scaled in x and y by `normalTexture.scale`) in the
+// tangent frame of the interpolated normal `n`, the tangent made orthogonal to it, the
+// bitangent `cross(n, t) * w`. Falls back to `n` where the frame is degenerate.
+fn perturbed_normal(n: vec3f, tangent: vec4f, texel: vec3f) -> vec3f {
+    let t = safe_normalize(tangent.xyz - n * dot(n, tangent.xyz));
+    if dot(t, t) == 0.0 || dot(n, n) == 0.0 {
+        return n;
+    }
+    let b = cross(n, t) * select(1.0, -1.0, tangent.w < 0.0);
+    let m = (texel * 2.0 - 1.0) * vec3f(draw.normal_scale, draw.normal_scale, 1.0);
+    let perturbed = safe_normalize(t * m.x + b * m.y + n * m.z);
+    return select(n, perturbed, dot(perturbed, perturbed) > 0.0);
 }
 
 fn srgb_encode(linear: vec3f) -> vec3f {
@@ -265,7 +292,21 @@ fn fs_main(in: VertexOut, @builtin(front_facing) is_front: bool) -> @location(0)
         } else {
             material = colored(material, in.color);
         }
-        let n = select(1.0, -1.0, back) * safe_normalize(in.normal);
+        var n = safe_normalize(in.normal);
+        if HAS_TEXTURES && PER_FRAGMENT {
+            if (draw.flags & DRAW_NORMAL_TEXTURE) != 0u {
+                let texel = textureSampleLevel(normal_texture, normal_sampler, uv_for(3u, in.uv0, in.uv1), 0.0);
+                n = perturbed_normal(n, in.tangent, texel.rgb);
+            }
+            if (draw.flags & DRAW_OCCLUSION_TEXTURE) != 0u {
+                // Occlusion scales the ambient terms (global and per light), which all
+                // go through the material's ambient colour.
+                let texel = textureSampleLevel(occlusion_texture, occlusion_sampler, uv_for(4u, in.uv0, in.uv1), 0.0);
+                let occlusion = 1.0 + draw.occlusion_strength * (texel.r - 1.0);
+                material.ambient = vec4f(material.ambient.rgb * occlusion, material.ambient.a);
+            }
+        }
+        n = select(1.0, -1.0, back) * n;
         let side = shade_side(material, in.world_position, n, vec2u(in.clip.xy), on_plane);
         primary = vec4f(clamp(side.primary, vec3f(0.0), vec3f(1.0)), material.diffuse.a);
         secondary = clamp(side.secondary, vec3f(0.0), vec3f(1.0));
