@@ -24,8 +24,9 @@
 //! The import reads like the specification, one module a step: `parse` (JSON to a
 //! validated document), `source` (buffers and images), `nodes` (the hierarchy:
 //! instances, cameras and where lights are), `material`, `mesh` (through `accessor`),
-//! `bounds`, `tangents` (MikkTSpace, for normal textures) and [`light`]. Only the image decode runs on several threads (a texture
-//! takes milliseconds); everything else is sequential.
+//! `bounds`, [`light`], `tangents` (MikkTSpace, for normal textures), and last the
+//! exposure. Only the image decode runs on several threads (a texture takes
+//! milliseconds); everything else is sequential.
 
 mod accessor;
 mod bounds;
