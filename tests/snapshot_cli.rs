@@ -180,3 +180,33 @@ fn refuses_existing_outputs_and_bad_arguments() {
     let result = snapshot(&dir.join("out.jpg"), &[]);
     assert!(String::from_utf8_lossy(&result.stderr).contains(".png"));
 }
+
+/// A successful snapshot says the exposure it used and prints no `error:` line (Mesa's
+/// device-select layer printed two without XDG_RUNTIME_DIR); an existing output is
+/// refused before the scene is loaded, so none of the scene's warnings are printed.
+#[test]
+fn a_snapshot_prints_its_exposure_no_false_error_and_refuses_early() {
+    if !gpu() {
+        return;
+    }
+    let dir = temp_dir("snapshot-messages");
+    let out = dir.join("once.png");
+    let run = snapshot(&out, &[]);
+    assert_success(&run);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr),
+    );
+    assert!(
+        stdout.starts_with("exposure 1.000 GL units per cd or lux"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("warning: light 2: range 12"), "{stderr}");
+    assert!(!stderr.lines().any(|l| l.starts_with("error:")), "{stderr}");
+    let again = snapshot(&out, &[]);
+    assert_eq!(again.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(stderr.contains("exists: pass --force"), "{stderr}");
+    assert!(!stderr.contains("warning:"), "{stderr}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -504,6 +504,18 @@ mod tests {
             )
             .1;
             assert_eq!(m.mapping_error, Some(mapped), "material {i}");
+            // The mean's GL material is displayable, as every default mapping is.
+            for colour in [
+                m.phong.front.ambient,
+                m.phong.front.diffuse,
+                m.phong.front.specular,
+            ] {
+                let c = colour.truncate();
+                assert!(
+                    c.min_element() >= 0.0 && c.max_element() <= 1.0,
+                    "material {i}: {c}"
+                );
+            }
             checked += 1;
         }
         assert!(checked >= 3, "only {checked} textured materials");
