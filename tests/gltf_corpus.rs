@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 
 use phong_gltf::{ImportOptions, import_file};
 use phong_scene::PunctualKind;
+use phong_scene::SceneLimits;
 use phong_test_support::shared_dir;
 
 /// (file under real/, drawn triangles, lights (directional, point, spot), materials, cameras).
@@ -188,18 +189,10 @@ fn every_real_model_imports_with_its_manifest_counts() {
         );
         assert_eq!(scene.materials.len(), materials, "{file}: materials");
         assert_eq!(scene.cameras.len(), cameras, "{file}: cameras");
-        for light in scene.lights.iter().filter(|l| l.enabled) {
-            light
-                .gl
-                .validate()
-                .unwrap_or_else(|e| panic!("{file}: light {:?}: {e}", light.name));
-        }
-        for material in &scene.materials {
-            material
-                .phong
-                .validate()
-                .unwrap_or_else(|e| panic!("{file}: material {:?}: {e}", material.name));
-        }
+        // What the importer builds keeps every rule a scene JSON is checked against.
+        scene
+            .validate(&SceneLimits::DEFAULT)
+            .unwrap_or_else(|e| panic!("{file}: the imported scene breaks a rule: {e}"));
         checked += 1;
     }
     // Mesh_PrimitiveMode: 16 files, points and lines draw 0 triangles, the others 2.
@@ -344,8 +337,11 @@ fn invalid_corpus_loads_or_fails_cleanly_never_panics() {
             })
             .unwrap_or_default();
         match &result {
-            Ok(_) => {
+            Ok(import) => {
                 loaded += 1;
+                if let Err(e) = import.scene.validate(&SceneLimits::DEFAULT) {
+                    problems.push(format!("{name}: loaded a scene that breaks a rule: {e}"));
+                }
                 if let Some(code) = codes.iter().find(|c| fatal(c)) {
                     problems.push(format!("{name}: loaded, but the validator reports {code}"));
                 }

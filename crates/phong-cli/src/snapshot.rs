@@ -108,10 +108,10 @@ fn parse_orbit(text: &str) -> Result<Orbit, String> {
 
 fn parse_plane(text: &str) -> Result<glam::DVec4, String> {
     let p = glam::DVec4::from_array(numbers::<4>(text, "--shadow-plane")?);
-    if p.truncate() == glam::DVec3::ZERO {
-        return Err("--shadow-plane: the normal (A, B, C) is zero".to_owned());
-    }
-    Ok(p)
+    // Normalised here, so that a plane of 1e300 is the plane it means.
+    phong_core::Plane::new(p)
+        .map(|plane| plane.abcd())
+        .map_err(|e| format!("--shadow-plane: {e}"))
 }
 
 fn png_bytes(image: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {

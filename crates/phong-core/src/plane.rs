@@ -23,18 +23,28 @@ pub struct Plane {
 }
 
 impl Plane {
-    /// The plane `(A, B, C, D)` scaled to a unit normal (its side is kept).
+    /// The plane `(A, B, C, D)` scaled to a unit normal (its side is kept). The
+    /// components are first divided by the largest of `|A|, |B|, |C|`, so that a plane
+    /// of 1e300 (whose length would overflow) or of 1e-300 is the same plane as `(A, B,
+    /// C, D) / 1e300`; a `D` that this takes past f64's range is refused as a zero
+    /// normal (the plane is at infinity).
     pub fn new(abcd: DVec4) -> Result<Self, PlaneError> {
         if !abcd.is_finite() {
             return Err(PlaneError::NotFinite(abcd));
         }
-        let length = abcd.truncate().length();
-        if !length.is_normal() {
+        let largest = abcd.truncate().abs().max_element();
+        if largest == 0.0 {
+            return Err(PlaneError::ZeroNormal(abcd));
+        }
+        let scaled = abcd / largest;
+        let length = scaled.truncate().length();
+        let offset = scaled.w / length;
+        if !offset.is_finite() {
             return Err(PlaneError::ZeroNormal(abcd));
         }
         Ok(Self {
-            normal: abcd.truncate() / length,
-            offset: abcd.w / length,
+            normal: scaled.truncate() / length,
+            offset,
         })
     }
 
@@ -75,7 +85,14 @@ mod tests {
         // The same as dividing the four components by the normal's length.
         let tilted = DVec4::new(1.0, 2.0, 3.0, 4.0);
         let length = tilted.truncate().length();
-        assert_eq!(Plane::new(tilted).expect("a plane").abcd(), tilted / length);
+        let normalised = Plane::new(tilted).expect("a plane").abcd();
+        assert!((normalised - tilted / length).abs().max_element() <= 4.0 * f64::EPSILON);
+        // Huge and tiny planes are the same plane, though their length over- or
+        // underflows.
+        for scale in [1e300, 1e-300] {
+            let scaled = Plane::new(tilted * scale).expect("a plane").abcd();
+            assert!((scaled - normalised).abs().max_element() <= 4.0 * f64::EPSILON);
+        }
         for bad in [
             DVec4::new(0.0, 0.0, 0.0, 1.0),
             DVec4::new(1e-320, 0.0, 0.0, 1.0),

@@ -23,8 +23,8 @@ use phong_core::{
     evaluate_vertex, shadow_matrix,
 };
 use phong_format::{
-    F32, LightInput, LightModelInput, MaterialInput, Object, apply_light_model, light, material,
-    parse_document, vec3,
+    F32, LightInput, LightModelInput, MaterialInput, Object, apply_light_model, bounded, light,
+    material, parse_document, vec3,
 };
 pub use phong_format::{FormatError, MAX_INPUT_BYTES};
 use serde::{Deserialize, Serialize};
@@ -44,6 +44,16 @@ pub enum EvalError {
         /// The reason.
         #[source]
         source: ShadowError,
+    },
+    /// A result that f64 cannot hold (finite inputs near f64's range, such as a plane
+    /// and a light of 1e200, whose products overflow); JSON has no infinity or NaN.
+    #[error(
+        "{path}: the result overflows f64 (inputs near 1e154 or beyond multiply past 1.8e308); \
+         scale the input down (a plane and a light are homogeneous: any scale is the same)"
+    )]
+    Overflow {
+        /// The output field (`shadow.matrix`, `shadow.points[3]`, `front[2]`).
+        path: String,
     },
 }
 
@@ -75,7 +85,7 @@ fn plus_z() -> [F32; 3] {
 struct ShadowInput {
     plane: Option<[f64; 4]>,
     light: Option<[f64; 4]>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "bounded")]
     points: Vec<[f64; 3]>,
 }
 
@@ -84,10 +94,10 @@ struct ShadowInput {
 struct EvalInputJson {
     light_model: Option<Object<LightModelInput>>,
     material: Option<Object<MaterialInput>>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "bounded")]
     lights: Vec<Object<LightInput>>,
     normalize: Option<bool>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "bounded")]
     vertices: Vec<Object<VertexInput>>,
     shadow: Option<Object<ShadowInput>>,
 }
@@ -253,6 +263,11 @@ pub fn evaluate(input: &EvalInput, unclamped: bool) -> Result<EvalOutput, EvalEr
 
 fn evaluate_shadow(request: &ShadowRequest) -> Result<ShadowOutput, EvalError> {
     let m = shadow_matrix(request.plane, request.light);
+    if !m.is_finite() {
+        return Err(EvalError::Overflow {
+            path: "shadow.matrix".to_owned(),
+        });
+    }
     let matrix = [0, 1, 2, 3].map(|r| m.row(r).to_array());
     let projector = match PlanarShadow::new(request.plane, request.light) {
         Ok(p) => Some(p),
@@ -274,13 +289,16 @@ fn evaluate_shadow(request: &ShadowRequest) -> Result<ShadowOutput, EvalError> {
     let points = request
         .points
         .iter()
-        .map(|&x| {
-            projector
-                .as_ref()
-                .and_then(|p| p.project(x))
-                .map(|s| s.to_array())
-        })
-        .collect();
+        .enumerate()
+        .map(
+            |(j, &x)| match projector.as_ref().and_then(|p| p.project(x)) {
+                Some(s) if !s.is_finite() => Err(EvalError::Overflow {
+                    path: format!("shadow.points[{j}]"),
+                }),
+                shadow => Ok(shadow.map(|s| s.to_array())),
+            },
+        )
+        .collect::<Result<_, _>>()?;
     Ok(ShadowOutput { matrix, points })
 }
 
@@ -320,4 +338,41 @@ impl EvalOutput {
 pub fn run(text: &str, unclamped: bool) -> Result<String, EvalError> {
     let input = parse(text)?;
     Ok(evaluate(&input, unclamped)?.to_json())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane and a light of 1e200 are legal input, but their shadow matrix overflows:
+    /// refused by name, never printed as `null`.
+    #[test]
+    fn an_overflowing_shadow_matrix_is_refused() {
+        let text = r#"{"shadow": {"plane": [0, 0, 1e200, 0], "light": [0, 0, 1e200, 1]}}"#;
+        let error = run(text, false).expect_err("overflows").to_string();
+        assert!(
+            error.starts_with("shadow.matrix: the result overflows"),
+            "{error}"
+        );
+        // The same plane and light scaled down are fine and cast the same shadows.
+        let small = r#"{"shadow": {"plane": [0, 0, 1, 0], "light": [0, 0, 1, 1e-200],
+                        "points": [[1, 1, 1e199]]}}"#;
+        let output = run(small, false).expect("evaluates");
+        assert!(!output.contains("null"), "{output}");
+    }
+
+    /// An array past the limit is refused while it is read, naming the field.
+    #[test]
+    fn arrays_past_the_limit_are_refused() {
+        let vertices = vec!["{}"; phong_format::MAX_ARRAY_ELEMENTS + 1].join(",");
+        let error = run(&format!(r#"{{"vertices": [{vertices}]}}"#), false)
+            .expect_err("too many")
+            .to_string();
+        assert!(
+            error.starts_with("vertices") && error.contains("the limit of one array"),
+            "{error}"
+        );
+        let at_limit = vec!["{}"; 1000].join(",");
+        run(&format!(r#"{{"vertices": [{at_limit}]}}"#), false).expect("1000 vertices");
+    }
 }

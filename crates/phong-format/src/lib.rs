@@ -57,6 +57,41 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Object<T> {
     }
 }
 
+/// Most elements of one array of a document (`vertices`, `lights`, `shadow.points`):
+/// an element as short as `{}` would otherwise cost tens of bytes of memory and
+/// microseconds of work per byte of input.
+pub const MAX_ARRAY_ELEMENTS: usize = 1 << 20;
+
+/// Deserialises an array of at most [`MAX_ARRAY_ELEMENTS`] elements, refusing the rest
+/// as soon as the limit is passed (nothing more is read or kept). For
+/// `#[serde(deserialize_with = "bounded")]`.
+pub fn bounded<'de, D, T>(d: D) -> Result<Vec<T>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct BoundedVisitor<T>(std::marker::PhantomData<T>);
+    impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for BoundedVisitor<T> {
+        type Value = Vec<T>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "an array of at most {MAX_ARRAY_ELEMENTS} elements")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<T>, A::Error> {
+            let mut elements = Vec::new();
+            while let Some(element) = seq.next_element()? {
+                if elements.len() == MAX_ARRAY_ELEMENTS {
+                    return Err(serde::de::Error::custom(format!(
+                        "more than {MAX_ARRAY_ELEMENTS} elements, the limit of one array"
+                    )));
+                }
+                elements.push(element);
+            }
+            Ok(elements)
+        }
+    }
+    d.deserialize_seq(BoundedVisitor(std::marker::PhantomData))
+}
+
 /// A number that must fit in single precision (OpenGL stores lighting state as float).
 #[derive(Clone, Copy, Debug)]
 pub struct F32(pub f32);
@@ -302,7 +337,7 @@ pub fn parse_document<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, For
 #[serde(deny_unknown_fields)]
 struct LightEditsJson {
     light_model: Option<Object<LightModelInput>>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "bounded")]
     lights: Vec<Object<LightInput>>,
 }
 

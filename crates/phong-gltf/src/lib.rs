@@ -46,7 +46,7 @@ use std::path::Path;
 use glam::DVec4;
 use phong_scene::exposure::{Exposure, ExposureUsed};
 use phong_scene::mapping::MaterialFit;
-use phong_scene::{Bounds, Mesh, Scene};
+use phong_scene::{Bounds, Mesh, Scene, SceneLimits};
 
 pub use error::ImportError;
 pub use light::LightFit;
@@ -67,8 +67,9 @@ pub struct Limits {
     pub max_node_depth: usize,
     /// Most triangles in one primitive after conversion.
     pub max_primitive_triangles: usize,
-    /// Most lights.
-    pub max_lights: usize,
+    /// Most lights, instances and drawn triangles: what every scene must keep to
+    /// (counted before the node hierarchy is expanded).
+    pub scene: SceneLimits,
 }
 
 impl Default for Limits {
@@ -80,7 +81,7 @@ impl Default for Limits {
             max_total_image_texels: 1 << 27,
             max_node_depth: 512,
             max_primitive_triangles: 1 << 26,
-            max_lights: 4096,
+            scene: SceneLimits::DEFAULT,
         }
     }
 }
@@ -151,7 +152,8 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
-/// or else glTF / GLB through [`import_file`]. A scene JSON's report has no warnings; it
+/// or else glTF / GLB through [`import_file`]. A scene JSON is checked with
+/// [`Scene::validate`] against `options.limits.scene`; its report has no warnings; it
 /// keeps the exposure it was saved at unless `options` give one.
 pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, ImportError> {
     let is_json = path
@@ -166,10 +168,14 @@ pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, Import
         path: path.to_path_buf(),
         reason: format!("not UTF-8 text: {e}"),
     })?;
-    let mut scene = Scene::from_json(&text).map_err(|e| ImportError::SceneJson {
+    let invalid = |reason: String| ImportError::SceneJson {
         path: path.to_path_buf(),
-        reason: e.to_string(),
-    })?;
+        reason,
+    };
+    let mut scene = Scene::from_json(&text).map_err(|e| invalid(e.to_string()))?;
+    scene
+        .validate(&options.limits.scene)
+        .map_err(|e| invalid(e.to_string()))?;
     let exposure = phong_scene::exposure::expose(&mut scene, options.exposure, true);
     Ok(Import {
         scene,
@@ -238,11 +244,11 @@ fn import_document(
         .map(|c| nodes::convert_camera(document, &c, &mut placement_warnings))
         .collect();
     let sources = light::sources(document);
-    if sources.len() > options.limits.max_lights {
+    if sources.len() > options.limits.scene.max_lights {
         return Err(ImportError::Limit {
             what: "the light count".to_owned(),
             value: sources.len() as u64,
-            limit: options.limits.max_lights as u64,
+            limit: options.limits.scene.max_lights as u64,
         });
     }
     let light_placement = nodes::place(
@@ -315,16 +321,18 @@ fn import_document(
 }
 
 /// The exposure phong saved in the root's extras (`extras.phong.exposure`), when it is
-/// one (finite, > 0); one that is there but is not gets a warning and is ignored.
+/// one ([`phong_scene::exposure::is_exposure`]); one that is there but is not gets a
+/// warning and is ignored.
 fn saved_exposure(document: &gltf::Document, warnings: &mut Vec<String>) -> Option<f32> {
     let saved = phong_extra::<serde_json::Value>(&document.as_json().extras, "exposure")?;
     let exposure = saved
         .as_f64()
         .map(|e| e as f32)
-        .filter(|e| e.is_finite() && *e > 0.0);
+        .filter(|e| phong_scene::exposure::is_exposure(*e));
     if exposure.is_none() {
+        let (low, high) = phong_scene::exposure::EXPOSURE_RANGE;
         warnings.push(format!(
-            "extras.phong.exposure: {saved} is not an exposure (a finite number > 0); it is ignored"
+            "extras.phong.exposure: {saved} is not an exposure (a number from {low:e} to {high:e}); it is ignored"
         ));
     }
     exposure

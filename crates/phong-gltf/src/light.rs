@@ -203,6 +203,68 @@ fn punctual_source(light: &gltf::khr_lights_punctual::Light<'_>) -> PunctualSour
     }
 }
 
+/// The largest KHR intensity kept, in cd or lux: a thousand times the brightest real
+/// light (the sun, about 1e5 lux) times ten thousand; a file's 1e308 reads as infinity.
+pub const MAX_INTENSITY: f32 = 1.0e12;
+
+/// `source` brought within KHR_lights_punctual's ranges, one warning per value changed:
+/// colour components in [0, 1], intensity in [0, [`MAX_INTENSITY`]], a range > 0 (else
+/// none: the specification requires it positive), and spot cones with
+/// `0 <= inner <= outer <= pi/2`. NaN becomes the range's low end.
+fn within_spec(index: usize, source: PunctualSource, warnings: &mut Vec<String>) -> PunctualSource {
+    let mut warn = |what: &str, given: String, used: String| {
+        warnings.push(format!(
+            "light {index}: {what} {given} is outside the specification's range; {used} is used"
+        ));
+    };
+    let clamp = |v: f32, low: f32, high: f32| if v.is_nan() { low } else { v.clamp(low, high) };
+    let color = source.color.map(|c| clamp(c, 0.0, 1.0));
+    if color != source.color {
+        warn("color", format!("{:?}", source.color), format!("{color:?}"));
+    }
+    let intensity = clamp(source.intensity, 0.0, MAX_INTENSITY);
+    if intensity != source.intensity {
+        warn(
+            "intensity",
+            source.intensity.to_string(),
+            intensity.to_string(),
+        );
+    }
+    let range = source.range.filter(|r| r.is_finite() && *r > 0.0);
+    if let Some(given) = source.range
+        && range.is_none()
+    {
+        warn("range", given.to_string(), "no range".to_owned());
+    }
+    let kind = match source.kind {
+        PunctualKind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            let outer = clamp(outer_cone_angle, 0.0, std::f32::consts::FRAC_PI_2);
+            let inner = clamp(inner_cone_angle, 0.0, outer);
+            if (inner, outer) != (inner_cone_angle, outer_cone_angle) {
+                warn(
+                    "spot cone (inner, outer)",
+                    format!("({inner_cone_angle}, {outer_cone_angle}) rad"),
+                    format!("({inner}, {outer}) rad"),
+                );
+            }
+            PunctualKind::Spot {
+                inner_cone_angle: inner,
+                outer_cone_angle: outer,
+            }
+        }
+        other => other,
+    };
+    PunctualSource {
+        kind,
+        color,
+        intensity,
+        range,
+    }
+}
+
 /// The scene light of file light `index`, placed by `placement` (`None`: no node places
 /// it, so it is listed but disabled), at `exposure`, with its fit errors; warnings name
 /// the light.
@@ -219,6 +281,7 @@ pub(crate) fn scene_light(
         source,
         saved,
     } = light;
+    let source = within_spec(index, source, warnings);
     if placement.is_none() {
         warnings.push(format!(
             "light {index}: no node places it; it is listed but disabled"
@@ -234,6 +297,14 @@ pub(crate) fn scene_light(
             Ok(()) => gl = saved,
             Err(e) => warnings.push(format!("light {index}: saved GL values ignored: {e}")),
         }
+    }
+    if let Err(e) = gl.validate() {
+        warnings.push(format!(
+            "light {index}: its GL values are unusable ({e}); it is made black"
+        ));
+        gl.ambient = Vec4::W;
+        gl.diffuse = Vec4::W;
+        gl.specular = Vec4::W;
     }
     if let Some(range) = source.range {
         warnings.push(format!(

@@ -128,6 +128,47 @@ pub(crate) fn mean_green_blue(rgba8: &[u8]) -> (f32, f32) {
     ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
 }
 
+/// The largest `KHR_materials_emissive_strength` kept: glTF bounds it only below, and a
+/// larger one (a file's 1e308 reads as infinity in f32) would overflow the emission.
+const MAX_EMISSIVE_STRENGTH: f32 = 1.0e6;
+
+/// Brings a material's factors into glTF's ranges, with one warning per factor it
+/// changes, so that the mapping never sees NaN or infinity.
+struct Factors<'a> {
+    material: usize,
+    warnings: &'a mut Vec<String>,
+}
+
+impl Factors<'_> {
+    /// `value` within `[0, max]`; NaN becomes 0.
+    fn clamp(&mut self, name: &str, value: f32, max: f32) -> f32 {
+        let kept = if value.is_nan() {
+            0.0
+        } else {
+            value.clamp(0.0, max)
+        };
+        if kept != value {
+            self.warnings.push(format!(
+                "material {}: {name} {value} is outside [0, {max}]; {kept} is used",
+                self.material
+            ));
+        }
+        kept
+    }
+
+    /// Every component within `[0, 1]`, one warning for the factor.
+    fn unit_all<const N: usize>(&mut self, name: &str, values: [f32; N]) -> [f32; N] {
+        let kept = values.map(|v| if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) });
+        if kept != values {
+            self.warnings.push(format!(
+                "material {}: {name} {values:?} is outside [0, 1]; {kept:?} is used",
+                self.material
+            ));
+        }
+        kept
+    }
+}
+
 /// Converts one material, its GL terms fitted as `fit` says.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
@@ -136,10 +177,19 @@ pub(crate) fn convert(
     warnings: &mut Vec<String>,
 ) -> SceneMaterial {
     let index = material.index().unwrap_or(0);
-    let strength = material.emissive_strength().unwrap_or(1.0);
-    let emissive = Vec3::from(material.emissive_factor()) * strength;
+    let mut factors = Factors {
+        material: index,
+        warnings,
+    };
+    let strength = factors.clamp(
+        "emissiveStrength",
+        material.emissive_strength().unwrap_or(1.0),
+        MAX_EMISSIVE_STRENGTH,
+    );
+    let emissive =
+        Vec3::from(factors.unit_all("emissiveFactor", material.emissive_factor())) * strength;
     let pbr = material.pbr_metallic_roughness();
-    let base_color = Vec4::from(pbr.base_color_factor());
+    let base_color = Vec4::from(factors.unit_all("baseColorFactor", pbr.base_color_factor()));
     let mut textures = MaterialTextures {
         emissive: info_ref(material.emissive_texture(), ColorSpace::Srgb, images),
         normal: material
@@ -174,23 +224,21 @@ pub(crate) fn convert(
     } else if let Some(sg) = material.pbr_specular_glossiness() {
         textures.base_color = info_ref(sg.diffuse_texture(), ColorSpace::Srgb, images);
         if sg.specular_glossiness_texture().is_some() {
-            warnings.push(format!(
+            factors.warnings.push(format!(
                 "material {index}: specular-glossiness texture not used (factors only)"
             ));
         }
-        let diffuse = Vec4::from(sg.diffuse_factor());
-        let (terms, errors) = map_specular_glossiness(
-            diffuse.truncate(),
-            Vec3::from(sg.specular_factor()),
-            sg.glossiness_factor(),
-            fit,
-        );
+        let diffuse = Vec4::from(factors.unit_all("diffuseFactor", sg.diffuse_factor()));
+        let specular = factors.unit_all("specularFactor", sg.specular_factor());
+        let glossiness = factors.clamp("glossinessFactor", sg.glossiness_factor(), 1.0);
+        let (terms, errors) =
+            map_specular_glossiness(diffuse.truncate(), Vec3::from(specular), glossiness, fit);
         mapping_error = Some(errors);
         (
             MaterialSource::SpecularGlossiness {
                 diffuse: diffuse.to_array(),
-                specular: sg.specular_factor(),
-                glossiness: sg.glossiness_factor(),
+                specular,
+                glossiness,
                 emissive: emissive.to_array(),
             },
             gl_material(&terms, emissive, diffuse.w),
@@ -203,14 +251,16 @@ pub(crate) fn convert(
             info_ref(pbr.metallic_roughness_texture(), ColorSpace::Linear, images);
         // One GL material per glTF material: with a metallic-roughness texture, its mean
         // texel stands for the surface (the renderer applies the texture per texel).
-        let (mut metallic, mut roughness) = (pbr.metallic_factor(), pbr.roughness_factor());
+        let metallic_factor = factors.clamp("metallicFactor", pbr.metallic_factor(), 1.0);
+        let roughness_factor = factors.clamp("roughnessFactor", pbr.roughness_factor(), 1.0);
+        let (mut metallic, mut roughness) = (metallic_factor, roughness_factor);
         if let Some(&(g, b)) = textures
             .metallic_roughness
             .and_then(|t| images.mean_green_blue.get(t.image)?.as_ref())
         {
             metallic *= b;
             roughness *= g;
-            warnings.push(format!(
+            factors.warnings.push(format!(
                 "material {index}: GL values use the mean of its metallic-roughness texture (metallic {metallic:.3}, roughness {roughness:.3})"
             ));
         }
@@ -220,8 +270,8 @@ pub(crate) fn convert(
         (
             MaterialSource::MetallicRoughness {
                 base_color: base_color.to_array(),
-                metallic: pbr.metallic_factor(),
-                roughness: pbr.roughness_factor(),
+                metallic: metallic_factor,
+                roughness: roughness_factor,
                 emissive: emissive.to_array(),
             },
             gl_material(&terms, emissive, base_color.w),
@@ -234,13 +284,19 @@ pub(crate) fn convert(
     if let Some(saved) = crate::phong_extra::<phong_core::Material>(material.extras(), "gl") {
         match saved.validate() {
             Ok(()) => phong = saved,
-            Err(e) => warnings.push(format!("material {index}: saved GL values ignored: {e}")),
+            Err(e) => factors
+                .warnings
+                .push(format!("material {index}: saved GL values ignored: {e}")),
         }
     }
     let alpha = match material.alpha_mode() {
         gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
         gltf::material::AlphaMode::Mask => AlphaMode::Mask {
-            cutoff: material.alpha_cutoff().unwrap_or(0.5),
+            cutoff: factors.clamp(
+                "alphaCutoff",
+                material.alpha_cutoff().unwrap_or(0.5),
+                f32::MAX,
+            ),
         },
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };

@@ -49,6 +49,7 @@ pub(crate) fn place(
                 .collect()
         }
     };
+    check_expansion(document, &roots, limits)?;
     let mut walk = Walk {
         visiting: HashSet::new(),
         scene,
@@ -60,6 +61,141 @@ pub(crate) fn place(
         visit(&mut walk, &root, Mat4::IDENTITY, 0)?;
     }
     Ok(light_placement)
+}
+
+/// What expanding a node's subtree makes: a node reached by several paths (a file may
+/// share nodes between parents) is counted once per path. Saturating, so a small file
+/// whose sharing doubles at each of 60 levels counts 2^60 and not a wrapped number.
+#[derive(Clone, Copy, Default)]
+struct Expansion {
+    /// Nodes visited.
+    visits: u64,
+    /// Mesh instances.
+    instances: u64,
+    /// Triangles those instances draw.
+    triangles: u64,
+}
+
+impl Expansion {
+    fn add(self, other: Self) -> Self {
+        Self {
+            visits: self.visits.saturating_add(other.visits),
+            instances: self.instances.saturating_add(other.instances),
+            triangles: self.triangles.saturating_add(other.triangles),
+        }
+    }
+}
+
+/// Refuses a hierarchy whose expansion would pass `limits.scene` before anything is
+/// expanded: the instances, the triangles they draw, and the node visits (at most the
+/// node count plus the instance limit, so that shared nodes without meshes cannot make
+/// the walk itself take forever). Each node's subtree is counted once (memoised), so
+/// this costs one pass over the nodes and their children.
+fn check_expansion(
+    document: &gltf::Document,
+    roots: &[gltf::Node<'_>],
+    limits: &Limits,
+) -> Result<(), ImportError> {
+    let mesh_triangles: Vec<u64> = document.meshes().map(|m| estimated_triangles(&m)).collect();
+    let mut memo: Vec<Option<Expansion>> = vec![None; document.nodes().len()];
+    let mut on_path = vec![false; memo.len()];
+    let mut total = Expansion::default();
+    for root in roots {
+        total = total.add(expansion(
+            root,
+            &mesh_triangles,
+            &mut memo,
+            &mut on_path,
+            0,
+            limits,
+        ));
+    }
+    let scene = &limits.scene;
+    let visit_limit = (document.nodes().len() as u64).saturating_add(scene.max_instances as u64);
+    let over = |what: &str, value: u64, limit: u64| ImportError::Limit {
+        what: format!("the {what} of the node hierarchy (shared nodes count once per path)"),
+        value,
+        limit,
+    };
+    if total.instances > scene.max_instances as u64 {
+        return Err(over(
+            "mesh instances",
+            total.instances,
+            scene.max_instances as u64,
+        ));
+    }
+    if total.triangles > scene.max_drawn_triangles {
+        return Err(over(
+            "drawn triangles",
+            total.triangles,
+            scene.max_drawn_triangles,
+        ));
+    }
+    if total.visits > visit_limit {
+        return Err(over("node visits", total.visits, visit_limit));
+    }
+    Ok(())
+}
+
+/// [`Expansion`] of `node`'s subtree, memoised per node; a cycle or a hierarchy deeper
+/// than the limit stops the count there (the walk then reports it by name).
+fn expansion(
+    node: &gltf::Node<'_>,
+    mesh_triangles: &[u64],
+    memo: &mut [Option<Expansion>],
+    on_path: &mut [bool],
+    depth: usize,
+    limits: &Limits,
+) -> Expansion {
+    let index = node.index();
+    if let Some(known) = memo[index] {
+        return known;
+    }
+    if on_path[index] || depth >= limits.max_node_depth {
+        // Reported with its reason by the walk, which meets it on the same path.
+        return Expansion::default();
+    }
+    on_path[index] = true;
+    let mut own = Expansion {
+        visits: 1,
+        ..Expansion::default()
+    };
+    if let Some(mesh) = node.mesh() {
+        own.instances = 1;
+        own.triangles = mesh_triangles.get(mesh.index()).copied().unwrap_or(0);
+    }
+    for child in node.children() {
+        own = own.add(expansion(
+            &child,
+            mesh_triangles,
+            memo,
+            on_path,
+            depth + 1,
+            limits,
+        ));
+    }
+    on_path[index] = false;
+    memo[index] = Some(own);
+    own
+}
+
+/// The triangles a mesh will have, from its accessors' counts (nothing is decoded):
+/// a list's third, a strip's or fan's count less two; points and lines none.
+fn estimated_triangles(mesh: &gltf::Mesh<'_>) -> u64 {
+    use gltf::mesh::Mode;
+    mesh.primitives()
+        .map(|p| {
+            let count = p
+                .indices()
+                .or_else(|| p.get(&gltf::Semantic::Positions))
+                .map_or(0, |a| a.count() as u64);
+            match p.mode() {
+                Mode::Triangles => count / 3,
+                Mode::TriangleStrip | Mode::TriangleFan => count.saturating_sub(2),
+                _ => 0,
+            }
+        })
+        .fold(0, u64::saturating_add)
 }
 
 /// Places `node` under `parent` (at `depth`), then its children.

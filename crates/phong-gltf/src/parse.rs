@@ -148,8 +148,36 @@ fn repaired_root(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::json::
     serde_json::from_value(value).map_err(|e| parse_error(&e))
 }
 
+/// Refuses a file of another major glTF version, or one whose `asset.minVersion` asks
+/// for more than glTF 2.0 (what phong implements); a later 2.x minor version loads, as
+/// the specification asks of 2.0 readers.
+fn check_version(asset: &gltf::json::Asset) -> Result<(), ImportError> {
+    let major_minor = |text: &str| -> Option<(u32, u32)> {
+        let (major, minor) = text.split_once('.')?;
+        Some((major.parse().ok()?, minor.parse().ok()?))
+    };
+    match major_minor(&asset.version) {
+        Some((2, _)) => {}
+        _ => {
+            return Err(ImportError::Parse(format!(
+                "asset.version is {:?}: phong reads glTF 2.x",
+                asset.version
+            )));
+        }
+    }
+    if let Some(min) = &asset.min_version
+        && major_minor(min).is_none_or(|v| v > (2, 0))
+    {
+        return Err(ImportError::Parse(format!(
+            "asset.minVersion is {min:?}: phong implements glTF 2.0"
+        )));
+    }
+    Ok(())
+}
+
 /// The `gltf` crate's validation of `root`, and the document it makes.
 fn validate_root(root: gltf::json::Root) -> Result<gltf::Document, ImportError> {
+    check_version(&root.asset)?;
     // The crate's validation (what `Document::from_json` runs, called here on the root
     // in place so that the root needs no copy) has panicked on malformed files (an index
     // it did not check first); known cases are rejected above, and any other becomes an
@@ -324,6 +352,24 @@ mod tests {
     fn parse(json: &str) -> (Result<gltf::Document, ImportError>, Vec<String>) {
         let mut warnings = Vec::new();
         (parse_json(json.as_bytes(), &mut warnings), warnings)
+    }
+
+    /// glTF 2.x loads; another major version, or a minVersion past 2.0, is refused.
+    #[test]
+    fn only_gltf_2_is_read() {
+        let with_asset = |asset: &str| BASE.replace(r#"{"version":"2.0"}"#, asset);
+        assert!(parse(&with_asset(r#"{"version":"2.1"}"#)).0.is_ok());
+        for (asset, words) in [
+            (r#"{"version":"3.0"}"#, r#"asset.version is "3.0""#),
+            (r#"{"version":"two"}"#, r#"asset.version is "two""#),
+            (
+                r#"{"version":"2.1","minVersion":"2.1"}"#,
+                r#"asset.minVersion is "2.1""#,
+            ),
+        ] {
+            let error = parse(&with_asset(asset)).0.expect_err(asset).to_string();
+            assert!(error.contains(words), "{asset}: {error}");
+        }
     }
 
     /// What glTF allows and the crate does not is repaired, with a warning where

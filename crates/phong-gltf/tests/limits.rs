@@ -90,7 +90,10 @@ fn too_many_lights_are_refused() {
         lights.join(",")
     );
     let limits = Limits {
-        max_lights: 4,
+        scene: phong_scene::SceneLimits {
+            max_lights: 4,
+            ..phong_scene::SceneLimits::DEFAULT
+        },
         ..Limits::default()
     };
     let err = import(&triangle(3, 36, &extra), limits).expect_err("refused");
@@ -234,4 +237,101 @@ fn a_file_over_the_size_limit_is_refused_before_it_is_read() {
     let err = phong_gltf::import_file(&path, &options).expect_err("refused");
     assert!(err.to_string().contains("100"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `levels` levels of two nodes each, both children of both nodes of the level above
+/// (glTF asks for trees; the `gltf` crate does not check): the last level's nodes draw
+/// mesh 0 if `meshes`, so the hierarchy expands to `2^levels` instances from a file of
+/// a few kilobytes.
+fn doubling_dag(levels: usize, meshes: bool) -> String {
+    let mut nodes = Vec::new();
+    for level in 0..levels {
+        for _ in 0..2 {
+            nodes.push(if level + 1 < levels {
+                format!(r#"{{"children": [{}, {}]}}"#, 2 * level + 2, 2 * level + 3)
+            } else if meshes {
+                r#"{"mesh": 0}"#.to_owned()
+            } else {
+                "{}".to_owned()
+            });
+        }
+    }
+    triangle(3, 36, "").replace(
+        r#""scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],"#,
+        &format!(
+            r#""scenes": [{{"nodes": [0, 1]}}], "nodes": [{}],"#,
+            nodes.join(",")
+        ),
+    )
+}
+
+/// Shared nodes are counted once per path before anything is expanded: 2^60 instances
+/// (or 2^60 node visits without a mesh) are refused at once with the limit named.
+#[test]
+fn a_hierarchy_that_expands_past_the_limits_is_refused_before_expanding() {
+    let start = std::time::Instant::now();
+    let err = import(&doubling_dag(60, true), Limits::default()).expect_err("refused");
+    assert!(
+        err.to_string()
+            .contains("mesh instances of the node hierarchy")
+            && err.to_string().contains("over the limit of 262144"),
+        "{err}"
+    );
+    let err = import(&doubling_dag(60, false), Limits::default()).expect_err("refused");
+    assert!(err.to_string().contains("node visits"), "{err}");
+    assert!(start.elapsed() < std::time::Duration::from_secs(5));
+    // 2^10 instances of the shared mesh load.
+    let import = import(&doubling_dag(10, true), Limits::default()).expect("loads");
+    assert_eq!(import.scene.instances.len(), 1 << 10);
+}
+
+/// Factors far outside glTF's ranges (1e308 reads as infinity in f32) are clamped with
+/// a warning naming each; the GL values and the fit errors stay finite.
+#[test]
+fn factors_out_of_range_are_clamped_with_a_warning() {
+    let extra = r#", "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1e308, 0.5, -1, 1],
+                     "metallicFactor": 1e308, "roughnessFactor": -3},
+                     "emissiveFactor": [1e308, 0, 0],
+                     "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 1e308}}}],
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_emissive_strength"],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"type": "point", "intensity": 1e308, "color": [1e308, 1, 1], "range": 0},
+            {"type": "spot", "spot": {"innerConeAngle": 2, "outerConeAngle": 3}}]}}"#;
+    let json = triangle(3, 36, extra)
+        .replace(
+            r#""attributes": {"POSITION": 0}"#,
+            r#""attributes": {"POSITION": 0}, "material": 0"#,
+        )
+        .replace(
+            r#""nodes": [{"mesh": 0}]"#,
+            r#""nodes": [{"mesh": 0, "children": [1, 2]},
+                {"extensions": {"KHR_lights_punctual": {"light": 0}}, "translation": [0, 0, 2]},
+                {"extensions": {"KHR_lights_punctual": {"light": 1}}, "translation": [0, 0, 3]}]"#,
+        );
+    let import = import(&json, Limits::default()).expect("loads");
+    let warnings = import.report.warnings.join("\n");
+    for words in [
+        "material 0: baseColorFactor",
+        "material 0: metallicFactor",
+        "material 0: roughnessFactor",
+        "material 0: emissiveFactor",
+        "material 0: emissiveStrength",
+        "light 0: intensity",
+        "light 0: color",
+        "light 0: range 0 is outside",
+        "light 1: spot cone (inner, outer)",
+    ] {
+        assert!(
+            warnings.contains(words),
+            "no warning '{words}' in:\n{warnings}"
+        );
+    }
+    assert!(!warnings.contains("NaN"), "{warnings}");
+    import
+        .scene
+        .validate(&phong_scene::SceneLimits::DEFAULT)
+        .expect("a legal scene");
+    let errors = import.scene.materials[0].mapping_error.expect("mapped");
+    assert!(errors.closed_form.rms.is_finite() && errors.displayed.rms.is_finite());
 }

@@ -107,6 +107,12 @@ pub fn auto_exposure(scene: &Scene) -> Option<(f32, KeyLight)> {
     Some((exposure.clamp(EXPOSURE_RANGE.0, EXPOSURE_RANGE.1), key))
 }
 
+/// Whether `value` is an exposure phong accepts: within [`EXPOSURE_RANGE`] (so not NaN).
+#[must_use]
+pub fn is_exposure(value: f32) -> bool {
+    (EXPOSURE_RANGE.0..=EXPOSURE_RANGE.1).contains(&value)
+}
+
 /// Exposure in EV stops (`log2`), as the viewer shows it.
 #[must_use]
 pub fn exposure_ev(exposure: f32) -> f32 {
@@ -132,15 +138,16 @@ pub enum Exposure {
 impl std::str::FromStr for Exposure {
     type Err = String;
 
-    /// `auto`, or a finite number > 0.
+    /// `auto`, or a number within [`EXPOSURE_RANGE`].
     fn from_str(text: &str) -> Result<Self, String> {
         if text.eq_ignore_ascii_case("auto") {
             return Ok(Self::Auto);
         }
         match text.parse::<f32>() {
-            Ok(value) if value.is_finite() && value > 0.0 => Ok(Self::Fixed(value)),
+            Ok(value) if is_exposure(value) => Ok(Self::Fixed(value)),
             _ => Err(format!(
-                "'{text}' is not an exposure: give 'auto' or a finite number > 0 (GL units per cd or lux)"
+                "'{text}' is not an exposure: give 'auto' or a number from {:e} to {:e} (GL units per cd or lux)",
+                EXPOSURE_RANGE.0, EXPOSURE_RANGE.1
             )),
         }
     }
@@ -247,15 +254,25 @@ pub fn expose(scene: &mut Scene, requested: Exposure, saved: bool) -> ExposureUs
 
 /// Rescales the imported lights among `lights` from exposure `from` to `to` (both
 /// finite, > 0; otherwise nothing changes): their GL colours (ambient, diffuse, specular)
-/// are multiplied by `to / from`. Lights added in phong are in GL units and stay as they
-/// are. Returns whether it rescaled.
+/// are multiplied by `to / from`, saturating at `f32::MAX` (an edited colour of 1e30
+/// taken up many stops stays finite). Lights added in phong are in GL units and stay as
+/// they are. Returns whether it rescaled.
 pub fn rescale_lights(lights: &mut [SceneLight], from: f32, to: f32) -> bool {
     let legal = |e: f32| e.is_finite() && e > 0.0;
     if !(legal(from) && legal(to)) || from == to {
         return false;
     }
-    let scale = to / from;
-    let times = |c: Vec4| (c.truncate() * scale).extend(c.w);
+    let scale = f64::from(to) / f64::from(from);
+    let times = |c: Vec4| {
+        let scaled = c.truncate().as_dvec3() * scale;
+        scaled
+            .clamp(
+                glam::DVec3::splat(-f64::from(f32::MAX)),
+                glam::DVec3::splat(f64::from(f32::MAX)),
+            )
+            .as_vec3()
+            .extend(c.w)
+    };
     for light in lights.iter_mut().filter(|l| l.source.is_some()) {
         light.gl.ambient = times(light.gl.ambient);
         light.gl.diffuse = times(light.gl.diffuse);

@@ -11,10 +11,12 @@
 pub mod exposure;
 mod light_edits;
 pub mod mapping;
+mod validate;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};
 use phong_core::{Falloff, Light, LightModel, Materials};
 use serde::{Deserialize, Serialize};
+pub use validate::{SceneError, SceneLimits};
 
 /// A whole scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

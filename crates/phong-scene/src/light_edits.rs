@@ -4,12 +4,12 @@
 use phong_core::LightModel;
 use phong_format::{EditableLight, FormatError, LightEdits};
 
-use crate::{Scene, SceneLight};
+use crate::{Scene, SceneLight, SceneLimits};
 
 impl Scene {
     /// Applies `edits` to this scene's lights and to `light_model`: edited lights keep
-    /// their names and source values, new ones are added as `added light K`. On an
-    /// error nothing is changed.
+    /// their names and source values, new ones are added as `added light K`, up to
+    /// [`SceneLimits::DEFAULT`]'s light limit. On an error nothing is changed.
     pub fn apply_light_edits(
         &mut self,
         edits: LightEdits,
@@ -24,6 +24,16 @@ impl Scene {
             })
             .collect();
         edits.apply(&mut lights, light_model)?;
+        let limit = SceneLimits::DEFAULT.max_lights;
+        if lights.len() > limit {
+            return Err(FormatError::Json {
+                path: "lights".to_owned(),
+                message: format!(
+                    "the edits make {} lights, over the limit of {limit}",
+                    lights.len()
+                ),
+            });
+        }
         for (k, edited) in lights.into_iter().enumerate() {
             match self.lights.get_mut(k) {
                 Some(l) => {
@@ -64,6 +74,28 @@ mod tests {
             scene.lights[before].name.as_deref(),
             Some(format!("added light {before}").as_str())
         );
+    }
+
+    /// `--lights` may not take a scene past the light limit that files keep to.
+    #[test]
+    fn edits_cannot_pass_the_light_limit() {
+        let mut scene = Scene::empty();
+        let limit = SceneLimits::DEFAULT.max_lights;
+        let added = vec![r#"{"position": [0, 2, 0, 1]}"#; limit + 1].join(",");
+        let edits = LightEdits::parse(&format!(r#"{{"lights": [{added}]}}"#)).expect("parse");
+        let mut model = LightModel::GL_DEFAULT;
+        let error = scene
+            .apply_light_edits(edits, &mut model)
+            .expect_err("over the limit")
+            .to_string();
+        assert!(
+            error.contains(&format!(
+                "the edits make {} lights, over the limit of {limit}",
+                limit + 1
+            )),
+            "{error}"
+        );
+        assert!(scene.lights.is_empty());
     }
 
     #[test]
