@@ -234,6 +234,15 @@ pub fn ui(
                 egui::CollapsingHeader::new("Materials")
                     .default_open(false)
                     .show(ui, |ui| crate::panels::materials_panel(ui, state));
+                let warnings = state
+                    .messages
+                    .iter()
+                    .filter(|m| m.starts_with("warning:"))
+                    .count();
+                egui::CollapsingHeader::new(format!("Messages ({warnings} warnings)"))
+                    .id_salt("messages")
+                    .default_open(false)
+                    .show(ui, |ui| crate::panels::messages_panel(ui, state));
             });
         });
     if ui_state.confirm_quit {

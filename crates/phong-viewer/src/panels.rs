@@ -467,3 +467,17 @@ pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
     let drag = dragging(ui);
     state.apply(edits, drag);
 }
+
+/// Every message of the session, oldest first: the import's warnings (in the warning
+/// colour), the exposure chosen, files opened and saved, refused edits.
+pub fn messages_panel(ui: &mut Ui, state: &ViewerState) {
+    for message in &state.messages {
+        let text = egui::RichText::new(message);
+        let text = if message.starts_with("warning:") {
+            text.color(ui.visuals().warn_fg_color)
+        } else {
+            text
+        };
+        ui.add(egui::Label::new(text).wrap());
+    }
+}

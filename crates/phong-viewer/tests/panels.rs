@@ -338,3 +338,23 @@ fn typing_an_exposure_rescales_the_imported_lights() {
     assert_eq!(after.light_model, before.light_model);
     assert_eq!(h.state().edited_scene().exposure, after.exposure);
 }
+
+/// The Messages section counts the warnings in its header and, opened, lists every
+/// message of the session in full.
+#[test]
+fn the_messages_section_lists_the_imports_warnings() {
+    let mut h = layout_harness(phong_viewer::layout::UiState::default());
+    h.state_mut().0.messages.extend([
+        "warning: ignored extension KHR_materials_sheen (not implemented)".to_owned(),
+        "warning: light 0: range 0 is outside the specification's range; no range is used"
+            .to_owned(),
+        "opened scene.gltf".to_owned(),
+    ]);
+    h.run();
+    h.get_by_label("Messages (2 warnings)").click();
+    h.run();
+    h.get_by_label("warning: ignored extension KHR_materials_sheen (not implemented)");
+    h.get_by_label(
+        "warning: light 0: range 0 is outside the specification's range; no range is used",
+    );
+}
