@@ -275,7 +275,7 @@ fn never_overwrites_the_input_or_an_existing_output() {
     // Output = input, even with --force.
     let out = convert(&input, &input, &["--force"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("never overwrites its input"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("never writes over its input"));
     assert_eq!(
         std::fs::read(&input).expect("read"),
         before,

@@ -257,8 +257,10 @@ fn file_imports_equal_in_memory_imports() {
         let path = real.join(file);
         let from_file = import_file(&path, &options).unwrap_or_else(|e| panic!("{file}: {e}"));
         let bytes = std::fs::read(&path).expect("read");
-        let in_memory = phong_gltf::import_slice(&bytes, path.parent(), &options)
+        let mut in_memory = phong_gltf::import_slice(&bytes, path.parent(), &options)
             .unwrap_or_else(|e| panic!("{file}: {e}"));
+        // Only the file import knows the file itself.
+        in_memory.report.files_read.insert(0, path.clone());
         assert!(from_file == in_memory, "{file}: the two imports differ");
     }
 }
@@ -270,6 +272,10 @@ fn fatal(code: &str) -> bool {
 
 /// Validator-valid files phong rejects on purpose, with the reason.
 const REJECTED_VALID: &[(&str, &str)] = &[
+    (
+        "base/data/asset/min_version_valid.gltf",
+        "asset.minVersion 2.1: the file asks for more than the glTF 2.0 phong implements",
+    ),
     (
         "base/data/accessor/unknown_type.gltf",
         "accessor type outside glTF 2.0's list (the gltf crate refuses it)",

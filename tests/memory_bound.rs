@@ -76,6 +76,44 @@ fn png_claiming(side: u32) -> Vec<u8> {
     png
 }
 
+/// `primitives` primitives of one mesh, all reading one accessor of `count` positions
+/// that has no buffer view (zeros, as glTF defines it): a file of a few hundred bytes
+/// that claims `primitives * count` vertices.
+fn shared_viewless_accessor(count: u64, primitives: usize) -> String {
+    let primitive = r#"{"attributes": {"POSITION": 0}}"#;
+    format!(
+        r#"{{"asset": {{"version": "2.0"}},
+            "accessors": [{{"componentType": 5126, "count": {count}, "type": "VEC3",
+                           "min": [0, 0, 0], "max": [0, 0, 0]}}],
+            "meshes": [{{"primitives": [{}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#,
+        vec![primitive; primitives].join(",")
+    )
+}
+
+/// 60 levels of two nodes, each a child of both nodes above: 2^60 instances of mesh 0
+/// from about 2 KB (glTF asks for trees; the `gltf` crate does not check).
+fn doubling_dag() -> String {
+    let levels = 60;
+    let nodes: Vec<String> = (0..2 * levels)
+        .map(|k| {
+            let level = k / 2;
+            if level + 1 < levels {
+                format!(r#"{{"children": [{}, {}]}}"#, 2 * level + 2, 2 * level + 3)
+            } else {
+                r#"{"mesh": 0}"#.to_owned()
+            }
+        })
+        .collect();
+    shared_viewless_accessor(3, 1).replace(
+        r#""nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}]"#,
+        &format!(
+            r#""nodes": [{}], "scenes": [{{"nodes": [0, 1]}}]"#,
+            nodes.join(",")
+        ),
+    )
+}
+
 fn inspect_bounded(file: &Path) -> (std::process::ExitStatus, String, Duration) {
     let start = Instant::now();
     let out = std::process::Command::new("sh")
@@ -110,6 +148,15 @@ fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
             "jpeg-bomb-x4",
             hostile(&vec![("image/jpeg", jpeg_bomb()); 4], 48, 3),
         ),
+        ("node-dag-2^60-instances", doubling_dag()),
+        (
+            "viewless-accessor-2^27-elements",
+            shared_viewless_accessor(1 << 27, 1),
+        ),
+        (
+            "one-accessor-read-by-1000-primitives",
+            shared_viewless_accessor(1 << 16, 1000),
+        ),
     ];
     for (name, json) in cases {
         let file: PathBuf = dir.join(format!("{name}.gltf"));
@@ -124,6 +171,9 @@ fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
             "{name}: {stderr}"
         );
         assert!(took < Duration::from_secs(60), "{name}: took {took:?}");
+        if name.starts_with("node-dag") || name.contains("accessor") {
+            assert!(stderr.contains("over the limit"), "{name}: {stderr}");
+        }
         eprintln!(
             "{name}: exit {:?} in {took:?}: {}",
             status.code(),

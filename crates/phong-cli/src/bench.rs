@@ -103,5 +103,5 @@ fn write(out: &Path, files: &[(PathBuf, String)], force: bool) -> anyhow::Result
         })
         .collect();
     // The report reads no input file: nothing can be overwritten but an old report.
-    phong_convert::write_all(&files, Path::new(""), force).context("writing the report")
+    phong_convert::write_all(&files, &[], force).context("writing the report")
 }

@@ -166,15 +166,26 @@ impl ImportArgs {
     }
 }
 
-/// Loads a scene from glTF/GLB or phong scene JSON, printing import warnings; returns it
-/// with the line that says its exposure.
-fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<(phong_scene::Scene, String)> {
+/// A scene loaded for a command that writes files.
+struct Loaded {
+    scene: phong_scene::Scene,
+    /// The line that says its exposure.
+    exposure: String,
+    /// The files it was read from, which no output may write over.
+    files_read: Vec<PathBuf>,
+}
+
+/// Loads a scene from glTF/GLB or phong scene JSON, printing import warnings.
+fn load_scene(input: &Path, import: &ImportArgs) -> anyhow::Result<Loaded> {
     let import = import.import(input)?;
     for warning in &import.report.warnings {
         eprintln!("warning: {warning}");
     }
-    let exposure = format!("exposure {}\n", import.report.exposure.describe());
-    Ok((import.scene, exposure))
+    Ok(Loaded {
+        exposure: format!("exposure {}\n", import.report.exposure.describe()),
+        scene: import.scene,
+        files_read: import.report.files_read,
+    })
 }
 
 fn convert(
@@ -192,7 +203,11 @@ fn convert(
         "{} exists: pass --force to replace it",
         output.display()
     );
-    let (mut scene, exposure) = load_scene(input, import)?;
+    let Loaded {
+        mut scene,
+        exposure,
+        files_read,
+    } = load_scene(input, import)?;
     if let Some(edits) = lights {
         // The edits start from the light model the scene is rendered with, and the
         // scene keeps what they make of it.
@@ -200,7 +215,7 @@ fn convert(
         light_edits::apply(edits, &mut scene, &mut model)?;
         scene.light_model = Some(model);
     }
-    let written = phong_convert::convert(&scene, input, output, force)?;
+    let written = phong_convert::convert(&scene, &files_read, output, force)?;
     for line in phong_convert::not_carried(&scene, phong_convert::Format::of(output)?) {
         eprintln!("note: not carried into {}: {line}", output.display());
     }
@@ -361,8 +376,10 @@ fn main() -> ExitCode {
             let device = snapshot::PendingDevice::start();
             match snapshot::refuse_existing_outputs(&args)
                 .and_then(|()| load_scene(&args.file, &import))
-                .and_then(|(scene, exposure)| Ok(exposure + &snapshot::run(&args, scene, device)?))
-            {
+                .and_then(|loaded| {
+                    Ok(loaded.exposure
+                        + &snapshot::run(&args, loaded.scene, &loaded.files_read, device)?)
+                }) {
                 Ok(text) => print(&text),
                 Err(e) => {
                     eprintln!("phong snapshot: {}", report(&e));

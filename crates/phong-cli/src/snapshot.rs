@@ -185,7 +185,13 @@ pub fn refuse_existing_outputs(args: &SnapshotArgs) -> anyhow::Result<()> {
 }
 
 /// Renders the PNG file(s) `args` asks for of `scene`, on the device from `device`.
-pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyhow::Result<String> {
+/// No output is written over a file of `reads` (those the scene was read from).
+pub fn run(
+    args: &SnapshotArgs,
+    mut scene: Scene,
+    reads: &[PathBuf],
+    device: PendingDevice,
+) -> anyhow::Result<String> {
     let is_png = args
         .output
         .extension()
@@ -201,6 +207,9 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyh
             (1..=10_000).contains(&n),
             "--turntable {n} must be within 1..=10000"
         );
+    }
+    for path in output_paths(&args.output, args.turntable) {
+        phong_convert::refuse_read_file(&path, reads)?;
     }
     if let Some(plane) = args.shadow_plane {
         scene.shadow_plane = plane;
@@ -270,7 +279,7 @@ pub fn run(args: &SnapshotArgs, mut scene: Scene, device: PendingDevice) -> anyh
             path: path.clone(),
             bytes: png_bytes(&image)?,
         };
-        phong_convert::write_all(&[file], &args.file, args.force)?;
+        phong_convert::write_all(&[file], reads, args.force)?;
         if let Some(bar) = &progress {
             bar.inc(1);
         } else {

@@ -9,7 +9,7 @@
 //!   `extras.phong.gl`, which phong's importer restores, so edited GL values survive a
 //!   round trip.
 //!
-//! Files are never overwritten unless asked, the input never: each is written to a
+//! Files are never overwritten unless asked, the files the scene was read from never: each is written to a
 //! temporary file in its folder and renamed into place (`tempfile`'s persist), all
 //! targets are checked before the first is written.
 
@@ -27,8 +27,10 @@ pub enum ConvertError {
     /// The output's extension names no format phong writes.
     #[error("{0}: unknown output format (use .obj, .json, .gltf or .glb)")]
     UnknownFormat(PathBuf),
-    /// The output is the input.
-    #[error("{0} is the input file: phong never overwrites its input")]
+    /// The output is a file the scene reads.
+    #[error(
+        "{0} is read by the scene (its own file, a buffer or a texture): phong never writes over its input"
+    )]
     SameAsInput(PathBuf),
     /// An output exists and `force` is off.
     #[error("{0} exists: pass --force to replace it")]
@@ -98,13 +100,22 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// Refuses `output` when it is one of `reads` (by canonical path, so links and `./`
+/// spellings count): the check [`write_all`] makes, for callers that want it before
+/// the work that makes the bytes.
+pub fn refuse_read_file(output: &Path, reads: &[PathBuf]) -> Result<(), ConvertError> {
+    if reads.iter().any(|read| same_file(output, read)) {
+        return Err(ConvertError::SameAsInput(output.to_path_buf()));
+    }
+    Ok(())
+}
+
 /// Writes `files` atomically (a temporary file beside each, renamed over it), after
-/// checking that none is `input` and, unless `force`, none exists.
-pub fn write_all(files: &[OutputFile], input: &Path, force: bool) -> Result<(), ConvertError> {
+/// checking that none is one of `reads` (the files the scene was read from: its own,
+/// its buffers and textures) and, unless `force`, none exists.
+pub fn write_all(files: &[OutputFile], reads: &[PathBuf], force: bool) -> Result<(), ConvertError> {
     for f in files {
-        if same_file(&f.path, input) {
-            return Err(ConvertError::SameAsInput(f.path.clone()));
-        }
+        refuse_read_file(&f.path, reads)?;
         if !force && f.path.exists() {
             return Err(ConvertError::Exists(f.path.clone()));
         }
@@ -172,10 +183,11 @@ pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
     lines
 }
 
-/// Writes `scene` (read from `input`) to `output`; returns the files written.
+/// Writes `scene` (read from the files `reads`, which are never written over) to
+/// `output`; returns the files written.
 pub fn convert(
     scene: &Scene,
-    input: &Path,
+    reads: &[PathBuf],
     output: &Path,
     force: bool,
 ) -> Result<Vec<PathBuf>, ConvertError> {
@@ -200,6 +212,6 @@ pub fn convert(
             bytes: gltf_out::glb(scene)?,
         }],
     };
-    write_all(&files, input, force)?;
+    write_all(&files, reads, force)?;
     Ok(files.into_iter().map(|f| f.path).collect())
 }

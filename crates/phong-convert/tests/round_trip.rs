@@ -2,8 +2,6 @@
 //! the light model, the exposure and the edited GL lights (in `extras.phong`), through
 //! both `.gltf` and `.glb`, and through phong's scene JSON.
 
-use std::path::Path;
-
 use glam::DVec4;
 use phong_gltf::{ImportOptions, import_file};
 
@@ -32,8 +30,7 @@ fn shadow_plane_light_model_and_edited_lights_survive_gltf_glb_and_json() {
     let dir = phong_test_support::temp_dir("convert-round-trip");
     for name in ["scene.gltf", "scene.glb", "scene.json"] {
         let out = dir.join(name);
-        phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false)
-            .expect("converts");
+        phong_convert::convert(&scene, &[], &out, false).expect("converts");
         let back = phong_gltf::open_scene(&out, &ImportOptions::default())
             .unwrap_or_else(|e| panic!("{name} imports: {e}"));
         assert_eq!(back.scene.shadow_plane, scene.shadow_plane, "{name}");
@@ -65,7 +62,7 @@ fn unusable_saved_values_fall_back_with_a_warning() {
     });
     let dir = phong_test_support::temp_dir("convert-bad-plane");
     let out = dir.join("scene.gltf");
-    phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false).expect("converts");
+    phong_convert::convert(&scene, &[], &out, false).expect("converts");
     let back = import_file(&out, &ImportOptions::default()).expect("imports");
     assert_eq!(back.scene.shadow_plane, back.scene.bounds.ground_plane());
     assert!(
@@ -96,7 +93,7 @@ fn a_requested_exposure_rescales_a_saved_scene() {
     assert_ne!(scene.exposure, 1.0, "the fixture is exposed automatically");
     let dir = phong_test_support::temp_dir("convert-exposure");
     let out = dir.join("scene.glb");
-    phong_convert::convert(&scene, Path::new("unused-input.gltf"), &out, false).expect("converts");
+    phong_convert::convert(&scene, &[], &out, false).expect("converts");
     let doubled = scene.exposure * 2.0;
     let options = ImportOptions {
         exposure: phong_scene::exposure::Exposure::Fixed(doubled),

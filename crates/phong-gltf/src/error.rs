@@ -84,4 +84,8 @@ pub enum ImportError {
         /// The limit.
         limit: u64,
     },
+    /// What the file describes breaks a rule every scene keeps (a world position past
+    /// single precision, say), though each value read was legal.
+    #[error("the file's scene cannot be used: {0}")]
+    Scene(#[from] phong_scene::SceneError),
 }

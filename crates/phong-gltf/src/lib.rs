@@ -67,6 +67,10 @@ pub struct Limits {
     pub max_node_depth: usize,
     /// Most triangles in one primitive after conversion.
     pub max_primitive_triangles: usize,
+    /// Bytes the converted geometry may take beyond twice the bytes of the file's
+    /// buffers (a file's real data may convert to about twice its size; what it only
+    /// claims, such as accessors of zeros without a buffer view, may not).
+    pub max_geometry_bytes: u64,
     /// Most lights, instances and drawn triangles: what every scene must keep to
     /// (counted before the node hierarchy is expanded).
     pub scene: SceneLimits,
@@ -81,6 +85,7 @@ impl Default for Limits {
             max_total_image_texels: 1 << 27,
             max_node_depth: 512,
             max_primitive_triangles: 1 << 26,
+            max_geometry_bytes: 1 << 27,
             scene: SceneLimits::DEFAULT,
         }
     }
@@ -121,6 +126,9 @@ pub struct ImportReport {
     pub light_fits: Vec<LightFit>,
     /// The exposure the scene's lights were given, and why.
     pub exposure: ExposureUsed,
+    /// Every file the import read or names: the scene's own file first (for a file
+    /// import), then the buffers and images beside it. Outputs must not write over any.
+    pub files_read: Vec<std::path::PathBuf>,
 }
 
 /// A scene and its report.
@@ -148,7 +156,9 @@ pub fn import_file(path: &Path, options: &ImportOptions) -> Result<Import, Impor
         .parent()
         .map_or_else(|| Path::new(".").to_path_buf(), Path::to_path_buf);
     let bytes = source::read_file_bounded(path, options.limits.max_file_bytes)?;
-    import_slice(&bytes, Some(&base), options)
+    let mut import = import_slice(&bytes, Some(&base), options)?;
+    import.report.files_read.insert(0, path.to_path_buf());
+    Ok(import)
 }
 
 /// Opens a scene file: a phong scene `.json` (as `phong convert` and the viewer write it),
@@ -181,6 +191,7 @@ pub fn open_scene(path: &Path, options: &ImportOptions) -> Result<Import, Import
         scene,
         report: ImportReport {
             exposure,
+            files_read: vec![path.to_path_buf()],
             ..ImportReport::default()
         },
     })
@@ -219,6 +230,7 @@ fn import_document(
 ) -> Result<Import, ImportError> {
     let mut report = ImportReport {
         warnings,
+        files_read: source::referenced_files(document, base),
         ..ImportReport::default()
     };
     let not_imported = ignored_extensions(document);
@@ -317,6 +329,9 @@ fn import_document(
     scene.not_imported.extend(not_imported);
     report.exposure =
         phong_scene::exposure::expose(&mut scene, options.exposure, saved_exposure.is_some());
+    // What the import built keeps the rules a scene file is checked against; a break
+    // here (node scales that take positions past f32) is the file's, named as such.
+    scene.validate(&options.limits.scene)?;
     Ok(Import { scene, report })
 }
 
@@ -433,9 +448,20 @@ fn convert_meshes(
     let mut meshes = Vec::with_capacity(document.meshes().len());
     let mut bounds = Bounds::EMPTY;
     let mut unreadable = Vec::new();
+    let held: u64 = buffers
+        .iter()
+        .flatten()
+        .map(|b| b.len() as u64)
+        .fold(0, u64::saturating_add);
+    let mut budget = mesh::GeometryBudget::new(
+        options
+            .limits
+            .max_geometry_bytes
+            .saturating_add(held.saturating_mul(2)),
+    );
     for mesh in document.meshes() {
         let index = mesh.index();
-        match mesh::convert_mesh(&mesh, buffers, &options.limits, warnings) {
+        match mesh::convert_mesh(&mesh, buffers, &options.limits, &mut budget, warnings) {
             Ok((mesh, used)) => {
                 let placements: Vec<glam::Mat4> = scene
                     .instances

@@ -9,19 +9,85 @@ use crate::Limits;
 use crate::accessor;
 use crate::error::ImportError;
 
+/// The bytes the converted geometry of one import may take: every accessor read is
+/// admitted against what is left before it is decoded, and every converted primitive
+/// spent from it, so that a small file cannot make phong allocate without bound (an
+/// accessor of 2^27 zeros with no buffer view, one accessor read by a thousand
+/// primitives).
+pub(crate) struct GeometryBudget {
+    limit: u64,
+    left: u64,
+}
+
+impl GeometryBudget {
+    /// A budget of `limit` bytes.
+    pub(crate) fn new(limit: u64) -> Self {
+        Self { limit, left: limit }
+    }
+
+    fn over(&self, what: String, bytes: u64) -> ImportError {
+        ImportError::Limit {
+            what: format!(
+                "the bytes of geometry converted with {what} (what is left of the file's budget: {})",
+                self.left
+            ),
+            value: bytes,
+            limit: self.limit,
+        }
+    }
+
+    /// Refuses reading `accessor` as `floats` 4-byte values per element when that is
+    /// more than what is left; spends nothing.
+    fn admit(&self, accessor: &gltf::Accessor<'_>, floats: u64) -> Result<(), ImportError> {
+        let bytes = (accessor.count() as u64).saturating_mul(floats * 4);
+        if bytes > self.left {
+            return Err(self.over(format!("accessor {}", accessor.index()), bytes));
+        }
+        Ok(())
+    }
+
+    /// Spends `bytes` on `what`, refusing them when they are more than what is left.
+    fn spend(&mut self, bytes: u64, what: impl FnOnce() -> String) -> Result<(), ImportError> {
+        if bytes > self.left {
+            return Err(self.over(what(), bytes));
+        }
+        self.left -= bytes;
+        Ok(())
+    }
+}
+
+/// The bytes one vertex of `p` holds (position, normal and its other attributes).
+fn vertex_bytes(p: &Primitive) -> u64 {
+    (24 + 8 * p.tex_coords.len()
+        + if p.colors.is_some() { 16 } else { 0 }
+        + if p.tangents.is_some() { 16 } else { 0 }) as u64
+}
+
+/// The bytes a converted primitive holds.
+fn primitive_bytes(p: &Primitive) -> u64 {
+    p.positions.len() as u64 * vertex_bytes(p) + p.indices.len() as u64 * 4
+}
+
 /// The mesh and, per primitive, which of its vertices it draws (for the bounds).
 pub(crate) fn convert_mesh(
     mesh: &gltf::Mesh<'_>,
     buffers: &accessor::Buffers,
     limits: &Limits,
+    budget: &mut GeometryBudget,
     warnings: &mut Vec<String>,
 ) -> Result<(Mesh, Vec<UsedVertices>), ImportError> {
     let mut primitives = Vec::new();
     let mut used = Vec::new();
     for (pi, primitive) in mesh.primitives().enumerate() {
-        if let Some((p, u)) =
-            convert_primitive(mesh.index(), pi, &primitive, buffers, limits, warnings)?
-        {
+        if let Some((p, u)) = convert_primitive(
+            mesh.index(),
+            pi,
+            &primitive,
+            buffers,
+            limits,
+            budget,
+            warnings,
+        )? {
             primitives.push(p);
             used.push(u);
         }
@@ -41,6 +107,7 @@ fn convert_primitive(
     primitive: &gltf::Primitive<'_>,
     buffers: &accessor::Buffers,
     limits: &Limits,
+    budget: &mut GeometryBudget,
     warnings: &mut Vec<String>,
 ) -> Result<Option<(Primitive, UsedVertices)>, ImportError> {
     use gltf::mesh::{Mode, Semantic};
@@ -66,6 +133,7 @@ fn convert_primitive(
         ));
         return Ok(None);
     };
+    budget.admit(&position_accessor, 3)?;
     let positions = accessor::read_floats::<3>(&position_accessor, buffers, max)?;
     let n = positions.len();
     let same_length = |name: &str, len: usize| {
@@ -79,6 +147,7 @@ fn convert_primitive(
     };
     let normals = match primitive.get(&Semantic::Normals) {
         Some(a) => {
+            budget.admit(&a, 3)?;
             let v = accessor::read_floats::<3>(&a, buffers, max)?;
             same_length("NORMAL", v.len())?;
             Some(v)
@@ -89,6 +158,7 @@ fn convert_primitive(
     // generated too.
     let tangents = match (&normals, primitive.get(&Semantic::Tangents)) {
         (Some(_), Some(a)) => {
+            budget.admit(&a, 4)?;
             let v = accessor::read_floats::<4>(&a, buffers, max)?;
             same_length("TANGENT", v.len())?;
             Some(v)
@@ -100,12 +170,14 @@ fn convert_primitive(
         let Some(a) = primitive.get(&Semantic::TexCoords(set)) else {
             break;
         };
+        budget.admit(&a, 2)?;
         let v = accessor::read_floats::<2>(&a, buffers, max)?;
         same_length(&format!("TEXCOORD_{set}"), v.len())?;
         tex_coords.push(v);
     }
     let colors = match primitive.get(&Semantic::Colors(0)) {
         Some(a) => {
+            budget.admit(&a, 4)?;
             let v: Vec<[f32; 4]> = match a.dimensions() {
                 gltf::accessor::Dimensions::Vec3 => accessor::read_floats::<3>(&a, buffers, max)?
                     .into_iter()
@@ -119,7 +191,10 @@ fn convert_primitive(
         None => None,
     };
     let raw_indices: Vec<u32> = match primitive.indices() {
-        Some(a) => accessor::read_indices(&a, buffers, max)?,
+        Some(a) => {
+            budget.admit(&a, 1)?;
+            accessor::read_indices(&a, buffers, max)?
+        }
         None => (0..n as u32).collect(),
     };
     // One pass checks the indices and marks the vertices they use; the error names the
@@ -183,13 +258,22 @@ fn convert_primitive(
         generated_normals: false,
         tangents,
     };
+    let what = || format!("mesh {mesh} primitive {index}");
     match normals {
         Some(mut normals) => {
             normalize_all(&mut normals);
             out.normals = normals;
         }
-        None => flat_normals(&mut out),
+        None => {
+            // Flat normals give every triangle its own three vertices.
+            let split = out.indices.len() as u64 * (vertex_bytes(&out) + 4);
+            if split > budget.left {
+                return Err(budget.over(what(), split));
+            }
+            flat_normals(&mut out);
+        }
     }
+    budget.spend(primitive_bytes(&out), what)?;
     let used = if out.generated_normals {
         // flat_normals gave every triangle its own three vertices.
         UsedVertices::All

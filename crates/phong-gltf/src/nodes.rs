@@ -305,7 +305,8 @@ const FALLBACK_PROJECTION: Projection = Projection::Perspective {
 
 /// The camera from its JSON (read directly: `gltf::Camera::projection` unwraps a missing
 /// `type` or projection object), unplaced. A missing projection gets
-/// [`FALLBACK_PROJECTION`] and a warning.
+/// [`FALLBACK_PROJECTION`] and a warning, as does one that cannot project
+/// ([`Projection::validate`]: a negative field of view or near plane, say).
 pub(crate) fn convert_camera(
     document: &gltf::Document,
     camera: &gltf::Camera<'_>,
@@ -329,14 +330,24 @@ pub(crate) fn convert_camera(
         }),
         _ => None,
     };
-    let projection = projection.unwrap_or_else(|| {
-        warnings.push(format!(
-            "camera {}: its type has no matching perspective or orthographic object; \
-             using a 45 degree perspective",
-            camera.index()
-        ));
-        FALLBACK_PROJECTION
-    });
+    let projection = match projection.map(|p| p.validate().map(|()| p)) {
+        Some(Ok(p)) => p,
+        Some(Err(e)) => {
+            warnings.push(format!(
+                "camera {}: {e}: it cannot project; using a 45 degree perspective",
+                camera.index()
+            ));
+            FALLBACK_PROJECTION
+        }
+        None => {
+            warnings.push(format!(
+                "camera {}: its type has no matching perspective or orthographic object; \
+                 using a 45 degree perspective",
+                camera.index()
+            ));
+            FALLBACK_PROJECTION
+        }
+    };
     Camera {
         name: camera.name().map(str::to_owned),
         projection,

@@ -13,12 +13,20 @@ use crate::error::ImportError;
 use crate::material::ImageFacts;
 use std::borrow::Cow;
 
-/// Reads a whole file, refusing one larger than `limit` bytes.
+/// Reads a whole file, refusing one larger than `limit` bytes, and anything that is not
+/// a regular file before opening it: opening a FIFO blocks until a writer comes (for
+/// ever), and a device such as `/dev/zero` never ends.
 pub(crate) fn read_file_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, ImportError> {
     let io = |source| ImportError::Io {
         path: path.to_path_buf(),
         source,
     };
+    if !std::fs::metadata(path).map_err(io)?.is_file() {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "not a regular file (a FIFO, device or folder is not read)",
+        )));
+    }
     let file = std::fs::File::open(path).map_err(io)?;
     let len = file.metadata().map_err(io)?.len();
     if len > limit {
@@ -174,6 +182,27 @@ fn resolve(
         return Err(refuse("a symbolic link leads out of the glTF's folder"));
     }
     Ok(Resolved::File(path))
+}
+
+/// The files beside the glTF that its buffers and images name (each once, in the order
+/// first named): what the import reads, and so what no output may write over. URIs that
+/// are refused or are `data:` name none.
+pub(crate) fn referenced_files(document: &gltf::Document, base: Option<&Path>) -> Vec<PathBuf> {
+    let json = document.as_json();
+    let buffers = json.buffers.iter().map(|b| ("buffer", b.uri.as_deref()));
+    let images = json.images.iter().map(|i| ("image", i.uri.as_deref()));
+    let mut files: Vec<PathBuf> = Vec::new();
+    for (index, (what, uri)) in buffers.chain(images).enumerate() {
+        let Some(uri) = uri.filter(|u| !u.starts_with("data:")) else {
+            continue;
+        };
+        if let Ok(Resolved::File(path)) = resolve(uri, base, what, index)
+            && !files.contains(&path)
+        {
+            files.push(path);
+        }
+    }
+    files
 }
 
 /// Every buffer's bytes, each at least as long as its declared `byteLength`, or why it
@@ -408,18 +437,37 @@ fn encoded_image(
 }
 
 /// The width and height in an encoded texture's header, refused over
-/// `limits.max_image_texels`.
+/// `limits.max_image_texels`, or when decoding it would take more bytes than the RGBA8
+/// image of that many texels ([`decode_bytes_limit`]): a 16-bit texel takes up to 8.
 fn texture_size(bytes: &[u8], limits: &Limits) -> Result<(u32, u32), String> {
-    let (width, height) = bounded_reader(bytes, limits)?
-        .into_dimensions()
+    use image::ImageDecoder as _;
+    let decoder = bounded_reader(bytes, limits)?
+        .into_decoder()
         .map_err(|e| format!("cannot decode it: {e}"))?;
+    let (width, height) = decoder.dimensions();
     if u64::from(width) * u64::from(height) > limits.max_image_texels {
         return Err(format!(
             "{width}x{height} texels is over the limit of {}",
             limits.max_image_texels
         ));
     }
+    let decode_bytes = decoder.total_bytes();
+    if decode_bytes > decode_bytes_limit(limits) {
+        return Err(format!(
+            "{width}x{height} texels of {:?} take {decode_bytes} bytes to decode, over the limit of {} \
+             (4 bytes for each of the {} texels an image may have)",
+            decoder.color_type(),
+            decode_bytes_limit(limits),
+            limits.max_image_texels
+        ));
+    }
     Ok((width, height))
+}
+
+/// The most bytes one image's decoder may allocate: 4 per texel of the image limit, so
+/// that a 16-bit image costs no more memory than an 8-bit one may.
+fn decode_bytes_limit(limits: &Limits) -> u64 {
+    limits.max_image_texels.saturating_mul(4)
 }
 
 /// A reader of encoded image `bytes` (format guessed from the content) whose
@@ -435,15 +483,15 @@ fn bounded_reader<'a>(
     let side = u32::try_from(limits.max_image_texels).unwrap_or(u32::MAX);
     image_limits.max_image_width = Some(side.min(1 << 16));
     image_limits.max_image_height = Some(side.min(1 << 16));
-    image_limits.max_alloc = Some(limits.max_image_texels.saturating_mul(8));
+    image_limits.max_alloc = Some(decode_bytes_limit(limits));
     reader.limits(image_limits);
     Ok(reader)
 }
 
 /// Decodes an encoded texture (PNG or JPEG) to RGBA8: width, height, texels. The header's
 /// size is checked against `limits.max_image_texels` before anything is decoded, and the
-/// decoder's allocations are bounded, so a hostile image costs at most about
-/// `8 * max_image_texels` bytes.
+/// decoder's allocations are bounded to 4 bytes a texel of that limit, so a hostile image
+/// costs at most about `8 * max_image_texels` bytes (the decode and its RGBA8 copy).
 pub fn decode_texture(bytes: &[u8], limits: &Limits) -> Result<(u32, u32, Vec<u8>), String> {
     texture_size(bytes, limits)?;
     let decoded = bounded_reader(bytes, limits)?

@@ -335,3 +335,67 @@ fn factors_out_of_range_are_clamped_with_a_warning() {
     let errors = import.scene.materials[0].mapping_error.expect("mapped");
     assert!(errors.closed_form.rms.is_finite() && errors.displayed.rms.is_finite());
 }
+
+/// A 16-bit image decodes to 8 bytes a texel: one within the texel limit whose decode
+/// would take more than 4 bytes for each texel of that limit falls back to white with a
+/// warning naming the bytes, before it is decoded.
+#[test]
+fn sixteen_bit_textures_are_counted_in_bytes() {
+    let image = image::ImageBuffer::<image::Rgba<u16>, Vec<u16>>::from_pixel(
+        30,
+        30,
+        image::Rgba([1000, 2000, 3000, 65535]),
+    );
+    let mut png = Vec::new();
+    image
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .expect("encode");
+    let extra = format!(
+        r#", "images": [{{"uri": "data:image/png;base64,{}"}}], "textures": [{{"source": 0}}],
+            "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}}}}]"#,
+        base64::engine::general_purpose::STANDARD.encode(&png)
+    );
+    let json = triangle(3, 36, &extra);
+    // 900 texels of 8 bytes: 7,200 bytes, over 4 x 1,000.
+    let limits = Limits {
+        max_image_texels: 1000,
+        ..Limits::default()
+    };
+    let import = import(&json, limits).expect("loads with the fallback");
+    let warnings = import.report.warnings.join("\n");
+    assert!(
+        warnings.contains("take 7200 bytes to decode, over the limit of 4000"),
+        "{warnings}"
+    );
+    assert_eq!(import.scene.images[0].width, 1);
+    // With room for it, the same image decodes.
+    let import = self::import(&json, Limits::default()).expect("loads");
+    assert_eq!(import.scene.images[0].width, 30);
+}
+
+/// A file's converted geometry is bounded by its own data: an accessor of zeros without
+/// a buffer view, read by many primitives, is refused once the budget is spent.
+#[test]
+fn geometry_is_bounded_by_the_budget() {
+    let primitive = r#"{"attributes": {"POSITION": 0}}"#;
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}},
+            "accessors": [{{"componentType": 5126, "count": 3000, "type": "VEC3",
+                           "min": [0, 0, 0], "max": [0, 0, 0]}}],
+            "meshes": [{{"primitives": [{}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#,
+        vec![primitive; 100].join(",")
+    );
+    let limits = Limits {
+        max_geometry_bytes: 1 << 20,
+        ..Limits::default()
+    };
+    let err = import(&json, limits)
+        .expect_err("over the budget")
+        .to_string();
+    assert!(
+        err.contains("bytes of geometry") && err.contains("over the limit of 1048576"),
+        "{err}"
+    );
+    import(&json, Limits::default()).expect("within the default budget");
+}

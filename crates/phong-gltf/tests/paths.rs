@@ -80,3 +80,35 @@ fn symbolic_links_out_of_the_folder_are_refused_and_links_inside_are_read() {
     import_with(&model, "in-link.bin").expect("a link that stays inside is read");
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// A FIFO (opening one blocks until a writer comes) named as a buffer, or as the file
+/// itself, is refused as not a regular file instead of hanging the import.
+#[cfg(unix)]
+#[test]
+fn fifos_are_refused_not_waited_for() {
+    let (root, model) = folders("fifo");
+    let fifo = model.join("pipe.bin");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        eprintln!("skipping: mkfifo is not available");
+        return;
+    }
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let (model_in, fifo_in) = (model.clone(), fifo.clone());
+    std::thread::spawn(move || {
+        let as_buffer = import_with(&model_in, "pipe.bin").map(|_| ());
+        let as_file = import_file(&fifo_in, &ImportOptions::default()).map(|_| ());
+        let _ = sender.send((as_buffer, as_file));
+    });
+    let (as_buffer, as_file) = receiver
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("the import returns instead of waiting for a writer");
+    for result in [as_buffer, as_file] {
+        let error = result.expect_err("refused").to_string();
+        assert!(error.contains("not a regular file"), "{error}");
+    }
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -133,9 +133,26 @@ impl Scene {
         serde_json::to_string(self)
     }
 
-    /// Reads the JSON form.
-    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
-        serde_json::from_str(text)
+    /// Reads the JSON form; the error names the field (`lights[2].gl.diffuse`) where
+    /// the text is not a scene. Check what it reads with [`Scene::validate`].
+    pub fn from_json(text: &str) -> Result<Self, SceneError> {
+        let mut reader = serde_json::Deserializer::from_str(text);
+        let scene: Self = serde_path_to_error::deserialize(&mut reader).map_err(|e| {
+            let path = e.path().to_string();
+            SceneError {
+                path: if path == "." {
+                    "(document)".to_owned()
+                } else {
+                    path
+                },
+                problem: e.into_inner().to_string(),
+            }
+        })?;
+        reader.end().map_err(|e| SceneError {
+            path: "(document)".to_owned(),
+            problem: e.to_string(),
+        })?;
+        Ok(scene)
     }
 }
 

@@ -89,9 +89,22 @@ impl Scene {
                 )?;
             }
         }
+        // The largest coordinate of each mesh, so that each instance's world positions
+        // can be bounded without transforming them.
+        let extents: Vec<f64> = self
+            .meshes
+            .iter()
+            .map(|m| {
+                m.primitives
+                    .iter()
+                    .flat_map(|p| p.positions.iter().flatten())
+                    .fold(0.0f64, |e, &c| e.max(f64::from(c.abs())))
+            })
+            .collect();
         let mut drawn: u64 = 0;
         for (i, instance) in self.instances.iter().enumerate() {
             check_instance(&format!("instances[{i}]"), instance, self.meshes.len())?;
+            check_world_extent(&format!("instances[{i}]"), instance, extents[instance.mesh])?;
             let triangles = self.meshes[instance.mesh].triangle_count() as u64;
             drawn = drawn.saturating_add(triangles);
             if drawn > limits.max_drawn_triangles {
@@ -251,6 +264,28 @@ fn check_instance(path: &str, instance: &Instance, meshes: usize) -> Checked {
     )
 }
 
+/// Every world position of `instance` (whose mesh's coordinates are at most `extent`
+/// in magnitude) within `f32`'s range: a finite matrix of 3e38 would still take them to
+/// infinity, and converters write world positions.
+fn check_world_extent(path: &str, instance: &Instance, extent: f64) -> Checked {
+    let m = instance.world_from_local.as_dmat4();
+    for row in 0..3 {
+        let r = m.row(row);
+        let bound = (r.x.abs() + r.y.abs() + r.z.abs()) * extent + r.w.abs();
+        if bound > f64::from(f32::MAX) {
+            return Err(SceneError::new(
+                format!("{path}.world_from_local"),
+                format!(
+                    "takes its mesh's positions (up to {extent:e}) as far as {bound:e}, past \
+                     single precision's {:e}",
+                    f32::MAX
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn check_material(path: &str, material: &SceneMaterial, images: usize) -> Checked {
     material
         .phong
@@ -360,53 +395,65 @@ fn check_camera(path: &str, camera: &Camera) -> Checked {
         &format!("{path}.world_from_camera"),
         &camera.world_from_camera,
     )?;
-    let projection = format!("{path}.projection");
-    match camera.projection {
-        Projection::Perspective {
-            yfov,
-            aspect_ratio,
-            znear,
-            zfar,
-        } => {
-            check_positive(&format!("{projection}.yfov"), yfov)?;
-            if yfov >= std::f32::consts::PI {
-                return Err(SceneError::new(
-                    format!("{projection}.yfov"),
-                    format!("{yfov} radians is not below pi"),
-                ));
+    camera.projection.validate().map_err(|e| SceneError {
+        path: format!("{path}.{}", e.path),
+        problem: e.problem,
+    })
+}
+
+impl Projection {
+    /// Checks that the projection can project: a field of view in (0, pi), positive
+    /// near planes (orthographic: non-negative), far planes past them, non-zero
+    /// magnifications. Paths start at `projection`.
+    pub fn validate(&self) -> Checked {
+        let projection = "projection";
+        match *self {
+            Projection::Perspective {
+                yfov,
+                aspect_ratio,
+                znear,
+                zfar,
+            } => {
+                check_positive(&format!("{projection}.yfov"), yfov)?;
+                if yfov >= std::f32::consts::PI {
+                    return Err(SceneError::new(
+                        format!("{projection}.yfov"),
+                        format!("{yfov} radians is not below pi"),
+                    ));
+                }
+                if let Some(aspect) = aspect_ratio {
+                    check_positive(&format!("{projection}.aspect_ratio"), aspect)?;
+                }
+                check_positive(&format!("{projection}.znear"), znear)?;
+                if let Some(zfar) = zfar {
+                    check_far(projection, znear, zfar)?;
+                }
             }
-            if let Some(aspect) = aspect_ratio {
-                check_positive(&format!("{projection}.aspect_ratio"), aspect)?;
-            }
-            check_positive(&format!("{projection}.znear"), znear)?;
-            if let Some(zfar) = zfar {
-                check_far(&projection, znear, zfar)?;
+            Projection::Orthographic {
+                xmag,
+                ymag,
+                znear,
+                zfar,
+            } => {
+                check_finite(&format!("{projection}.xmag"), &[xmag])?;
+                check_finite(&format!("{projection}.ymag"), &[ymag])?;
+                if xmag == 0.0 || ymag == 0.0 {
+                    return Err(SceneError::new(
+                        projection,
+                        "xmag and ymag must not be zero",
+                    ));
+                }
+                if !(znear.is_finite() && znear >= 0.0) {
+                    return Err(SceneError::new(
+                        format!("{projection}.znear"),
+                        format!("{znear} is not a non-negative finite number"),
+                    ));
+                }
+                check_far(projection, znear, zfar)?;
             }
         }
-        Projection::Orthographic {
-            xmag,
-            ymag,
-            znear,
-            zfar,
-        } => {
-            check_finite(&format!("{projection}.xmag"), &[xmag])?;
-            check_finite(&format!("{projection}.ymag"), &[ymag])?;
-            if xmag == 0.0 || ymag == 0.0 {
-                return Err(SceneError::new(
-                    &projection,
-                    "xmag and ymag must not be zero",
-                ));
-            }
-            if !(znear.is_finite() && znear >= 0.0) {
-                return Err(SceneError::new(
-                    format!("{projection}.znear"),
-                    format!("{znear} is not a non-negative finite number"),
-                ));
-            }
-            check_far(&projection, znear, zfar)?;
-        }
+        Ok(())
     }
-    Ok(())
 }
 
 fn check_far(projection: &str, znear: f32, zfar: f32) -> Checked {

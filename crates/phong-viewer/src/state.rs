@@ -51,6 +51,9 @@ pub struct ViewerState {
     pub scene: Scene,
     /// Where it came from.
     pub path: Option<std::path::PathBuf>,
+    /// Every file the scene was read from (its own, its buffers and textures), which
+    /// saves and snapshots never write over.
+    pub files_read: Vec<std::path::PathBuf>,
     /// The current edits.
     pub edits: Edits,
     undo: Vec<Edits>,
@@ -98,6 +101,7 @@ impl ViewerState {
         };
         Self {
             scene,
+            files_read: path.iter().cloned().collect(),
             path,
             edits,
             undo: Vec::new(),

@@ -38,7 +38,7 @@ pub fn write_json<T: serde::Serialize>(file: &Path, value: &T) -> Result<(), Str
         path: file.to_path_buf(),
         bytes: json.into_bytes(),
     };
-    phong_convert::write_all(&[out], Path::new(""), true).map_err(|e| e.to_string())
+    phong_convert::write_all(&[out], &[], true).map_err(|e| e.to_string())
 }
 
 /// Reads the JSON `file` wrote by [`write_json`]; a file over [`MAX_STORED_BYTES`] is

@@ -221,6 +221,15 @@ impl Renderer {
             self.light_bindings
                 .write(device, &ctx.queue, &plan, settings.light_buffers);
         let draw_bytes = draw_uniform_bytes(&plan);
+        let max_buffer = device.limits().max_buffer_size;
+        if draw_bytes.len() as u64 > max_buffer {
+            return Err(RenderError::Scene(format!(
+                "its {} draws need a {} byte draw buffer, over this device's limit of {max_buffer} \
+                 bytes (fewer instances or primitives)",
+                plan.draws.len(),
+                draw_bytes.len()
+            )));
+        }
         let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong draws"),
             contents: &draw_bytes,

@@ -63,6 +63,11 @@ impl App {
             Ok((scene, lod, report)) => {
                 self.preview_lod = lod;
                 let mut state = ViewerState::new(scene, Some(path.clone()));
+                for file in &report.files_read {
+                    if !state.files_read.contains(file) {
+                        state.files_read.push(file.clone());
+                    }
+                }
                 state
                     .messages
                     .extend(report.warnings.into_iter().map(|w| format!("warning: {w}")));
@@ -105,8 +110,12 @@ impl App {
             path.to_path_buf()
         };
         let scene = self.state.edited_scene();
-        let input = self.state.path.clone().unwrap_or_default();
-        match phong_convert::convert(&scene, &input, &output, self.ui_state.overwrite) {
+        match phong_convert::convert(
+            &scene,
+            &self.state.files_read,
+            &output,
+            self.ui_state.overwrite,
+        ) {
             Ok(files) => {
                 self.state.dirty = false;
                 self.forget_autosave();
@@ -189,11 +198,11 @@ impl App {
     }
 }
 
-/// Encodes `image` as PNG and writes it atomically; never over `input`.
+/// Encodes `image` as PNG and writes it atomically; never over a file of `reads`.
 pub(super) fn write_png(
     image: &image::RgbaImage,
     path: &Path,
-    input: Option<&Path>,
+    reads: &[PathBuf],
     force: bool,
 ) -> Result<(), String> {
     let mut bytes = Vec::new();
@@ -207,6 +216,5 @@ pub(super) fn write_png(
         path: path.to_path_buf(),
         bytes,
     };
-    phong_convert::write_all(&[file], input.unwrap_or(Path::new("")), force)
-        .map_err(|e| e.to_string())
+    phong_convert::write_all(&[file], reads, force).map_err(|e| e.to_string())
 }

@@ -293,7 +293,7 @@ impl App {
                     .map(|k| PathBuf::from(format!("phong-snapshot-{k:03}.png")))
                     .find(|p| !p.exists())
                     .unwrap_or_else(|| PathBuf::from("phong-snapshot.png"));
-                let message = match write_png(&image, &path, self.state.path.as_deref(), false) {
+                let message = match write_png(&image, &path, &self.state.files_read, false) {
                     Ok(()) => format!("saved {}", path.display()),
                     Err(e) => e,
                 };

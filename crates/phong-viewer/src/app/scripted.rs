@@ -92,9 +92,7 @@ impl App {
                 let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
                 match image::RgbaImage::from_raw(w as u32, h as u32, pixels) {
                     Some(rgba) => {
-                        if let Err(reason) =
-                            write_png(&rgba, &path, self.options.file.as_deref(), true)
-                        {
+                        if let Err(reason) = write_png(&rgba, &path, &self.state.files_read, true) {
                             self.result = Err(ViewerError::Screenshot { path, reason });
                         }
                     }

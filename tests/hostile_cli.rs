@@ -1,0 +1,271 @@
+//! Hostile input against the `phong` binary (robustness issue II): each case builds its
+//! input here and checks for one clear error naming what is wrong (or the documented
+//! bounded result), never a panic, a hang, a NaN or `null` written, or a file the scene
+//! reads written over.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use phong_test_support::{assert_success, repo_root, temp_dir};
+
+fn phong(args: &[&str]) -> Output {
+    phong_test_support::run(env!("CARGO_BIN_EXE_phong"), args)
+}
+
+fn text(path: &Path) -> &str {
+    path.to_str().expect("utf-8 path")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+/// Asserts `out` failed with exit status `code` and one error line (`phong COMMAND:
+/// ...`) containing each of `words`, without a panic.
+fn assert_refused(out: &Output, code: i32, words: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(code), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("phong ")).collect();
+    assert_eq!(errors.len(), 1, "{err}");
+    for w in words {
+        assert!(err.contains(w), "no '{w}' in: {err}");
+    }
+}
+
+/// The bundled scene as phong's scene JSON, parsed for editing.
+fn default_scene_json(dir: &Path) -> serde_json::Value {
+    let json = dir.join("default.json");
+    let scene = repo_root().join("assets/scenes/default.gltf");
+    assert_success(&phong(&["convert", text(&scene), text(&json), "--force"]));
+    serde_json::from_str(&std::fs::read_to_string(&json).expect("read")).expect("json")
+}
+
+/// Each broken scene JSON is refused by `convert` (which writes nothing) with the field
+/// named: dangling indices, short arrays, shininess out of range, a matrix entry of
+/// 1e39 (past f32) or of 3e38 (finite, but the world positions overflow), a texture
+/// that names no image.
+#[test]
+fn broken_scene_json_is_refused_naming_the_field() {
+    let dir = temp_dir("hostile-scene-json");
+    let scene = default_scene_json(&dir);
+    let texture = serde_json::json!({"image": 99, "tex_coord": 0, "color_space": "srgb",
+        "wrap": ["repeat", "repeat"], "linear_filter": true, "transform": null});
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let cases: Vec<(&str, Edit)> = vec![
+        (
+            "meshes[0].primitives[0].indices[0]: vertex 100000000 does not exist",
+            Box::new(|s| s["meshes"][0]["primitives"][0]["indices"][0] = 100_000_000.into()),
+        ),
+        (
+            "meshes[0].primitives[0].material: 77 does not exist",
+            Box::new(|s| s["meshes"][0]["primitives"][0]["material"] = 77.into()),
+        ),
+        (
+            "instances[0].mesh: 1000 does not exist",
+            Box::new(|s| s["instances"][0]["mesh"] = 1000.into()),
+        ),
+        (
+            "meshes[0].primitives[0].normals: holds 0 elements",
+            Box::new(|s| s["meshes"][0]["primitives"][0]["normals"] = serde_json::json!([])),
+        ),
+        (
+            "materials[0].phong.front.shininess: 1000000000 is outside [0, 128]",
+            Box::new(|s| s["materials"][0]["phong"]["front"]["shininess"] = 1e9.into()),
+        ),
+        (
+            "materials[0].phong.front.shininess: -5 is outside [0, 128]",
+            Box::new(|s| s["materials"][0]["phong"]["front"]["shininess"] = (-5.0).into()),
+        ),
+        (
+            "instances[0].world_from_local[0]: number out of range",
+            Box::new(|s| s["instances"][0]["world_from_local"][0] = 1e39.into()),
+        ),
+        (
+            "instances[0].world_from_local: takes its mesh's positions",
+            Box::new(|s| {
+                s["instances"][0]["world_from_local"][0] = 3e38.into();
+                s["instances"][0]["world_from_local"][4] = 3e38.into();
+                s["instances"][0]["world_from_local"][8] = 3e38.into();
+            }),
+        ),
+        (
+            "materials[0].textures.base_color.image: 99 does not exist",
+            Box::new(move |s| s["materials"][0]["textures"]["base_color"] = texture.clone()),
+        ),
+    ];
+    for (k, (words, edit)) in cases.iter().enumerate() {
+        let mut broken = scene.clone();
+        edit(&mut broken);
+        let input = dir.join(format!("broken{k}.json"));
+        std::fs::write(&input, broken.to_string()).expect("write");
+        let output = dir.join(format!("out{k}.obj"));
+        let out = phong(&["convert", text(&input), text(&output)]);
+        assert_refused(&out, 1, &[words, "is not a phong scene"]);
+        assert!(!output.exists(), "nothing written for case {k}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A model folder: `model.gltf`, its buffer `mesh.bin` and its texture `image_name`.
+fn textured_model(dir: &Path, image_name: &str) -> PathBuf {
+    let floats: [f32; 15] = [
+        0., 0., 0., 1., 0., 0., 0., 1., 0., // positions
+        0., 0., 1., 0., 0., 1., // uvs
+    ];
+    let bytes: Vec<u8> = floats.iter().flat_map(|v| v.to_le_bytes()).collect();
+    std::fs::write(dir.join("mesh.bin"), &bytes).expect("buffer");
+    image::RgbaImage::from_pixel(2, 2, image::Rgba([200, 30, 30, 255]))
+        .save(dir.join(image_name))
+        .expect("texture");
+    let gltf = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+        "nodes": [{{"mesh": 0}}],
+        "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "material": 0}}]}}],
+        "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}}}}],
+        "textures": [{{"source": 0}}], "images": [{{"uri": "{image_name}"}}],
+        "accessors": [
+            {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+              "min": [0, 0, 0], "max": [1, 1, 0]}},
+            {{"bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC2"}}],
+        "bufferViews": [{{"buffer": 0, "byteLength": 60}}],
+        "buffers": [{{"byteLength": 60, "uri": "mesh.bin"}}]}}"#
+    );
+    let model = dir.join("model.gltf");
+    std::fs::write(&model, gltf).expect("gltf");
+    model
+}
+
+/// `--force` replaces outputs, never a file the scene reads: an OBJ whose texture PNG
+/// would be the model's own texture, or a snapshot named as the model's texture or
+/// buffer, is refused and the file is left as it was.
+#[test]
+fn outputs_never_write_over_what_the_scene_reads() {
+    let dir = temp_dir("hostile-reads");
+    // `out.obj` writes its texture as `out_texture0.png`: here that is the model's.
+    let model = textured_model(&dir, "out_texture0.png");
+    let texture = dir.join("out_texture0.png");
+    let before = std::fs::read(&texture).expect("read");
+    let out = phong(&[
+        "convert",
+        text(&model),
+        text(&dir.join("out.obj")),
+        "--force",
+    ]);
+    assert_refused(&out, 1, &["out_texture0.png", "is read by the scene"]);
+    for (output, read) in [
+        (&texture, "out_texture0.png"),
+        (&dir.join("mesh.bin"), "mesh.bin"),
+    ] {
+        let out = phong(&["snapshot", text(&model), "-o", text(output), "--force"]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(read) && (err.contains("is read by the scene") || err.contains(".png")),
+            "{err}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(&texture).expect("read"),
+        before,
+        "texture untouched"
+    );
+    // An output that is not read is written as asked.
+    assert_success(&phong(&[
+        "convert",
+        text(&model),
+        text(&dir.join("copy.obj")),
+    ]));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Factors of 1e308 (infinity in f32) in materials and lights are clamped with a
+/// warning; what convert writes holds no NaN or inf and reads back.
+#[test]
+fn huge_factors_give_finite_outputs_that_read_back() {
+    let dir = temp_dir("hostile-factors");
+    let model = textured_model(&dir, "tex.png");
+    let gltf = std::fs::read_to_string(&model).expect("read").replace(
+        r#""materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]"#,
+        r#""materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1e308, 1e308, 1, 1],
+            "metallicFactor": 1e308, "roughnessFactor": 1e308}, "emissiveFactor": [1e308, 0, 0]}],
+          "extensionsUsed": ["KHR_lights_punctual"],
+          "extensions": {"KHR_lights_punctual": {"lights": [{"type": "point", "intensity": 1e308}]}}"#,
+    ).replace(
+        r#""nodes": [{"mesh": 0}]"#,
+        r#""nodes": [{"mesh": 0, "children": [1]},
+            {"translation": [0, 0, 2], "extensions": {"KHR_lights_punctual": {"light": 0}}}]"#,
+    );
+    std::fs::write(&model, gltf).expect("write");
+    for name in ["out.obj", "out.json", "out.gltf"] {
+        let output = dir.join(name);
+        let out = phong(&["convert", text(&model), text(&output), "--exposure", "1"]);
+        assert_success(&out);
+        let err = stderr(&out);
+        assert!(
+            err.contains("baseColorFactor") && err.contains("intensity"),
+            "{err}"
+        );
+        let mut written = std::fs::read_to_string(&output).expect("read");
+        if name == "out.obj" {
+            written += &std::fs::read_to_string(dir.join("out.mtl")).expect("mtl");
+        }
+        // JSON writes a non-finite number as null, which then cannot be read back.
+        for bad in ["NaN", "inf"] {
+            assert!(!written.contains(bad), "{name} holds {bad}");
+        }
+        if name != "out.obj" {
+            assert_success(&phong(&["inspect", text(&output)]));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A FIFO named as a buffer is refused at once (opening one would wait for a writer).
+#[cfg(unix)]
+#[test]
+fn a_fifo_buffer_is_refused_not_waited_for() {
+    let dir = temp_dir("hostile-fifo");
+    let model = textured_model(&dir, "tex.png");
+    std::fs::remove_file(dir.join("mesh.bin")).expect("remove");
+    let made = std::process::Command::new("mkfifo")
+        .arg(dir.join("mesh.bin"))
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        eprintln!("skipping: mkfifo is not available");
+        return;
+    }
+    let out = phong(&["inspect", text(&model)]);
+    assert_refused(&out, 1, &["mesh.bin", "not a regular file"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--lights` may not add past the light limit; `phong eval` refuses a shadow whose
+/// matrix overflows instead of printing `null`.
+#[test]
+fn light_edits_and_eval_keep_their_limits() {
+    let dir = temp_dir("hostile-limits");
+    let added = vec![r#"{"position": [0, 2, 0, 1]}"#; 5000].join(",");
+    let edits = dir.join("edits.json");
+    std::fs::write(&edits, format!(r#"{{"lights": [{added}]}}"#)).expect("write");
+    let scene = repo_root().join("assets/scenes/default.gltf");
+    let out = phong(&[
+        "convert",
+        text(&scene),
+        text(&dir.join("out.json")),
+        "--lights",
+        text(&edits),
+    ]);
+    assert_refused(&out, 1, &["over the limit of 4096"]);
+    let input = dir.join("shadow.json");
+    std::fs::write(
+        &input,
+        r#"{"shadow": {"plane": [0, 0, 1e200, 0], "light": [0, 0, 1e200, 1]}}"#,
+    )
+    .expect("write");
+    let out = phong(&["eval", text(&input)]);
+    assert_refused(&out, 2, &["shadow.matrix", "overflows"]);
+    assert!(!String::from_utf8_lossy(&out.stdout).contains("null"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
