@@ -53,27 +53,254 @@ pub fn eval_json(data: &[u8]) {
     let _ = phong_eval::run(text, true);
 }
 
-/// The phong scene JSON, and what the renderer does with a scene before touching the GPU
-/// (the summary and the frame plan: lights, culling, draws, shadows).
+/// The phong scene JSON, and everything that reads a scene: text that parses as a scene
+/// is used as it is; any other bytes are taken apart by `arbitrary` into a
+/// [`FuzzScene`], so that the fuzzer also reaches past the parser with scenes whose
+/// every index, length and number it chooses. A scene that `Scene::validate` accepts
+/// then goes through the renderer's CPU side (summary, views, frame plan, the vertex
+/// interleaving of the upload) and every converter, in memory; the scene JSON written
+/// must read back and validate.
 pub fn scene_json(data: &[u8]) {
+    let scene = match std::str::from_utf8(data)
+        .ok()
+        .and_then(|text| phong_scene::Scene::from_json(text).ok())
+    {
+        Some(scene) => scene,
+        None => match arbitrary::Unstructured::new(data).arbitrary::<FuzzScene>() {
+            Ok(fuzz) => fuzz.scene(),
+            Err(_) => return,
+        },
+    };
+    if scene.validate(&phong_scene::SceneLimits::DEFAULT).is_err() {
+        return;
+    }
+    use_scene(&scene);
+}
+
+/// What the renderer and the converters do with a valid scene, without a GPU or a disk.
+fn use_scene(scene: &phong_scene::Scene) {
     use phong_render::plan::{SceneSummary, plan_frame};
     use phong_render::{CameraChoice, Orbit, RenderSettings, View};
 
-    let Ok(text) = std::str::from_utf8(data) else {
-        return;
-    };
-    let Ok(scene) = phong_scene::Scene::from_json(text) else {
-        return;
-    };
-    let summary = SceneSummary::new(&scene);
+    let summary = SceneSummary::new(scene);
     for choice in [
         CameraChoice::Orbit(Orbit::default()),
         CameraChoice::Scene(0),
     ] {
-        let Ok(view) = View::new(&scene, choice, 64, 48) else {
+        let Ok(view) = View::new(scene, choice, 64, 48) else {
             continue;
         };
-        let _ = plan_frame(&scene, &summary, &view, &RenderSettings::for_scene(&scene));
+        let _ = plan_frame(scene, &summary, &view, &RenderSettings::for_scene(scene));
+    }
+    for primitive in scene.meshes.iter().flat_map(|m| &m.primitives) {
+        let vertices = phong_render::upload::interleave(primitive);
+        assert_eq!(vertices.len(), primitive.positions.len());
+    }
+    for name in ["fuzz.obj", "fuzz.gltf", "fuzz.glb"] {
+        let _ = phong_convert::output_files(scene, std::path::Path::new(name));
+    }
+    // What phong writes it reads back: the scene JSON of a valid scene is one.
+    let written = phong_convert::output_files(scene, std::path::Path::new("fuzz.json"))
+        .expect("a valid scene converts to JSON");
+    let text = std::str::from_utf8(&written[0].bytes).expect("UTF-8");
+    let back = phong_scene::Scene::from_json(text).expect("the written JSON reads back");
+    back.validate(&phong_scene::SceneLimits::DEFAULT)
+        .expect("the written JSON is a valid scene");
+}
+
+/// A scene as the fuzzer builds it: small counts, every index and number its own (so
+/// dangling indices, short arrays and non-finite values are all reachable).
+#[derive(arbitrary::Arbitrary, Debug)]
+pub struct FuzzScene {
+    meshes: Vec<FuzzPrimitive>,
+    instances: Vec<FuzzInstance>,
+    materials: Vec<FuzzMaterial>,
+    images: Vec<(u8, u8, u8)>,
+    lights: Vec<FuzzLight>,
+    cameras: Vec<(f32, f32, Option<f32>)>,
+    shadow_plane: [f64; 4],
+    exposure: f32,
+}
+
+/// One mesh of one primitive.
+#[derive(arbitrary::Arbitrary, Debug)]
+struct FuzzPrimitive {
+    positions: Vec<[f32; 3]>,
+    /// Normals short of the positions by this many (0: as many).
+    missing_normals: u8,
+    indices: Vec<u16>,
+    material: Option<u8>,
+    uv_sets: u8,
+    colors: bool,
+    tangents: bool,
+}
+
+#[derive(arbitrary::Arbitrary, Debug)]
+struct FuzzInstance {
+    mesh: u8,
+    scale: [f32; 3],
+    translation: [f32; 3],
+}
+
+#[derive(arbitrary::Arbitrary, Debug)]
+struct FuzzMaterial {
+    diffuse: [f32; 4],
+    specular: [f32; 4],
+    shininess: f32,
+    texture: Option<u8>,
+    two_sided: bool,
+}
+
+#[derive(arbitrary::Arbitrary, Debug)]
+struct FuzzLight {
+    position: [f32; 4],
+    diffuse: [f32; 4],
+    spot_direction: [f32; 3],
+    spot_cutoff: f32,
+    spot_exponent: f32,
+    attenuation: [f32; 3],
+    range: Option<f32>,
+    enabled: bool,
+}
+
+impl FuzzScene {
+    fn scene(self) -> phong_scene::Scene {
+        use glam::{Mat3, Mat4, Vec3, Vec4};
+        use phong_scene::{
+            AlphaMode, ColorSpace, Image, Instance, MaterialSource, MaterialTextures, Mesh,
+            Primitive, Projection, PunctualKind, PunctualSource, Scene, SceneLight, SceneMaterial,
+            TextureRef, Wrap,
+        };
+        let mut scene = Scene::empty();
+        for p in self.meshes {
+            let n = p.positions.len();
+            let normals = n.saturating_sub(usize::from(p.missing_normals));
+            let per_vertex = |value| vec![value; n];
+            scene.meshes.push(Mesh {
+                name: None,
+                primitives: vec![Primitive {
+                    normals: vec![[0.0, 0.0, 1.0]; normals],
+                    tex_coords: (0..p.uv_sets.min(3))
+                        .map(|_| per_vertex([0.5, 0.5]))
+                        .collect(),
+                    colors: p.colors.then(|| vec![[1.0, 0.5, 0.25, 1.0]; n]),
+                    tangents: p.tangents.then(|| vec![[1.0, 0.0, 0.0, 1.0]; n]),
+                    indices: p.indices.into_iter().map(u32::from).collect(),
+                    material: p.material.map(usize::from),
+                    generated_normals: false,
+                    positions: p.positions,
+                }],
+            });
+        }
+        for (node, i) in self.instances.into_iter().enumerate() {
+            let world = Mat4::from_scale_rotation_translation(
+                Vec3::from(i.scale),
+                glam::Quat::IDENTITY,
+                Vec3::from(i.translation),
+            );
+            let linear = Mat3::from_mat4(world);
+            scene.instances.push(Instance {
+                node,
+                name: None,
+                mesh: usize::from(i.mesh),
+                world_from_local: world,
+                normal_matrix: linear.inverse().transpose(),
+                flips_winding: linear.determinant() < 0.0,
+            });
+        }
+        for m in self.materials {
+            let gl = phong_core::Material {
+                diffuse: Vec4::from(m.diffuse),
+                specular: Vec4::from(m.specular),
+                shininess: m.shininess,
+                ..phong_core::Material::GL_DEFAULT
+            };
+            scene.materials.push(SceneMaterial {
+                name: None,
+                source: MaterialSource::MetallicRoughness {
+                    base_color: m.diffuse,
+                    metallic: 0.0,
+                    roughness: 0.5,
+                    emissive: [0.0; 3],
+                },
+                phong: phong_core::Materials::both(gl),
+                lit: true,
+                alpha: AlphaMode::Opaque,
+                double_sided: m.two_sided,
+                textures: MaterialTextures {
+                    base_color: m.texture.map(|image| TextureRef {
+                        image: usize::from(image),
+                        tex_coord: 0,
+                        color_space: ColorSpace::Srgb,
+                        wrap: [Wrap::Repeat; 2],
+                        linear_filter: true,
+                        transform: None,
+                    }),
+                    ..MaterialTextures::default()
+                },
+                shininess_unclamped: None,
+                mapping_error: None,
+            });
+        }
+        for (width, height, short) in self.images {
+            let (width, height) = (u32::from(width % 17), u32::from(height % 17));
+            let bytes = (width * height * 4) as usize;
+            scene.images.push(Image {
+                name: None,
+                width,
+                height,
+                rgba8: vec![200; bytes.saturating_sub(usize::from(short % 2))],
+            });
+        }
+        for (k, l) in self.lights.into_iter().enumerate() {
+            let gl = phong_core::Light {
+                position: Vec4::from(l.position),
+                diffuse: Vec4::from(l.diffuse),
+                spot_direction: Vec3::from(l.spot_direction),
+                spot_cutoff: l.spot_cutoff,
+                spot_exponent: l.spot_exponent,
+                constant_attenuation: l.attenuation[0],
+                linear_attenuation: l.attenuation[1],
+                quadratic_attenuation: l.attenuation[2],
+                ..phong_core::Light::gl_default(k)
+            };
+            let mut light = SceneLight::added(None, gl);
+            light.enabled = l.enabled;
+            light.source = l.range.map(|range| PunctualSource {
+                kind: PunctualKind::Point,
+                color: [1.0; 3],
+                intensity: 1.0,
+                range: Some(range),
+            });
+            scene.lights.push(light);
+        }
+        for (yfov, znear, zfar) in self.cameras {
+            scene.cameras.push(phong_scene::Camera {
+                name: None,
+                projection: Projection::Perspective {
+                    yfov,
+                    aspect_ratio: None,
+                    znear,
+                    zfar,
+                },
+                world_from_camera: Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0)),
+                placed: true,
+            });
+        }
+        for instance in &scene.instances {
+            let Some(mesh) = scene.meshes.get(instance.mesh) else {
+                continue;
+            };
+            for p in mesh.primitives.iter().flat_map(|p| &p.positions) {
+                let world = instance.world_from_local.transform_point3(Vec3::from(*p));
+                if world.is_finite() {
+                    scene.bounds.add(world);
+                }
+            }
+        }
+        scene.shadow_plane = glam::DVec4::from_array(self.shadow_plane);
+        scene.exposure = self.exposure;
+        scene
     }
 }
 

@@ -269,3 +269,41 @@ fn light_edits_and_eval_keep_their_limits() {
     assert!(!String::from_utf8_lossy(&out.stdout).contains("null"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// SIGTERM in the middle of a long turntable ends phong through its handler (exit 130),
+/// which removes the temporary file of the frame being written: no `.phong-*.tmp` is
+/// left (the frames already written stay, each whole).
+#[cfg(unix)]
+#[test]
+fn a_signal_leaves_no_temporary_file() {
+    let dir = temp_dir("hostile-signal");
+    let scene = repo_root().join("assets/scenes/default.gltf");
+    let out = dir.join("turn.png");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_phong"))
+        .args(["snapshot", text(&scene), "-o", text(&out)])
+        .args(["--turntable", "2000", "--width", "64", "--height", "48"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("start phong");
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    let killed = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(killed.success());
+    let output = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&output.stderr);
+    match output.status.code() {
+        Some(130) => assert!(err.contains("interrupted"), "{err}"),
+        // No GPU adapter here: the snapshot failed before the signal came.
+        Some(1) if err.contains("adapter") => eprintln!("skipping: {err}"),
+        other => panic!("exit {other:?}: {err}"),
+    }
+    let temporary: Vec<_> = std::fs::read_dir(&dir)
+        .expect("dir")
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".phong-"))
+        .collect();
+    assert!(temporary.is_empty(), "left behind: {temporary:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

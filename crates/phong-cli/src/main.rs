@@ -318,8 +318,28 @@ fn quiet_headless_vulkan() {
     }
 }
 
+/// Exit status after SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: i32 = 130;
+
+/// On SIGINT, SIGTERM or SIGHUP: removes the temporary files of writes in progress
+/// (`phong_convert::remove_partial_outputs`), then exits, so that an interrupted
+/// snapshot or conversion leaves neither a partial output nor a `.phong-*.tmp` file.
+fn clean_up_on_signals() {
+    let installed = ctrlc::set_handler(|| {
+        phong_convert::remove_partial_outputs();
+        eprintln!("phong: interrupted; nothing partial was left");
+        std::process::exit(EXIT_INTERRUPTED);
+    });
+    if let Err(e) = installed {
+        eprintln!(
+            "warning: no signal handler ({e}): an interrupted write may leave a .phong-*.tmp file"
+        );
+    }
+}
+
 fn main() -> ExitCode {
     quiet_headless_vulkan();
+    clean_up_on_signals();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::View {
         file: None,

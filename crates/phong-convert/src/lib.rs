@@ -110,9 +110,50 @@ pub fn refuse_read_file(output: &Path, reads: &[PathBuf]) -> Result<(), ConvertE
     Ok(())
 }
 
-/// Writes `files` atomically (a temporary file beside each, renamed over it), after
-/// checking that none is one of `reads` (the files the scene was read from: its own,
-/// its buffers and textures) and, unless `force`, none exists.
+/// The temporary files being written now, which [`remove_partial_outputs`] removes when
+/// a signal ends the process before they are renamed into place.
+static PARTIAL: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn partial() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    PARTIAL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Removes every temporary file [`write_all`] has not yet renamed into place: what a
+/// signal handler calls before the process exits (the binary installs one for SIGINT,
+/// SIGTERM and SIGHUP), so that an interrupted write leaves nothing behind.
+pub fn remove_partial_outputs() {
+    for path in partial().drain(..) {
+        let _ = std::fs::remove_file(path);
+    }
+}
+
+/// A temporary file beside `path`, registered with [`PARTIAL`] while it lives.
+fn temporary_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    // Ordinary file permissions (0666 less the umask), not a temporary file's 0600.
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".phong-").suffix(".tmp");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(dir)?;
+    partial().push(tmp.path().to_path_buf());
+    Ok(tmp)
+}
+
+/// Writes `files` all or nothing, after checking that none is one of `reads` (the files
+/// the scene was read from: its own, its buffers and textures) and, unless `force`,
+/// none exists. Each is first written in full to a temporary file beside it; only when
+/// every one is written are they renamed into place, so a full disk or a refused write
+/// leaves none of them (a rename that fails midway removes the outputs this call
+/// created; a replaced file cannot be brought back).
 pub fn write_all(files: &[OutputFile], reads: &[PathBuf], force: bool) -> Result<(), ConvertError> {
     for f in files {
         refuse_read_file(&f.path, reads)?;
@@ -120,31 +161,44 @@ pub fn write_all(files: &[OutputFile], reads: &[PathBuf], force: bool) -> Result
             return Err(ConvertError::Exists(f.path.clone()));
         }
     }
+    let result = write_then_rename(files, force);
+    // Written or failed, nothing of this call is partial any more (dropped temporary
+    // files remove themselves).
+    partial().retain(|p| p.exists());
+    result
+}
+
+fn write_then_rename(files: &[OutputFile], force: bool) -> Result<(), ConvertError> {
+    let mut written = Vec::with_capacity(files.len());
     for f in files {
         let io = |source| ConvertError::Io {
             path: f.path.clone(),
             source,
         };
-        let dir = f
-            .path
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        // Ordinary file permissions (0666 less the umask), not a temporary file's 0600.
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(".phong-").suffix(".tmp");
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let mut tmp = builder.tempfile_in(dir).map_err(io)?;
+        let mut tmp = temporary_beside(&f.path).map_err(io)?;
         tmp.write_all(&f.bytes).map_err(io)?;
         tmp.as_file().sync_all().map_err(io)?;
-        if force {
-            tmp.persist(&f.path).map_err(|e| io(e.error))?;
+        written.push(tmp);
+    }
+    let mut created: Vec<&Path> = Vec::new();
+    for (f, tmp) in files.iter().zip(written) {
+        let existed = f.path.exists();
+        let renamed = if force {
+            tmp.persist(&f.path)
         } else {
-            tmp.persist_noclobber(&f.path).map_err(|e| io(e.error))?;
+            tmp.persist_noclobber(&f.path)
+        };
+        if let Err(e) = renamed {
+            for path in created {
+                let _ = std::fs::remove_file(path);
+            }
+            return Err(ConvertError::Io {
+                path: f.path.clone(),
+                source: e.error,
+            });
+        }
+        if !existed {
+            created.push(&f.path);
         }
     }
     Ok(())
@@ -191,7 +245,15 @@ pub fn convert(
     output: &Path,
     force: bool,
 ) -> Result<Vec<PathBuf>, ConvertError> {
-    let files = match Format::of(output)? {
+    let files = output_files(scene, output)?;
+    write_all(&files, reads, force)?;
+    Ok(files.into_iter().map(|f| f.path).collect())
+}
+
+/// The files that writing `scene` to `output` makes (an OBJ's `.mtl` and textures
+/// beside it), in memory: what [`convert`] writes.
+pub fn output_files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
+    Ok(match Format::of(output)? {
         Format::Json => vec![OutputFile {
             path: output.to_path_buf(),
             bytes: scene
@@ -211,7 +273,59 @@ pub fn convert(
             path: output.to_path_buf(),
             bytes: gltf_out::glb(scene)?,
         }],
-    };
-    write_all(&files, reads, force)?;
-    Ok(files.into_iter().map(|f| f.path).collect())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write that fails on its second file leaves neither file, nor any temporary one;
+    /// a write that succeeds leaves both and nothing registered as partial; an
+    /// interrupted one's temporary file is removed by `remove_partial_outputs`.
+    #[test]
+    fn multi_file_writes_are_all_or_nothing() {
+        let dir = phong_test_support::temp_dir("convert-all-or-nothing");
+        let first = dir.join("scene.obj");
+        let files = [
+            OutputFile {
+                path: first.clone(),
+                bytes: b"o scene\n".to_vec(),
+            },
+            OutputFile {
+                path: dir.join("missing-folder/scene.mtl"),
+                bytes: b"newmtl m\n".to_vec(),
+            },
+        ];
+        let error = write_all(&files, &[], false).expect_err("the second file cannot be written");
+        assert!(error.to_string().contains("scene.mtl"), "{error}");
+        let left: Vec<_> = std::fs::read_dir(&dir).expect("dir").flatten().collect();
+        assert!(left.is_empty(), "left behind: {left:?}");
+        assert!(partial().iter().all(|p| !p.starts_with(&dir)));
+
+        let both = [
+            OutputFile {
+                path: first.clone(),
+                bytes: b"o scene\n".to_vec(),
+            },
+            OutputFile {
+                path: dir.join("scene.mtl"),
+                bytes: b"newmtl m\n".to_vec(),
+            },
+        ];
+        write_all(&both, &[], false).expect("writes");
+        assert_eq!(std::fs::read(&first).expect("read"), b"o scene\n");
+        assert!(partial().iter().all(|p| !p.starts_with(&dir)));
+
+        // What a signal handler calls removes the temporary files of writes in progress
+        // (in this test, not another: the registry is the process's).
+        let tmp = temporary_beside(&dir.join("frame.png")).expect("temporary file");
+        let path = tmp.path().to_path_buf();
+        // As if the process were interrupted here: the file is not dropped.
+        std::mem::forget(tmp);
+        assert!(path.exists());
+        remove_partial_outputs();
+        assert!(!path.exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
