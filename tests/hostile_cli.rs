@@ -307,3 +307,35 @@ fn a_signal_leaves_no_temporary_file() {
     assert!(temporary.is_empty(), "left behind: {temporary:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A snapshot whose render targets would pass phong's memory limit is refused with the
+/// limit and the way out, not wgpu's opaque validation error.
+#[test]
+fn an_oversized_snapshot_names_the_memory_limit() {
+    let dir = temp_dir("hostile-size");
+    let scene = repo_root().join("assets/scenes/default.gltf");
+    let out = phong(&[
+        "snapshot",
+        text(&scene),
+        "-o",
+        text(&dir.join("big.png")),
+        "--width",
+        "16384",
+        "--height",
+        "16384",
+    ]);
+    let err = stderr(&out);
+    if err.contains("adapter") && std::env::var_os("CI").is_none() {
+        eprintln!("skipping: {err}");
+        return;
+    }
+    assert_refused(
+        &out,
+        1,
+        &[
+            "MiB of render targets, over phong's limit of 1024 MiB",
+            "--no-msaa",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

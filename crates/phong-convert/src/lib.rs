@@ -15,6 +15,7 @@
 
 mod gltf_out;
 mod obj;
+pub use obj::MAX_OBJ_BYTES;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -43,6 +44,14 @@ pub enum ConvertError {
         /// The cause.
         #[source]
         source: std::io::Error,
+    },
+    /// An output would be larger than phong writes.
+    #[error("{what} would be larger than {limit} bytes")]
+    TooLarge {
+        /// What, and why it is large.
+        what: String,
+        /// The limit in bytes.
+        limit: u64,
     },
     /// A texture could not be encoded as PNG.
     #[error("cannot encode image {index} as PNG: {reason}")]

@@ -145,8 +145,23 @@ pub(crate) fn not_carried(scene: &Scene) -> Vec<String> {
     lines
 }
 
-/// The `.obj`, its `.mtl` and the texture PNGs.
+/// The largest `.obj` written: OBJ repeats every instance's geometry in world space, so
+/// a small glTF drawing one large mesh many times would otherwise build gigabytes of
+/// text in memory.
+pub const MAX_OBJ_BYTES: usize = 512 << 20;
+
+/// The `.obj`, its `.mtl` and the texture PNGs; refused once the `.obj` passes
+/// [`MAX_OBJ_BYTES`].
 pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
+    files_within(scene, output, MAX_OBJ_BYTES)
+}
+
+/// [`files`], the `.obj` refused once it passes `max_bytes`.
+fn files_within(
+    scene: &Scene,
+    output: &Path,
+    max_bytes: usize,
+) -> Result<Vec<OutputFile>, ConvertError> {
     let stem = output
         .file_stem()
         .and_then(|s| s.to_str())
@@ -180,7 +195,16 @@ pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, Con
 
     let mut obj = format!("# written by phong\nmtllib {mtl_name}\n");
     let (mut v_base, mut vt_base, mut vn_base) = (1usize, 1usize, 1usize);
-    for instance in &scene.instances {
+    for (k, instance) in scene.instances.iter().enumerate() {
+        if obj.len() > max_bytes {
+            return Err(ConvertError::TooLarge {
+                what: format!(
+                    "the OBJ of {} instances (at instance {k}; OBJ repeats each instance's geometry in world space, .glb keeps instances)",
+                    scene.instances.len()
+                ),
+                limit: max_bytes as u64,
+            });
+        }
         let Some(mesh) = scene.meshes.get(instance.mesh) else {
             continue;
         };
@@ -252,4 +276,43 @@ pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, Con
         });
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Many instances of one mesh stop the OBJ at the limit with an error that names
+    /// the instances and the way out, instead of building it all in memory.
+    #[test]
+    fn an_obj_past_the_limit_is_refused_while_it_is_built() {
+        let mut scene = Scene::empty();
+        scene.meshes.push(phong_scene::Mesh {
+            name: None,
+            primitives: vec![phong_scene::Primitive {
+                positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                normals: vec![[0.0, 0.0, 1.0]; 3],
+                indices: vec![0, 1, 2],
+                ..phong_scene::Primitive::default()
+            }],
+        });
+        let instance = phong_scene::Instance {
+            node: 0,
+            name: None,
+            mesh: 0,
+            world_from_local: glam::Mat4::IDENTITY,
+            normal_matrix: glam::Mat3::IDENTITY,
+            flips_winding: false,
+        };
+        scene.instances = vec![instance; 100];
+        let error = files_within(&scene, Path::new("out.obj"), 2000)
+            .err()
+            .expect("over the limit")
+            .to_string();
+        assert!(
+            error.contains("the OBJ of 100 instances") && error.contains("larger than 2000 bytes"),
+            "{error}"
+        );
+        files_within(&scene, Path::new("out.obj"), 1 << 20).expect("within the limit");
+    }
 }

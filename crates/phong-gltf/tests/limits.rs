@@ -275,7 +275,7 @@ fn a_hierarchy_that_expands_past_the_limits_is_refused_before_expanding() {
     assert!(
         err.to_string()
             .contains("mesh instances of the node hierarchy")
-            && err.to_string().contains("over the limit of 262144"),
+            && err.to_string().contains("over the limit of 131072"),
         "{err}"
     );
     let err = import(&doubling_dag(60, false), Limits::default()).expect_err("refused");
@@ -398,4 +398,27 @@ fn geometry_is_bounded_by_the_budget() {
         "{err}"
     );
     import(&json, Limits::default()).expect("within the default budget");
+}
+
+/// One more flat node with a mesh than the instance limit is refused by name (a million
+/// such nodes once reached the renderer and panicked in wgpu on an oversized buffer).
+#[test]
+fn flat_nodes_past_the_instance_limit_are_refused() {
+    let limit = phong_scene::SceneLimits::DEFAULT.max_instances;
+    let nodes = vec![r#"{"mesh": 0}"#; limit + 1].join(",");
+    let roots: Vec<String> = (0..=limit).map(|k| k.to_string()).collect();
+    let json = triangle(3, 36, "").replace(
+        r#""scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],"#,
+        &format!(
+            r#""scenes": [{{"nodes": [{}]}}], "nodes": [{nodes}],"#,
+            roots.join(",")
+        ),
+    );
+    let err = import(&json, Limits::default()).expect_err("refused");
+    assert!(
+        err.to_string()
+            .contains(&format!("is {}, over the limit of {limit}", limit + 1)),
+        "{err}"
+    );
 }

@@ -27,6 +27,27 @@ pub enum RenderError {
         /// The adapter's largest 2D texture.
         max: u32,
     },
+    /// A frame whose render targets would take more memory than phong allows (the
+    /// adapter's own limit would fail later with an opaque validation error).
+    #[error(
+        "a {width}x{height} frame with {samples} sample(s) per pixel and {mask_layers} shadow mask layer(s) needs {mib} MiB of render targets, over phong's limit of {limit_mib} MiB: choose a smaller size{msaa_hint}"
+    )]
+    TargetsTooLarge {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+        /// Samples per pixel.
+        samples: u32,
+        /// Shadow mask layers.
+        mask_layers: u32,
+        /// What the targets need, MiB.
+        mib: u64,
+        /// [`crate::renderer::MAX_TARGET_BYTES`] in MiB.
+        limit_mib: u64,
+        /// `", or --no-msaa"` where multisampling is on.
+        msaa_hint: &'static str,
+    },
     /// A camera that cannot be used.
     #[error("camera: {reason}")]
     Camera {

@@ -135,6 +135,14 @@ pub fn render_to_texture(
     if width == 0 || height == 0 || width > max || height > max {
         return Err(RenderError::Size { width, height, max });
     }
+    // The masks are not known before the plan; the rest is checked before the output
+    // texture is made, the whole again by the renderer.
+    let samples = if settings.msaa && ctx.msaa_supported {
+        4
+    } else {
+        1
+    };
+    crate::renderer::check_target_bytes(width, height, samples, 0)?;
     let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("phong snapshot"),
         size: wgpu::Extent3d {

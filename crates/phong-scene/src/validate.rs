@@ -14,7 +14,10 @@ use crate::{
 };
 
 /// Counts a scene may hold. Each bounds memory or time linearly: a light costs every
-/// fragment, an instance a draw record (480 bytes on the GPU) and its triangles.
+/// fragment; an instance costs its triangles and a draw (about 5 KB of draw records and
+/// recorded commands with shadows on lavapipe, measured: a snapshot of 200,000
+/// one-triangle instances peaked at 989 MB and 12 s), so 2^17 instances stay within
+/// 1 GiB.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SceneLimits {
     /// Most lights (enabled or not).
@@ -26,10 +29,10 @@ pub struct SceneLimits {
 }
 
 impl SceneLimits {
-    /// phong's defaults: 4,096 lights, 2^18 instances, 2^28 drawn triangles.
+    /// phong's defaults: 4,096 lights, 2^17 instances, 2^28 drawn triangles.
     pub const DEFAULT: Self = Self {
         max_lights: 4096,
-        max_instances: 1 << 18,
+        max_instances: 1 << 17,
         max_drawn_triangles: 1 << 28,
     };
 }

@@ -25,6 +25,8 @@ mod lights;
 mod masks;
 mod pipelines;
 mod targets;
+pub(crate) use targets::check_target_bytes;
+pub use targets::{MAX_TARGET_BYTES, target_bytes};
 
 use lights::{LightBindings, storage_entry, uniform_entry};
 use masks::{LayerWork, MaskPipelines, encode_shadow_masks};
@@ -193,6 +195,7 @@ impl Renderer {
             1
         };
         let mask_layers = (plan.shadows.len() as u32).div_ceil(4);
+        check_target_bytes(width, height, samples, mask_layers)?;
         self.ensure_targets(ctx, width, height, samples, mask_layers);
         let spec = if settings.specialize {
             plan.specialization

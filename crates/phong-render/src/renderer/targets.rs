@@ -5,6 +5,43 @@ use crate::context::GpuContext;
 
 use super::{COLOR_FORMAT, DEPTH_FORMAT, MASK_FORMAT, Renderer};
 
+/// The most bytes one frame's render targets may take: the output, its read-back copy,
+/// the multisampled colour and depth, and the shadow masks. A 16384 x 16384 snapshot
+/// with 4x MSAA would need 9 GiB; lavapipe then fails with an opaque validation error.
+pub const MAX_TARGET_BYTES: u64 = 1 << 30;
+
+/// The bytes of a frame's render targets: per pixel 4 of output and 4 of read-back, 4
+/// of colour and 4 of depth per sample (no separate colour without multisampling), and
+/// 4 per shadow mask layer.
+#[must_use]
+pub fn target_bytes(width: u32, height: u32, samples: u32, mask_layers: u32) -> u64 {
+    let colour = if samples > 1 { 4 * samples } else { 0 };
+    let per_pixel = 8 + colour + 4 * samples + 4 * mask_layers;
+    u64::from(width) * u64::from(height) * u64::from(per_pixel)
+}
+
+/// Refuses a frame whose targets pass [`MAX_TARGET_BYTES`], before any is made.
+pub(crate) fn check_target_bytes(
+    width: u32,
+    height: u32,
+    samples: u32,
+    mask_layers: u32,
+) -> Result<(), crate::RenderError> {
+    let bytes = target_bytes(width, height, samples, mask_layers);
+    if bytes > MAX_TARGET_BYTES {
+        return Err(crate::RenderError::TargetsTooLarge {
+            width,
+            height,
+            samples,
+            mask_layers,
+            mib: bytes.div_ceil(1 << 20),
+            limit_mib: MAX_TARGET_BYTES >> 20,
+            msaa_hint: if samples > 1 { ", or --no-msaa" } else { "" },
+        });
+    }
+    Ok(())
+}
+
 /// The targets of the current size.
 pub(super) struct Targets {
     pub(super) width: u32,
@@ -115,5 +152,27 @@ impl Renderer {
             mask_array,
             mask_contents: vec![[None; 4]; mask_layers as usize],
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 16384 x 16384 frame with 4x MSAA needs 9 GiB and is refused naming the limit and
+    /// the way out; 1920 x 1080 with 4x MSAA and two mask layers is far within it.
+    #[test]
+    fn frames_past_the_target_memory_are_refused() {
+        assert_eq!(target_bytes(16384, 16384, 4, 0), 16384 * 16384 * 40);
+        let error = check_target_bytes(16384, 16384, 4, 0)
+            .expect_err("9 GiB")
+            .to_string();
+        assert!(
+            error.contains("needs 10240 MiB of render targets, over phong's limit of 1024 MiB")
+                && error.ends_with("or --no-msaa"),
+            "{error}"
+        );
+        check_target_bytes(1920, 1080, 4, 2).expect("within the limit");
+        check_target_bytes(8192, 8192, 1, 0).expect("16 bytes a pixel: 1 GiB exactly");
     }
 }
