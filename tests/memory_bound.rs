@@ -114,6 +114,20 @@ fn doubling_dag() -> String {
     )
 }
 
+/// 200 buffers naming one 20 MB file beside the glTF (`big.bin`, written by the
+/// caller): held once, 20 MB; read once per buffer, 4 GB.
+fn buffers_sharing_one_file() -> String {
+    let buffers = vec![r#"{"byteLength": 20000000, "uri": "big.bin"}"#; 200].join(",");
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "buffers": [{buffers}],
+            "bufferViews": [{{"buffer": 199, "byteLength": 36}}],
+            "accessors": [{{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                           "min": [0, 0, 0], "max": [0, 0, 0]}}],
+            "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}}}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#
+    )
+}
+
 fn inspect_bounded(file: &Path) -> (std::process::ExitStatus, String, Duration) {
     let start = Instant::now();
     let out = std::process::Command::new("sh")
@@ -157,7 +171,12 @@ fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
             "one-accessor-read-by-1000-primitives",
             shared_viewless_accessor(1 << 16, 1000),
         ),
+        (
+            "200-buffers-naming-one-20-MB-file",
+            buffers_sharing_one_file(),
+        ),
     ];
+    std::fs::write(dir.join("big.bin"), vec![0u8; 20_000_000]).expect("write big.bin");
     for (name, json) in cases {
         let file: PathBuf = dir.join(format!("{name}.gltf"));
         std::fs::write(&file, json).expect("write");
@@ -173,6 +192,13 @@ fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
         assert!(took < Duration::from_secs(60), "{name}: took {took:?}");
         if name.starts_with("node-dag") || name.contains("accessor") {
             assert!(stderr.contains("over the limit"), "{name}: {stderr}");
+        }
+        if name.starts_with("200-buffers") {
+            assert_eq!(
+                status.code(),
+                Some(0),
+                "{name}: the file is read once: {stderr}"
+            );
         }
         eprintln!(
             "{name}: exit {:?} in {took:?}: {}",

@@ -324,6 +324,7 @@ const EXIT_INTERRUPTED: i32 = 130;
 /// On SIGINT, SIGTERM or SIGHUP: removes the temporary files of writes in progress
 /// (`phong_convert::remove_partial_outputs`), then exits, so that an interrupted
 /// snapshot or conversion leaves neither a partial output nor a `.phong-*.tmp` file.
+/// Called before anything else starts a thread.
 fn clean_up_on_signals() {
     let installed = ctrlc::set_handler(|| {
         phong_convert::remove_partial_outputs();
@@ -339,7 +340,6 @@ fn clean_up_on_signals() {
 
 fn main() -> ExitCode {
     quiet_headless_vulkan();
-    clean_up_on_signals();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::View {
         file: None,
@@ -358,6 +358,17 @@ fn main() -> ExitCode {
             material_fit: phong_scene::mapping::MaterialFit::Displayed,
         },
     });
+    // Only the commands that write files have partial outputs to remove (the handler
+    // is a thread, and eval and inspect run under tight memory limits in the tests).
+    if matches!(
+        command,
+        Command::View { .. }
+            | Command::Snapshot { .. }
+            | Command::Bench { .. }
+            | Command::Convert { .. }
+    ) {
+        clean_up_on_signals();
+    }
     match command {
         Command::View {
             file,

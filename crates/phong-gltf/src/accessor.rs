@@ -7,9 +7,43 @@ use gltf::accessor::{DataType, Dimensions};
 
 use crate::error::ImportError;
 
-/// The bytes of every buffer by index (the GLB binary chunk borrowed from the file's
-/// bytes), or why that buffer is unavailable.
-pub(crate) type Buffers<'a> = [Result<std::borrow::Cow<'a, [u8]>, String>];
+/// The bytes of every buffer by index, or why that buffer is unavailable.
+pub(crate) type Buffers<'a> = [Result<BufferBytes<'a>, String>];
+
+/// A buffer's bytes: the GLB binary chunk borrowed from the file's bytes, or bytes read
+/// or decoded for it, shared, so that a file several buffers name is held once.
+#[derive(Clone)]
+pub(crate) enum BufferBytes<'a> {
+    /// The GLB's binary chunk.
+    Borrowed(&'a [u8]),
+    /// A file's bytes or a data URI's.
+    /// (an `Arc` of the `Vec` read, so that sharing copies nothing).
+    Shared(std::sync::Arc<Vec<u8>>),
+}
+
+/// The bytes the buffers hold, each file or chunk counted once however many buffers
+/// share it (what the geometry budget grows with: sharing must not grow it).
+pub(crate) fn held_bytes(buffers: &Buffers<'_>) -> u64 {
+    let mut seen = std::collections::HashSet::new();
+    let mut held = 0u64;
+    for bytes in buffers.iter().flatten() {
+        if seen.insert(bytes.as_ptr()) {
+            held = held.saturating_add(bytes.len() as u64);
+        }
+    }
+    held
+}
+
+impl std::ops::Deref for BufferBytes<'_> {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        match self {
+            BufferBytes::Borrowed(bytes) => bytes,
+            BufferBytes::Shared(bytes) => bytes,
+        }
+    }
+}
 
 fn component_size(t: DataType) -> usize {
     match t {

@@ -448,11 +448,7 @@ fn convert_meshes(
     let mut meshes = Vec::with_capacity(document.meshes().len());
     let mut bounds = Bounds::EMPTY;
     let mut unreadable = Vec::new();
-    let held: u64 = buffers
-        .iter()
-        .flatten()
-        .map(|b| b.len() as u64)
-        .fold(0, u64::saturating_add);
+    let held = accessor::held_bytes(buffers);
     let mut budget = mesh::GeometryBudget::new(
         options
             .limits

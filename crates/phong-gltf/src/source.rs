@@ -8,10 +8,9 @@ use base64::Engine;
 use phong_scene::Image;
 
 use crate::Limits;
-use crate::accessor::Buffers;
+use crate::accessor::{BufferBytes, Buffers};
 use crate::error::ImportError;
 use crate::material::ImageFacts;
-use std::borrow::Cow;
 
 /// Reads a whole file, refusing one larger than `limit` bytes, and anything that is not
 /// a regular file before opening it: opening a FIFO blocks until a writer comes (for
@@ -207,27 +206,40 @@ pub(crate) fn referenced_files(document: &gltf::Document, base: Option<&Path>) -
 
 /// Every buffer's bytes, each at least as long as its declared `byteLength`, or why it
 /// is unavailable: the error is raised only when an accessor or image reads that buffer,
-/// so a broken buffer nothing uses does not stop the import.
+/// so a broken buffer nothing uses does not stop the import. A file that several
+/// buffers name is read once and shared (a few hundred buffers naming one 20 MB file
+/// would otherwise hold gigabytes).
 pub(crate) fn load_buffers<'a>(
     document: &gltf::Document,
     blob: Option<&'a [u8]>,
     base: Option<&Path>,
     limits: &Limits,
-) -> Vec<Result<Cow<'a, [u8]>, String>> {
+) -> Vec<Result<BufferBytes<'a>, String>> {
+    let mut files_read: std::collections::HashMap<PathBuf, std::sync::Arc<Vec<u8>>> =
+        std::collections::HashMap::new();
     document
         .buffers()
         .map(|buffer| {
             let index = buffer.index();
-            let bytes: Cow<'a, [u8]> = match buffer.source() {
-                gltf::buffer::Source::Bin => Cow::Borrowed(blob.ok_or_else(|| {
+            let bytes: BufferBytes<'a> = match buffer.source() {
+                gltf::buffer::Source::Bin => BufferBytes::Borrowed(blob.ok_or_else(|| {
                     format!("buffer {index}: refers to the GLB binary chunk, but the file has none")
                 })?),
                 gltf::buffer::Source::Uri(uri) => {
                     match resolve(uri, base, "buffer", index).map_err(|e| e.to_string())? {
-                        Resolved::Data(bytes) => bytes.into(),
-                        Resolved::File(path) => read_file_bounded(&path, limits.max_file_bytes)
-                            .map_err(|e| format!("buffer {index}: {e}"))?
-                            .into(),
+                        Resolved::Data(bytes) => BufferBytes::Shared(std::sync::Arc::new(bytes)),
+                        Resolved::File(path) => {
+                            if let Some(bytes) = files_read.get(&path) {
+                                BufferBytes::Shared(bytes.clone())
+                            } else {
+                                let bytes = std::sync::Arc::new(
+                                    read_file_bounded(&path, limits.max_file_bytes)
+                                        .map_err(|e| format!("buffer {index}: {e}"))?,
+                                );
+                                files_read.insert(path, bytes.clone());
+                                BufferBytes::Shared(bytes)
+                            }
+                        }
                     }
                 }
             };
