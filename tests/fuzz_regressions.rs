@@ -66,3 +66,15 @@ fn camera_without_its_projection_object_gets_the_fallback_and_a_warning() {
         import.report.warnings
     );
 }
+
+/// The structure-aware scene fuzzer's first find: a valid scene with nothing drawn has
+/// empty bounds (infinities), which the scene JSON wrote as `null` and could not read
+/// back. The bounds are now left out when empty; the target reads the JSON back.
+#[test]
+fn an_empty_scene_is_written_as_json_that_reads_back() {
+    let bytes = std::fs::read(
+        repo_root().join("fuzz/regressions/scene_json/empty-bounds-written-as-null.bin"),
+    )
+    .expect("read");
+    targets::scene_json(&bytes);
+}

@@ -39,7 +39,10 @@ pub struct Scene {
     /// saved; `None`: the renderer's default for the scene.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub light_model: Option<LightModel>,
-    /// Axis-aligned bounds of every drawn triangle in world space.
+    /// Axis-aligned bounds of every drawn triangle in world space. Left out of the
+    /// JSON when empty (its infinities have no JSON form: they were written as `null`,
+    /// which could not be read back).
+    #[serde(default, skip_serializing_if = "Bounds::is_empty")]
     pub bounds: Bounds,
     /// GL light-colour units per candela or lux that the imported lights' GL colours
     /// are at ([`exposure`]); 1 in scene files written before it was kept.

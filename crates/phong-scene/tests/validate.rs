@@ -107,6 +107,20 @@ fn a_legal_scene_passes_and_survives_its_json() {
         .expect("legal after JSON");
 }
 
+/// A scene with nothing drawn (empty bounds, whose infinities JSON cannot hold) is
+/// written without its bounds and reads back with them empty: the scene_json fuzzer's
+/// first find.
+#[test]
+fn an_empty_scene_survives_its_json() {
+    let mut scene = Scene::empty();
+    scene.add_default_lights();
+    let text = scene.to_json().expect("json");
+    assert!(!text.contains("bounds"), "{text}");
+    let back = Scene::from_json(&text).expect("reads back");
+    assert!(back.bounds.is_empty());
+    back.validate(&SceneLimits::DEFAULT).expect("legal");
+}
+
 #[test]
 fn dangling_indices_name_the_field() {
     let mut scene = legal();
