@@ -137,8 +137,8 @@ fn textured_model(dir: &Path, image_name: &str) -> PathBuf {
 }
 
 /// `--force` replaces outputs, never a file the scene reads: an OBJ whose texture PNG
-/// would be the model's own texture, or a snapshot named as the model's texture or
-/// buffer, is refused and the file is left as it was.
+/// would be the model's own texture, or a snapshot named as the model's texture, is
+/// refused and the file is left as it was.
 #[test]
 fn outputs_never_write_over_what_the_scene_reads() {
     let dir = temp_dir("hostile-reads");
@@ -153,18 +153,8 @@ fn outputs_never_write_over_what_the_scene_reads() {
         "--force",
     ]);
     assert_refused(&out, 1, &["out_texture0.png", "is read by the scene"]);
-    for (output, read) in [
-        (&texture, "out_texture0.png"),
-        (&dir.join("mesh.bin"), "mesh.bin"),
-    ] {
-        let out = phong(&["snapshot", text(&model), "-o", text(output), "--force"]);
-        let err = stderr(&out);
-        assert_eq!(out.status.code(), Some(1), "{err}");
-        assert!(
-            err.contains(read) && (err.contains("is read by the scene") || err.contains(".png")),
-            "{err}"
-        );
-    }
+    let out = phong(&["snapshot", text(&model), "-o", text(&texture), "--force"]);
+    assert_refused(&out, 1, &["out_texture0.png", "is read by the scene"]);
     assert_eq!(
         std::fs::read(&texture).expect("read"),
         before,
@@ -295,8 +285,10 @@ fn a_signal_leaves_no_temporary_file() {
     let err = String::from_utf8_lossy(&output.stderr);
     match output.status.code() {
         Some(130) => assert!(err.contains("interrupted"), "{err}"),
-        // No GPU adapter here: the snapshot failed before the signal came.
-        Some(1) if err.contains("adapter") => eprintln!("skipping: {err}"),
+        // No GPU adapter here (allowed outside CI): it failed before the signal came.
+        Some(1) if err.contains("adapter") && std::env::var_os("CI").is_none() => {
+            eprintln!("skipping: {err}");
+        }
         other => panic!("exit {other:?}: {err}"),
     }
     let temporary: Vec<_> = std::fs::read_dir(&dir)

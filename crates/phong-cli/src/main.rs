@@ -327,9 +327,8 @@ const EXIT_INTERRUPTED: i32 = 130;
 /// Called before anything else starts a thread.
 fn clean_up_on_signals() {
     let installed = ctrlc::set_handler(|| {
-        phong_convert::remove_partial_outputs();
-        eprintln!("phong: interrupted; nothing partial was left");
-        std::process::exit(EXIT_INTERRUPTED);
+        eprintln!("phong: interrupted; nothing partial is left");
+        phong_convert::exit_removing_partial_outputs(EXIT_INTERRUPTED);
     });
     if let Err(e) = installed {
         eprintln!(

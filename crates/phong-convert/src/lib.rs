@@ -133,7 +133,21 @@ fn partial() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
 /// signal handler calls before the process exits (the binary installs one for SIGINT,
 /// SIGTERM and SIGHUP), so that an interrupted write leaves nothing behind.
 pub fn remove_partial_outputs() {
-    for path in partial().drain(..) {
+    remove_registered(&mut partial());
+}
+
+/// Removes the temporary files of writes in progress, then exits with `code`, holding
+/// the registry's lock until the process ends: a write on another thread can neither
+/// create a temporary file after the removal nor leave one it made unregistered
+/// ([`temporary_beside`] creates and registers under the same lock).
+pub fn exit_removing_partial_outputs(code: i32) -> ! {
+    let mut registry = partial();
+    remove_registered(&mut registry);
+    std::process::exit(code)
+}
+
+fn remove_registered(registry: &mut Vec<PathBuf>) {
+    for path in registry.drain(..) {
         let _ = std::fs::remove_file(path);
     }
 }
@@ -152,8 +166,9 @@ fn temporary_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
         use std::os::unix::fs::PermissionsExt;
         builder.permissions(std::fs::Permissions::from_mode(0o666));
     }
+    let mut registry = partial();
     let tmp = builder.tempfile_in(dir)?;
-    partial().push(tmp.path().to_path_buf());
+    registry.push(tmp.path().to_path_buf());
     Ok(tmp)
 }
 
