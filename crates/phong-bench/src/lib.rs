@@ -13,13 +13,13 @@
 //! - [`falloff`]: GL-fitted against exact KHR falloff (cone and range window).
 //! - [`materials`]: closed-form, fitted and assimp's shininess mappings against the glTF
 //!   reference BRDF.
-//! - [`stability`] and [`exact`]: the hard cases, against f64 and exact rational results.
+//! - [`stability`]: the hard cases, against f64 results and `phong_core::exact`'s exact
+//!   rational ones.
 //! - [`timing`], [`stats`], [`report`], [`plot`]: repeated timing, error statistics, the
 //!   report's Markdown and CSV, and its SVG plots.
 //! - [`workload`]: the deterministic lighting workloads (Mesa's benchmark and a mix).
 
 pub mod cpu;
-pub mod exact;
 pub mod falloff;
 pub mod gpu;
 pub mod materials;

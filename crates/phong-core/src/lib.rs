@@ -14,6 +14,8 @@
 //! - [`plane`]: a checked, normalised plane (the shadow plane).
 //! - [`shadow`]: the shadow matrix and a numerically careful point projection.
 //! - [`accuracy`]: error against the reference.
+//! - `exact` (feature `exact`): the shadow of f64 inputs in exact rational arithmetic,
+//!   the oracle the projection is measured against.
 //!
 //! Nothing here touches a GPU, a window or a file.
 
@@ -21,6 +23,8 @@ pub mod accuracy;
 pub mod batch;
 pub mod equation;
 pub mod error;
+#[cfg(feature = "exact")]
+pub mod exact;
 pub mod fastmath;
 pub mod params;
 pub mod plane;

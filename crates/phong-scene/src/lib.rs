@@ -11,10 +11,15 @@
 pub mod exposure;
 mod light_edits;
 pub mod mapping;
+mod material;
 mod validate;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};
-use phong_core::{Falloff, Light, LightModel, Materials};
+pub use material::{
+    AlphaMode, ColorSpace, Image, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
+    TextureTransform, Wrap,
+};
+use phong_core::{Falloff, Light, LightModel};
 use serde::{Deserialize, Serialize};
 pub use validate::{SceneError, SceneLimits};
 
@@ -399,183 +404,6 @@ impl SceneLight {
     pub fn cull_range(&self) -> Option<f32> {
         self.source.and_then(|s| s.range)
     }
-}
-
-/// glTF alpha modes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "mode", rename_all = "snake_case")]
-pub enum AlphaMode {
-    /// Alpha ignored.
-    #[default]
-    Opaque,
-    /// Fragments with alpha below the cutoff are discarded.
-    Mask {
-        /// The cutoff.
-        cutoff: f32,
-    },
-    /// Alpha blending, drawn after opaque geometry.
-    Blend,
-}
-
-/// The source of a material's values.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case")]
-pub enum MaterialSource {
-    /// glTF core metallic-roughness.
-    MetallicRoughness {
-        /// Linear RGBA base colour factor.
-        base_color: [f32; 4],
-        /// Metallic factor.
-        metallic: f32,
-        /// Roughness factor.
-        roughness: f32,
-        /// Emissive factor times KHR_materials_emissive_strength.
-        emissive: [f32; 3],
-    },
-    /// KHR_materials_pbrSpecularGlossiness.
-    SpecularGlossiness {
-        /// Linear RGBA diffuse factor.
-        diffuse: [f32; 4],
-        /// Linear specular factor.
-        specular: [f32; 3],
-        /// Glossiness factor.
-        glossiness: f32,
-        /// Emissive factor times strength.
-        emissive: [f32; 3],
-    },
-    /// KHR_materials_unlit: the base colour, no lighting.
-    Unlit {
-        /// Linear RGBA base colour factor.
-        base_color: [f32; 4],
-    },
-}
-
-/// Which texture slot a [`TextureRef`] fills, and so how its texels are decoded.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ColorSpace {
-    /// sRGB-encoded colour (base colour, emissive, diffuse of spec-gloss).
-    Srgb,
-    /// Linear data (metallic-roughness, normal, occlusion).
-    Linear,
-}
-
-/// KHR_texture_transform.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TextureTransform {
-    /// UV offset.
-    pub offset: [f32; 2],
-    /// Rotation in radians, counter-clockwise in UV space.
-    pub rotation: f32,
-    /// UV scale.
-    pub scale: [f32; 2],
-}
-
-/// glTF sampler wrap modes.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Wrap {
-    /// Repeat (the default).
-    #[default]
-    Repeat,
-    /// Mirrored repeat.
-    MirroredRepeat,
-    /// Clamp to edge.
-    ClampToEdge,
-}
-
-/// A reference from a material to an image.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TextureRef {
-    /// Index into [`Scene::images`].
-    pub image: usize,
-    /// `TEXCOORD_n` set used (after KHR_texture_transform's override).
-    pub tex_coord: u32,
-    /// How the image's texels are to be decoded.
-    pub color_space: ColorSpace,
-    /// Horizontal and vertical wrap.
-    pub wrap: [Wrap; 2],
-    /// Linear (true) or nearest magnification.
-    pub linear_filter: bool,
-    /// Texture transform, if any.
-    pub transform: Option<TextureTransform>,
-}
-
-/// Textures of a material.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct MaterialTextures {
-    /// Base colour (or spec-gloss diffuse): modulates ambient and diffuse.
-    pub base_color: Option<TextureRef>,
-    /// Emissive: modulates the emission.
-    pub emissive: Option<TextureRef>,
-    /// Metallic (blue) and roughness (green), mapped per texel.
-    pub metallic_roughness: Option<TextureRef>,
-    /// Tangent-space normals, perturbing the normal per fragment.
-    pub normal: Option<TextureRef>,
-    /// Ambient occlusion (red): scales the ambient terms (global and per light).
-    pub occlusion: Option<TextureRef>,
-    /// glTF's `normalTexture.scale`: the scale of the texel's x and y.
-    #[serde(default = "one")]
-    pub normal_scale: f32,
-    /// glTF's `occlusionTexture.strength`: `1 + strength (texel - 1)` scales ambient.
-    #[serde(default = "one")]
-    pub occlusion_strength: f32,
-}
-
-impl Default for MaterialTextures {
-    fn default() -> Self {
-        Self {
-            base_color: None,
-            emissive: None,
-            metallic_roughness: None,
-            normal: None,
-            occlusion: None,
-            normal_scale: 1.0,
-            occlusion_strength: 1.0,
-        }
-    }
-}
-
-/// The default of a factor a file may leave out.
-fn one() -> f32 {
-    1.0
-}
-
-/// A material: its source values and the Phong/GL material they map to.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SceneMaterial {
-    /// Name from the file.
-    pub name: Option<String>,
-    /// Source values.
-    pub source: MaterialSource,
-    /// The mapped GL material (the same on both sides).
-    pub phong: Materials,
-    /// Whether lighting applies (false for unlit materials).
-    pub lit: bool,
-    /// Alpha mode.
-    pub alpha: AlphaMode,
-    /// Two-sided: no culling, two-sided lighting.
-    pub double_sided: bool,
-    /// Textures.
-    pub textures: MaterialTextures,
-    /// Shininess before clamping to OpenGL's [0, 128], when it was clamped.
-    pub shininess_unclamped: Option<f32>,
-    /// How the GL material was chosen and how close each candidate mapping is to the
-    /// glTF reference BRDF (metallic-roughness materials).
-    pub mapping_error: Option<mapping::MappingErrors>,
-}
-
-/// A decoded image: RGBA8 texels, row-major from the top-left.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Image {
-    /// Name or URI from the file.
-    pub name: Option<String>,
-    /// Width in texels.
-    pub width: u32,
-    /// Height in texels.
-    pub height: u32,
-    /// `width * height * 4` bytes.
-    pub rgba8: Vec<u8>,
 }
 
 #[cfg(test)]

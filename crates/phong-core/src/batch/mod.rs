@@ -21,8 +21,8 @@ use rayon::prelude::*;
 
 use crate::error::ValidationError;
 use crate::fastmath::{madd, pow};
-use crate::params::{Light, Lighting, Material};
-use crate::reference::{self, cos_cutoff, sin2_cutoff};
+use crate::params::{Lighting, Material};
+use crate::reference;
 
 /// Vertices per block of the vectorised loops.
 pub const BLOCK: usize = 256;
@@ -237,39 +237,6 @@ impl BatchOutput {
     }
 }
 
-/// Light and material products of one side, as the loops use them.
-#[derive(Clone, Copy, Debug, Default)]
-struct SideProducts {
-    ambient: [f32; 3],
-    diffuse: [f32; 3],
-    specular: [f32; 3],
-}
-
-/// A light prepared for the loops: eye-space geometry in f32 and colour products.
-#[derive(Clone, Copy, Debug)]
-struct PreparedLight {
-    variant: LightVariant,
-    directional: bool,
-    /// Position `xyz / w`, or the unit direction towards a directional light.
-    position: [f32; 3],
-    /// Unit halfway vector of a directional light for the viewer at infinity (or zero
-    /// when undefined).
-    half: [f32; 3],
-    attenuation: [f32; 3],
-    /// Negated unit spot axis: `c = dot(L, neg_axis)`.
-    neg_axis: [f32; 3],
-    cos_cutoff: f32,
-    /// `sin^2(cutoff)`, for the cone test of narrow cones.
-    sin2_cutoff: f32,
-    /// Cutoff below [`NARROW_CONE_DEG`]: the cone test compares `sin^2` of the angle
-    /// (`|L x axis|^2`, no cancellation) instead of its cosine, which rounds to 1 in f32
-    /// for cones narrower than about 0.014 degrees.
-    narrow_cone: bool,
-    /// How the spot exponent is applied.
-    spot_power: PowerPlan,
-    sides: [SideProducts; 2],
-}
-
 /// The per-side constants: `emission + global ambient * material ambient`, shininess, alpha.
 #[derive(Clone, Copy, Debug)]
 struct SideConstants {
@@ -297,10 +264,6 @@ const F32_SAFE_MAGNITUDE: f64 = 1e30;
 /// Coordinates (of vertices or lights) at least this large would overflow squared
 /// distances in f32: such blocks go to the f64 reference.
 const F32_SAFE_COORDINATE: f32 = 1e18;
-
-fn mul3(a: glam::Vec4, b: glam::Vec4) -> [f32; 3] {
-    (a.truncate() * b.truncate()).to_array()
-}
 
 impl BatchEvaluator {
     /// Validates `lighting` and prepares it with the default options.
@@ -549,104 +512,13 @@ fn evaluate_block<const LOCAL: bool, const TWO: bool>(
     true
 }
 
-fn prepare_light(
-    light: &Light,
-    materials: &[Material; 2],
-    two_side: bool,
-    specialize: bool,
-) -> PreparedLight {
-    let directional = light.is_directional();
-    let p = light.position.as_dvec4();
-    let (position, half) = if directional {
-        let l = p.truncate().normalize_or_zero();
-        (l, (l + DVec3::Z).normalize_or_zero())
-    } else {
-        (p.truncate() / p.w, DVec3::ZERO)
-    };
-    let spot = light.is_spot();
-    let neg_axis = if spot {
-        -light.spot_direction.as_dvec3().normalize()
-    } else {
-        DVec3::ZERO
-    };
-    // A directional light's spot factor is the same at every vertex: fold it into its
-    // colours (the general loop evaluates it per vertex instead).
-    let colour_scale = if directional && spot && specialize {
-        let c = position.dot(neg_axis);
-        if c < cos_cutoff(f64::from(light.spot_cutoff)) {
-            0.0
-        } else {
-            reference::pow_limit(c.max(0.0), f64::from(light.spot_exponent))
-        }
-    } else {
-        1.0
-    };
-    let sides = [0, 1].map(|s| {
-        let m = materials[s];
-        let scale = |v: [f32; 3]| v.map(|c| (f64::from(c) * colour_scale) as f32);
-        SideProducts {
-            ambient: scale(mul3(light.ambient, m.ambient)),
-            diffuse: scale(mul3(light.diffuse, m.diffuse)),
-            specular: scale(mul3(light.specular, m.specular)),
-        }
-    });
-    let used_sides = if two_side { 2 } else { 1 };
-    let specular = sides[..used_sides].iter().any(|s| s.specular != [0.0; 3]);
-    let attenuation = if !light.is_attenuated() {
-        AttenuationKind::None
-    } else if light.constant_attenuation > 0.0 {
-        AttenuationKind::Finite
-    } else {
-        AttenuationKind::Saturating
-    };
-    let dark = sides[..used_sides]
-        .iter()
-        .all(|s| s.ambient == [0.0; 3] && s.diffuse == [0.0; 3] && s.specular == [0.0; 3]);
-    let variant = if !specialize {
-        LightVariant::General
-    } else if dark {
-        LightVariant::Dark
-    } else if directional {
-        LightVariant::Directional { specular }
-    } else {
-        LightVariant::Positional {
-            attenuation,
-            spot,
-            specular,
-        }
-    };
-    PreparedLight {
-        variant,
-        directional,
-        position: position.as_vec3().to_array(),
-        half: half.as_vec3().to_array(),
-        attenuation: [
-            light.constant_attenuation,
-            light.linear_attenuation,
-            light.quadratic_attenuation,
-        ],
-        neg_axis: neg_axis.as_vec3().to_array(),
-        // No cone: everything is inside, and the exponent is ignored.
-        cos_cutoff: if spot {
-            cos_cutoff(f64::from(light.spot_cutoff)) as f32
-        } else {
-            -2.0
-        },
-        sin2_cutoff: sin2_cutoff(f64::from(light.spot_cutoff)) as f32,
-        narrow_cone: spot && light.spot_cutoff < NARROW_CONE_DEG,
-        spot_power: PowerPlan::new(if spot { light.spot_exponent } else { 0.0 }),
-        sides,
-    }
-}
-
-/// Spot cutoffs below this many degrees are tested by `sin^2` (well conditioned near the
-/// axis), the others by the cosine (well conditioned near 90 degrees).
-pub const NARROW_CONE_DEG: f32 = 60.0;
-
 mod block;
 mod kernel;
+mod prepare;
 use block::*;
 use kernel::*;
+pub use prepare::NARROW_CONE_DEG;
+use prepare::{PreparedLight, prepare_light};
 
 #[cfg(test)]
 mod tests;

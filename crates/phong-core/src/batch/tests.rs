@@ -1,4 +1,5 @@
 use super::*;
+use crate::params::Light;
 
 #[test]
 fn whole_powers_by_squaring_match_f64() {

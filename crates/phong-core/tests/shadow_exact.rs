@@ -1,10 +1,9 @@
 //! Shadow matrix invariants (section 4 of `lighting-model.md`), the course notes' matrix,
 //! the no-shadow rules of section 5, and the projection's error against exact rational
-//! line-plane intersection on hard cases (phong-core's shadow module, tested here beside
-//! the exact oracle of `phong_bench::exact`).
+//! line-plane intersection on hard cases (the oracle of `phong_core::exact`).
 
 use glam::{DMat4, DVec3, DVec4};
-use phong_bench::exact::{distance, exact_shadow, stated_bound};
+use phong_core::exact::{distance, exact_shadow, stated_bound};
 use phong_core::{PlanarShadow, ShadowError, ShadowLight, shadow_matrix};
 use proptest::prelude::*;
 

@@ -1,11 +1,11 @@
 //! Exact rational line-plane intersection: the oracle the shadow projection is measured
 //! against (every f64 is a rational, so the shadow of f64 inputs is computed exactly).
 
+use crate::{PlanarShadow, ShadowLight};
 use glam::{DVec3, DVec4};
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{Signed, ToPrimitive, Zero};
-use phong_core::{PlanarShadow, ShadowLight};
 
 /// f64 unit roundoff.
 const EPS: f64 = f64::EPSILON / 2.0;
@@ -78,7 +78,7 @@ pub fn distance(a: DVec3, exact: &[BigRational; 3]) -> f64 {
     sum.sqrt()
 }
 
-/// The bound stated in the module documentation of `phong_core::shadow`:
+/// The bound stated in the module documentation of [`crate::shadow`]:
 /// `16 eps kappa (|X| + |L| + |D| + |S|)` with `kappa = 1 + |X - L| / n.(L - X)` for a
 /// point light and `1 + 1 / n.l` for a directional one (`|L|` is 0 for a directional light).
 #[must_use]
