@@ -11,11 +11,13 @@
 //! - [`overlay`]: the lights drawn over the 3D view, and their drag handles.
 //! - [`app`]: the winit + wgpu application; [`view_blit`]: how it shows the 3D view
 //!   inside egui's pass.
+//! - [`frame_stats`]: frame times by kind (the status bar's rate, `--frames`' summary).
 //! - [`autosave`], [`settings`], [`store`]: the viewer's own files (unsaved edits, recent
 //!   files and layout).
 
 pub mod app;
 pub mod autosave;
+pub mod frame_stats;
 pub mod layout;
 pub mod overlay;
 pub mod panels;

@@ -19,6 +19,7 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
+use crate::frame_stats::{FrameKind, FrameStats};
 use crate::layout::{Action, FrameInfo, UiState};
 use crate::state::{Edits, ViewCamera, ViewerState};
 use crate::view_blit::ViewBlitPipeline;
@@ -98,21 +99,14 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
     let mut app = App::new(options);
     event_loop.run_app(&mut app)?;
     app.save_layout_if_changed(true);
-    if app.options.frames.is_some() && !app.frame_times.is_empty() {
-        let mut times = app.frame_times.clone();
-        times.sort_by(f32::total_cmp);
+    if app.options.frames.is_some() && !app.frame_stats.is_empty() {
         eprintln!(
-            "rendered {} frames: median {:.1} ms, fastest {:.1} ms, slowest {:.1} ms \
-             (previews now at {:.0} % of the view's width and height; \
-             3D view redrawn {} times as a preview, {} at full quality)",
-            times.len(),
-            times[times.len() / 2],
-            times[0],
-            times[times.len() - 1],
-            app.preview_scale * 100.0,
-            app.view_draws[0],
-            app.view_draws[1]
+            "frame times (previews at {:.0} % of the view's width and height):",
+            app.preview_scale * 100.0
         );
+        for summary in app.frame_stats.summaries() {
+            eprintln!("  {summary}");
+        }
     }
     app.result
 }
@@ -136,9 +130,12 @@ struct App {
     view_rect: egui::Rect,
     frames_after_load: u32,
     screenshot: Option<Receiver<Arc<egui::ColorImage>>>,
+    /// Frames the screenshot has been waited for.
+    screenshot_waits: u32,
     frame_ms: f32,
-    /// Frame times since the scene loaded (reported on exit with --frames).
-    frame_times: Vec<f32>,
+    /// Frame times since the scene loaded, by kind (the status bar's average; reported on
+    /// exit with --frames).
+    frame_stats: FrameStats,
     /// Where this scene's unsaved edits are autosaved (`None`: no state folder).
     autosave_file: Option<PathBuf>,
     /// The edits last autosaved, and when.
@@ -187,8 +184,9 @@ impl App {
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
             screenshot: None,
+            screenshot_waits: 0,
             frame_ms: 0.0,
-            frame_times: Vec::new(),
+            frame_stats: FrameStats::default(),
             autosave_file: None,
             autosaved: None,
             device_lost: Arc::default(),
@@ -287,7 +285,7 @@ impl App {
             (self.view_rect.width() * ppp).round().max(1.0) as u32,
             (self.view_rect.height() * ppp).round().max(1.0) as u32,
         );
-        let previews_before = self.view_draws[0];
+        let [previews_before, full_before] = self.view_draws;
         if self.view_rect.is_positive() {
             self.render_view(size);
         }
@@ -384,7 +382,14 @@ impl App {
             self.preview_scale = next_preview_scale(self.preview_scale, self.frame_ms);
         }
         if self.loaded_once && self.loader.is_none() {
-            self.frame_times.push(self.frame_ms);
+            let kind = if self.view_draws[1] > full_before {
+                FrameKind::Full
+            } else if self.view_draws[0] > previews_before {
+                FrameKind::Preview
+            } else {
+                FrameKind::UiOnly
+            };
+            self.frame_stats.push(kind, self.frame_ms);
         }
         self.save_screenshot(event_loop);
         self.echo_messages();

@@ -81,30 +81,54 @@ impl App {
         capture
     }
 
-    /// Writes the screenshot asked for, once egui has taken it, and ends the run.
+    /// Writes the screenshot asked for, once egui has taken it, and ends the run. egui
+    /// reads the frame back through a buffer mapping, which completes when the device is
+    /// polled: the poll waits for this frame's work, so the image is there at once (a
+    /// surface that could not be captured gives up after [`SCREENSHOT_FRAMES`] frames).
     pub(super) fn save_screenshot(&mut self, event_loop: &ActiveEventLoop) {
-        if let Some(receiver) = &self.screenshot
-            && let Ok(image) = receiver.recv_timeout(std::time::Duration::from_secs(10))
-        {
-            self.screenshot = None;
-            if let Some(path) = self.options.screenshot.clone() {
-                let [w, h] = image.size;
-                let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
-                match image::RgbaImage::from_raw(w as u32, h as u32, pixels) {
-                    Some(rgba) => {
-                        if let Err(reason) = write_png(&rgba, &path, &self.state.files_read, true) {
-                            self.result = Err(ViewerError::Screenshot { path, reason });
-                        }
-                    }
-                    None => {
-                        self.result = Err(ViewerError::Screenshot {
-                            path,
-                            reason: "the captured image does not match its size".to_owned(),
-                        });
+        let Some(receiver) = &self.screenshot else {
+            return;
+        };
+        if let Some(gpu) = &self.gpu {
+            let _ = gpu.ctx.device.poll(wgpu::PollType::wait_indefinitely());
+        }
+        let image = match receiver.try_recv() {
+            Ok(image) => image,
+            Err(_) if self.screenshot_waits < SCREENSHOT_FRAMES => {
+                self.screenshot_waits += 1;
+                return;
+            }
+            Err(_) => {
+                self.screenshot = None;
+                self.result = Err(ViewerError::Screenshot {
+                    path: self.options.screenshot.clone().unwrap_or_default(),
+                    reason: format!("egui gave no image within {SCREENSHOT_FRAMES} frames"),
+                });
+                event_loop.exit();
+                return;
+            }
+        };
+        self.screenshot = None;
+        if let Some(path) = self.options.screenshot.clone() {
+            let [w, h] = image.size;
+            let pixels: Vec<u8> = image.pixels.iter().flat_map(|c| c.to_array()).collect();
+            match image::RgbaImage::from_raw(w as u32, h as u32, pixels) {
+                Some(rgba) => {
+                    if let Err(reason) = write_png(&rgba, &path, &self.state.files_read, true) {
+                        self.result = Err(ViewerError::Screenshot { path, reason });
                     }
                 }
+                None => {
+                    self.result = Err(ViewerError::Screenshot {
+                        path,
+                        reason: "the captured image does not match its size".to_owned(),
+                    });
+                }
             }
-            event_loop.exit();
         }
+        event_loop.exit();
     }
 }
+
+/// Frames a scripted screenshot may wait for egui's image.
+const SCREENSHOT_FRAMES: u32 = 10;
