@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use glam::Vec3;
 use phong_render::Orbit;
 
+use crate::dialogs::{Dialog, dialog_windows, questions};
 use crate::state::{ViewCamera, ViewerState};
 
 /// What the UI asks the application to do.
@@ -32,6 +33,15 @@ pub enum Action {
     DiscardAutosave,
     /// Show the native file dialog to pick a scene to open.
     PickFile,
+    /// Save again where this session last saved (phong's own file: replaced).
+    SaveAgain {
+        /// The file.
+        path: PathBuf,
+        /// Written as glTF rather than phong JSON.
+        gltf: bool,
+    },
+    /// Quit, asking first about unsaved edits.
+    Quit,
 }
 
 /// UI-only state: text fields and dialogs.
@@ -57,6 +67,14 @@ pub struct UiState {
     pub hide_lights: bool,
     /// The native file dialog is showing (set by the application each frame).
     pub picking_file: bool,
+    /// The dialog window showing, if any.
+    pub dialog: Option<Dialog>,
+    /// The dialog's text field takes the keyboard on its first frame.
+    pub focus_dialog_field: bool,
+    /// The keyboard and mouse help shows.
+    pub show_help: bool,
+    /// Where this session last saved (and whether as glTF): what Ctrl+S saves to.
+    pub saved_to: Option<(PathBuf, bool)>,
 }
 
 /// What the application tells the UI about the frame.
@@ -65,8 +83,10 @@ pub struct FrameInfo {
     /// Paints the rendered 3D view, if any, into the rectangle it is given (the
     /// callback's own rectangle is replaced).
     pub view: Option<egui::PaintCallback>,
-    /// Milliseconds the last frame took.
-    pub frame_ms: f32,
+    /// Mean milliseconds of the latest frames (see [`crate::frame_stats::RECENT_FRAMES`]).
+    pub mean_frame_ms: Option<f32>,
+    /// Previews' resolution as a fraction of the view's.
+    pub preview_scale: f32,
     /// The adapter, for the status bar.
     pub adapter: String,
     /// A file being loaded.
@@ -86,70 +106,13 @@ pub fn ui(
     if !ctx.input(|i| i.pointer.any_down()) {
         state.end_gesture();
     }
-    shortcuts(&ctx, state, &mut actions);
+    shortcuts(&ctx, state, ui_state, &mut actions);
     let panel_frame = unfilled_panel_frame(&ctx);
     egui::Panel::top("menu")
         .frame(panel_frame)
         .show(root, |ui| {
             egui::MenuBar::new().ui(ui, |ui| {
-                ui.menu_button("File", |ui| {
-                    if ui
-                        .add_enabled(
-                            !ui_state.picking_file,
-                            egui::Button::new("Open... (Ctrl+O)"),
-                        )
-                        .clicked()
-                    {
-                        actions.push(Action::PickFile);
-                    }
-                    ui.horizontal(|ui| {
-                        let label = ui.label("open");
-                        ui.text_edit_singleline(&mut ui_state.open_path)
-                            .labelled_by(label.id);
-                        if ui.button("Open").clicked() && !ui_state.open_path.is_empty() {
-                            actions.push(Action::Open(PathBuf::from(&ui_state.open_path)));
-                        }
-                    });
-                    if !ui_state.recent.is_empty() {
-                        ui.label("recent files");
-                    }
-                    for recent in ui_state.recent.clone() {
-                        if ui.button(recent.display().to_string()).clicked() {
-                            actions.push(Action::Open(recent));
-                        }
-                    }
-                    ui.separator();
-                    ui.horizontal(|ui| {
-                        let label = ui.label("save as");
-                        ui.text_edit_singleline(&mut ui_state.save_path)
-                            .labelled_by(label.id);
-                    });
-                    ui.checkbox(&mut ui_state.overwrite, "replace an existing file");
-                    ui.horizontal(|ui| {
-                        if ui.button("Save phong JSON").clicked() && !ui_state.save_path.is_empty()
-                        {
-                            actions.push(Action::SaveJson(PathBuf::from(&ui_state.save_path)));
-                        }
-                        if ui.button("Export glTF").clicked() && !ui_state.save_path.is_empty() {
-                            actions.push(Action::ExportGltf(PathBuf::from(&ui_state.save_path)));
-                        }
-                    });
-                    ui.separator();
-                    if ui.button("Snapshot of the view (F12)").clicked() {
-                        actions.push(Action::Snapshot);
-                    }
-                    ui.horizontal(|ui| {
-                        let (w, h) = &mut ui_state.snapshot_size;
-                        if *w == 0 {
-                            (*w, *h) = (1920, 1080);
-                        }
-                        ui.add(egui::DragValue::new(w).range(1..=8192).prefix("width "));
-                        ui.add(egui::DragValue::new(h).range(1..=8192).prefix("height "));
-                        if ui.button("Snapshot at this size").clicked() {
-                            actions.push(Action::SnapshotAt(*w, *h));
-                        }
-                    });
-                });
+                ui.menu_button("File", |ui| file_menu(ui, ui_state, &mut actions));
                 ui.menu_button("Edit", |ui| {
                     if ui
                         .add_enabled(state.can_undo(), egui::Button::new("Undo (Ctrl+Z)"))
@@ -162,6 +125,11 @@ pub fn ui(
                         .clicked()
                     {
                         state.redo();
+                    }
+                    if let Some(i) = state.selected_light
+                        && ui.button("Remove the selected light (Delete)").clicked()
+                    {
+                        state.remove_light(i);
                     }
                 });
                 ui.menu_button("View", |ui| {
@@ -176,46 +144,34 @@ pub fn ui(
                         ui_state.hide_lights = !show_lights;
                     }
                     ui.label("cameras");
-                    if ui.button("orbit camera").clicked() {
+                    let orbiting = matches!(state.camera, ViewCamera::Orbit { .. });
+                    if ui.radio(orbiting, "orbit camera").clicked() {
                         frame_all(state);
                     }
                     for (i, camera) in state.scene.cameras.iter().enumerate() {
                         let name = camera.name.clone().unwrap_or_else(|| format!("camera {i}"));
-                        if ui.button(format!("{i}: {name}")).clicked() {
+                        let active = state.camera == ViewCamera::Scene(i);
+                        if ui.radio(active, format!("{i}: {name}")).clicked() {
                             state.camera = ViewCamera::Scene(i);
                         }
                     }
+                });
+                ui.menu_button("Help", |ui| {
+                    if ui.button("Keyboard and mouse (F1)").clicked() {
+                        ui_state.show_help = true;
+                    }
+                    ui.hyperlink_to(
+                        "The lighting model",
+                        "https://www.khronos.org/opengl/wiki/Fixed_Function_Pipeline",
+                    )
+                    .on_hover_text("phong's own account: docs/lighting-model.md in its sources");
+                    ui.label(format!("phong {}", env!("CARGO_PKG_VERSION")));
                 });
             });
         });
     egui::Panel::bottom("status")
         .frame(panel_frame)
-        .show(root, |ui| {
-            ui.horizontal(|ui| {
-                ui.label(format!("{:.1} ms/frame", info.frame_ms));
-                ui.separator();
-                ui.label(&info.adapter);
-                ui.separator();
-                let name = state
-                    .path
-                    .as_ref()
-                    .map_or_else(|| "(no file)".to_owned(), |p| p.display().to_string());
-                ui.label(if state.dirty {
-                    format!("{name} (edited)")
-                } else {
-                    name
-                });
-                if let Some(loading) = &info.loading {
-                    ui.separator();
-                    ui.spinner();
-                    ui.label(format!("loading {loading}"));
-                }
-                if let Some(message) = state.messages.last() {
-                    ui.separator();
-                    ui.label(message);
-                }
-            });
-        });
+        .show(root, |ui| status_bar(ui, state, info));
     egui::Panel::left("editors")
         .frame(panel_frame)
         .default_size(380.0)
@@ -234,75 +190,33 @@ pub fn ui(
                 egui::CollapsingHeader::new("Materials")
                     .default_open(false)
                     .show(ui, |ui| crate::panels::materials_panel(ui, state));
-                let warnings = state
-                    .messages
-                    .iter()
-                    .filter(|m| m.starts_with("warning:"))
-                    .count();
-                egui::CollapsingHeader::new(format!("Messages ({warnings} warnings)"))
+                let count = |prefix: &str| {
+                    state
+                        .messages
+                        .iter()
+                        .filter(|m| m.starts_with(prefix))
+                        .count()
+                };
+                let (warnings, errors) = (count("warning:"), count("error:"));
+                let header = if errors > 0 {
+                    format!(
+                        "Messages ({}, {})",
+                        plural(warnings, "warning"),
+                        plural(errors, "error")
+                    )
+                } else {
+                    format!("Messages ({})", plural(warnings, "warning"))
+                };
+                egui::CollapsingHeader::new(header)
                     .id_salt("messages")
                     .default_open(false)
                     .show(ui, |ui| crate::panels::messages_panel(ui, state));
             });
         });
-    if ui_state.confirm_quit {
-        egui::Window::new("Unsaved edits")
-            .collapsible(false)
-            .resizable(false)
-            .show(&ctx, |ui| {
-                ui.label("The scene has edits that are not saved.");
-                ui.horizontal(|ui| {
-                    if ui.button("Quit without saving").clicked() {
-                        actions.push(Action::QuitDiscarding);
-                    }
-                    if ui.button("Keep editing").clicked() {
-                        ui_state.confirm_quit = false;
-                    }
-                });
-            });
-    }
-    if let Some(path) = ui_state.confirm_open.clone() {
-        egui::Window::new("Unsaved edits ")
-            .collapsible(false)
-            .resizable(false)
-            .show(&ctx, |ui| {
-                ui.label(format!(
-                    "The scene has edits that are not saved. Open {} anyway?",
-                    path.display()
-                ));
-                ui.horizontal(|ui| {
-                    if ui.button("Open without saving").clicked() {
-                        ui_state.confirm_open = None;
-                        actions.push(Action::OpenDiscarding(path.clone()));
-                    }
-                    if ui.button("Keep editing").clicked() {
-                        ui_state.confirm_open = None;
-                    }
-                });
-            });
-    }
-    if let Some(file) = ui_state.restore_offer.clone() {
-        egui::Window::new("Autosaved edits")
-            .collapsible(false)
-            .resizable(false)
-            .show(&ctx, |ui| {
-                ui.label(format!(
-                    "Edits of this scene from an earlier session were not saved; phong kept \
-                     them in {}.",
-                    file.display()
-                ));
-                ui.horizontal(|ui| {
-                    if ui.button("Restore them").clicked() {
-                        ui_state.restore_offer = None;
-                        actions.push(Action::RestoreAutosave);
-                    }
-                    if ui.button("Discard them").clicked() {
-                        ui_state.restore_offer = None;
-                        actions.push(Action::DiscardAutosave);
-                    }
-                });
-            });
-    }
+    questions(&ctx, ui_state, &mut actions);
+    dialog_windows(&ctx, ui_state, &mut actions);
+    crate::help::help_window(&ctx, &mut ui_state.show_help);
+    crate::notices::notices_window(&ctx, state);
     let rect = egui::CentralPanel::default()
         .frame(egui::Frame::NONE)
         .show(root, |ui| {
@@ -345,26 +259,190 @@ pub fn frame_all(state: &mut ViewerState) {
     };
 }
 
-fn shortcuts(ctx: &egui::Context, state: &mut ViewerState, actions: &mut Vec<Action>) {
-    let typing = ctx.egui_wants_keyboard_input();
+/// The keyboard shortcuts ([`crate::help::SHORTCUTS`]); none while a text field or
+/// other widget has the keyboard.
+fn shortcuts(
+    ctx: &egui::Context,
+    state: &mut ViewerState,
+    ui_state: &mut UiState,
+    actions: &mut Vec<Action>,
+) {
+    if ctx.egui_wants_keyboard_input() {
+        return;
+    }
+    use egui::{Key, Modifiers};
+    let ctrl_shift = Modifiers::COMMAND | Modifiers::SHIFT;
     ctx.input_mut(|i| {
-        if i.consume_key(egui::Modifiers::COMMAND, egui::Key::Z) {
-            state.undo();
-        }
-        if i.consume_key(egui::Modifiers::COMMAND, egui::Key::Y) {
+        // With Shift first: Ctrl+Z also matches Ctrl+Shift+Z.
+        if i.consume_key(ctrl_shift, Key::Z) || i.consume_key(Modifiers::COMMAND, Key::Y) {
             state.redo();
         }
-        if i.consume_key(egui::Modifiers::COMMAND, egui::Key::O) {
-            actions.push(Action::PickFile);
+        if i.consume_key(Modifiers::COMMAND, Key::Z) {
+            state.undo();
         }
-        if i.consume_key(egui::Modifiers::NONE, egui::Key::F12) {
+        if i.consume_key(ctrl_shift, Key::S) {
+            ui_state.show_dialog(Dialog::SaveAs);
+        }
+        if i.consume_key(Modifiers::COMMAND, Key::S) {
+            match ui_state.saved_to.clone() {
+                Some((path, gltf)) => actions.push(Action::SaveAgain { path, gltf }),
+                None => ui_state.show_dialog(Dialog::SaveAs),
+            }
+        }
+        if i.consume_key(Modifiers::COMMAND, Key::O) {
+            ui_state.show_dialog(Dialog::Open);
+        }
+        if i.consume_key(Modifiers::COMMAND, Key::Q) {
+            actions.push(Action::Quit);
+        }
+        if i.consume_key(Modifiers::NONE, Key::F12) {
             actions.push(Action::Snapshot);
         }
-        if !typing && i.consume_key(egui::Modifiers::NONE, egui::Key::F) {
+        if i.consume_key(Modifiers::NONE, Key::F1) {
+            ui_state.show_help = !ui_state.show_help;
+        }
+        if i.consume_key(Modifiers::NONE, Key::Delete)
+            && let Some(light) = state.selected_light
+        {
+            state.remove_light(light);
+        }
+        if i.consume_key(Modifiers::NONE, Key::F) {
             frame_all(state);
         }
     });
 }
+
+/// The File menu: its items open dialog windows (a menu closes on any click, so fields
+/// live in the windows).
+fn file_menu(ui: &mut egui::Ui, ui_state: &mut UiState, actions: &mut Vec<Action>) {
+    if ui.button("Open... (Ctrl+O)").clicked() {
+        ui_state.show_dialog(Dialog::Open);
+    }
+    ui.menu_button("Open recent", |ui| {
+        if ui_state.recent.is_empty() {
+            ui.label("no files yet");
+        }
+        for recent in &ui_state.recent {
+            if ui.button(recent.display().to_string()).clicked() {
+                actions.push(Action::Open(recent.clone()));
+            }
+        }
+    });
+    ui.separator();
+    let save_label = match &ui_state.saved_to {
+        Some((path, _)) => format!("Save to {} (Ctrl+S)", file_name(path)),
+        None => "Save (Ctrl+S)".to_owned(),
+    };
+    if ui.button(save_label).clicked() {
+        match ui_state.saved_to.clone() {
+            Some((path, gltf)) => actions.push(Action::SaveAgain { path, gltf }),
+            None => ui_state.show_dialog(Dialog::SaveAs),
+        }
+    }
+    if ui.button("Save as... (Ctrl+Shift+S)").clicked() {
+        ui_state.show_dialog(Dialog::SaveAs);
+    }
+    ui.separator();
+    if ui.button("Export image...").clicked() {
+        ui_state.show_dialog(Dialog::ExportImage);
+    }
+    if ui.button("Snapshot of the view (F12)").clicked() {
+        actions.push(Action::Snapshot);
+    }
+    ui.separator();
+    if ui.button("Quit (Ctrl+Q)").clicked() {
+        actions.push(Action::Quit);
+    }
+}
+
+/// A path's file name, for labels (the whole path where it has none).
+fn file_name(path: &std::path::Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// The status bar: the file and its counts, the frame rate, the adapter, the latest
+/// message (cut to fit; hover for all of it).
+fn status_bar(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
+    ui.horizontal(|ui| {
+        let (name, full) = state.path.as_ref().map_or_else(
+            || ("(no file)".to_owned(), String::new()),
+            |p| (file_name(p), p.display().to_string()),
+        );
+        let name = if state.dirty {
+            format!("{name} (edited)")
+        } else {
+            name
+        };
+        ui.strong(name).on_hover_text(full);
+        ui.separator();
+        ui.label(format!(
+            "{} triangles, {} materials, {} lights",
+            thousands(state.scene.drawn_triangles()),
+            state.scene.materials.len(),
+            state.edits.lights.len()
+        ));
+        ui.separator();
+        match info.mean_frame_ms {
+            Some(ms) => ui.label(format!("{:.0} fps ({ms:.0} ms)", 1000.0 / ms.max(1e-3))),
+            None => ui.label("- fps"),
+        }
+        .on_hover_text(format!(
+            "mean of the latest {} frames; previews at {:.0} % of the view's resolution",
+            crate::frame_stats::RECENT_FRAMES,
+            info.preview_scale * 100.0
+        ));
+        ui.separator();
+        ui.label(&info.adapter);
+        if let Some(loading) = &info.loading {
+            ui.separator();
+            ui.spinner();
+            ui.label(format!("loading {loading}"));
+        }
+        if let Some(message) = state.messages.last() {
+            ui.separator();
+            let text = egui::RichText::new(message);
+            let text = if message.starts_with("error:") {
+                text.color(ui.visuals().error_fg_color)
+            } else if message.starts_with("warning:") {
+                text.color(ui.visuals().warn_fg_color)
+            } else {
+                text
+            };
+            ui.add(egui::Label::new(text).truncate())
+                .on_hover_text(message);
+        }
+    });
+}
+
+/// "1 warning", "2 warnings".
+fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
+/// `n` with thousands separated by commas.
+fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Keyboard orbit speed.
+const KEY_ORBIT_DEG_PER_S: f32 = 90.0;
+/// Keyboard zoom: the distance grows (or shrinks) by this factor a second.
+const KEY_ZOOM_PER_S: f32 = 2.0;
 
 /// Orbit with the primary button (or the arrow keys), pan with the secondary or middle
 /// button, zoom with the wheel (or + and -).
@@ -410,15 +488,15 @@ fn camera_controls(ui: &egui::Ui, response: &egui::Response, state: &mut ViewerS
     });
     if !ui.ctx().egui_wants_keyboard_input() {
         let (left, right, up, down, zoom_in, zoom_out) = keys;
-        orbit.yaw_deg += if left { 2.0 } else { 0.0 } - if right { 2.0 } else { 0.0 };
-        orbit.pitch_deg = (orbit.pitch_deg + if up { 2.0 } else { 0.0 }
-            - if down { 2.0 } else { 0.0 })
-        .clamp(-89.0, 89.0);
-        if zoom_in {
-            orbit.distance *= 0.97;
-        }
-        if zoom_out {
-            orbit.distance /= 0.97;
+        // Rates per second, whatever the frame rate.
+        let dt = ui.ctx().input(|i| i.stable_dt).min(0.25);
+        let turn = KEY_ORBIT_DEG_PER_S * dt;
+        let axis = |plus: bool, minus: bool| f32::from(u8::from(plus)) - f32::from(u8::from(minus));
+        orbit.yaw_deg += turn * axis(left, right);
+        orbit.pitch_deg = (orbit.pitch_deg + turn * axis(up, down)).clamp(-89.0, 89.0);
+        orbit.distance *= KEY_ZOOM_PER_S.powf(dt * axis(zoom_out, zoom_in));
+        if left || right || up || down || zoom_in || zoom_out {
+            ui.ctx().request_repaint();
         }
     }
     if scroll != 0.0 {

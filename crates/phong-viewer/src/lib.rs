@@ -7,7 +7,9 @@
 //! - [`state`]: plain state (scene, edits, undo/redo, camera), no GPU.
 //! - [`panels`]: the panels as functions of a `Ui` and the state; tested with
 //!   egui_kittest without a GPU.
-//! - [`layout`]: the whole window's UI around the 3D view.
+//! - [`layout`]: the whole window's UI around the 3D view: menus, status bar,
+//!   shortcuts; [`dialogs`] (Open, Save as, Export image, unsaved edits),
+//!   [`notices`] (errors until dismissed), [`help`] (F1).
 //! - [`overlay`]: the lights drawn over the 3D view, and their drag handles.
 //! - [`app`]: the winit + wgpu application; [`view_blit`]: how it shows the 3D view
 //!   inside egui's pass.
@@ -17,8 +19,11 @@
 
 pub mod app;
 pub mod autosave;
+pub mod dialogs;
 pub mod frame_stats;
+pub mod help;
 pub mod layout;
+pub mod notices;
 pub mod overlay;
 pub mod panels;
 pub mod settings;

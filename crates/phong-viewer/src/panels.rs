@@ -473,7 +473,9 @@ pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
 pub fn messages_panel(ui: &mut Ui, state: &ViewerState) {
     for message in &state.messages {
         let text = egui::RichText::new(message);
-        let text = if message.starts_with("warning:") {
+        let text = if message.starts_with("error:") {
+            text.color(ui.visuals().error_fg_color)
+        } else if message.starts_with("warning:") {
             text.color(ui.visuals().warn_fg_color)
         } else {
             text

@@ -66,8 +66,13 @@ pub struct ViewerState {
     pub messages: Vec<String>,
     /// Warnings of the last frame (a light in the plane, ...).
     pub frame_warnings: Vec<String>,
+    /// Errors shown in a notification until the user dismisses them (each is also in
+    /// [`Self::messages`]).
+    pub notices: Vec<String>,
     /// Whether there are edits not yet saved.
     pub dirty: bool,
+    /// The edits as last saved (or loaded): undoing back to them clears [`Self::dirty`].
+    saved_edits: Edits,
     /// A drag gesture's first change was recorded (later ones update in place).
     pub(crate) gesture_active: bool,
 }
@@ -100,6 +105,8 @@ impl ViewerState {
             exposure: scene.exposure,
         };
         Self {
+            saved_edits: edits.clone(),
+            notices: Vec::new(),
             scene,
             files_read: path.iter().cloned().collect(),
             path,
@@ -150,7 +157,7 @@ impl ViewerState {
         match self.undo.pop() {
             Some(previous) => {
                 self.redo.push(std::mem::replace(&mut self.edits, previous));
-                self.dirty = true;
+                self.dirty = self.edits != self.saved_edits;
                 true
             }
             None => false,
@@ -162,11 +169,25 @@ impl ViewerState {
         match self.redo.pop() {
             Some(next) => {
                 self.undo.push(std::mem::replace(&mut self.edits, next));
-                self.dirty = true;
+                self.dirty = self.edits != self.saved_edits;
                 true
             }
             None => false,
         }
+    }
+
+    /// The edits were saved: they are the state undo returns to as unedited.
+    pub fn mark_saved(&mut self) {
+        self.saved_edits = self.edits.clone();
+        self.dirty = false;
+    }
+
+    /// Reports an error: in the messages, and in a notification that stays until
+    /// dismissed.
+    pub fn report_error(&mut self, text: impl Into<String>) {
+        let text = text.into();
+        self.messages.push(format!("error: {text}"));
+        self.notices.push(text);
     }
 
     /// Whether undo / redo have something to do.

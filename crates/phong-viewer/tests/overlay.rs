@@ -11,13 +11,7 @@ use phong_viewer::overlay::{Handle, HandleKind, Projector, handles};
 type World = (ViewerState, UiState, Vec<Action>, egui::Rect);
 
 fn harness() -> Harness<'static, World> {
-    let import = phong_gltf::import_slice(
-        phong_viewer::app::DEFAULT_SCENE,
-        None,
-        &phong_gltf::ImportOptions::default(),
-    )
-    .expect("the bundled scene loads");
-    let state = ViewerState::new(import.scene, None);
+    let state = phong_viewer::app::bundled_state().expect("the bundled scene loads");
     let mut h = Harness::builder()
         .with_size(egui::vec2(1280.0, 720.0))
         .build_ui_state(

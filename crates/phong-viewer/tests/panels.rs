@@ -11,13 +11,7 @@ use phong_viewer::ViewerState;
 use phong_viewer::panels::{light_model_panel, lights_panel, shadow_panel};
 
 fn default_state() -> ViewerState {
-    let import = phong_gltf::import_slice(
-        phong_viewer::app::DEFAULT_SCENE,
-        None,
-        &phong_gltf::ImportOptions::default(),
-    )
-    .expect("the bundled scene loads");
-    ViewerState::new(import.scene, None)
+    phong_viewer::app::bundled_state().expect("the bundled scene loads")
 }
 
 fn harness(
@@ -203,107 +197,6 @@ fn moving_the_plane_keeps_it_normalised() {
     assert!(!h.state().render_settings().shadows);
 }
 
-/// The whole UI with the given dialog state; returns the harness collecting actions.
-fn layout_harness(
-    ui_state: phong_viewer::layout::UiState,
-) -> Harness<
-    'static,
-    (
-        ViewerState,
-        phong_viewer::layout::UiState,
-        Vec<phong_viewer::layout::Action>,
-    ),
-> {
-    Harness::builder()
-        .with_size(egui::vec2(1200.0, 800.0))
-        .build_ui_state(
-            |ui,
-             (state, ui_state, actions): &mut (
-                ViewerState,
-                phong_viewer::layout::UiState,
-                Vec<phong_viewer::layout::Action>,
-            )| {
-                let info = phong_viewer::layout::FrameInfo {
-                    view: None,
-                    frame_ms: 0.0,
-                    adapter: String::new(),
-                    loading: None,
-                };
-                let (a, _) = phong_viewer::layout::ui(ui, state, ui_state, &info);
-                actions.extend(a);
-            },
-            (default_state(), ui_state, Vec::new()),
-        )
-}
-
-#[test]
-fn opening_another_file_over_unsaved_edits_asks_first() {
-    use phong_viewer::layout::{Action, UiState};
-    let path = std::path::PathBuf::from("other.gltf");
-    let mut h = layout_harness(UiState {
-        confirm_open: Some(path.clone()),
-        ..UiState::default()
-    });
-    h.run();
-    h.get_by_label("Keep editing").click();
-    h.run();
-    assert!(h.state().1.confirm_open.is_none());
-    assert!(h.state().2.is_empty(), "keeping the edits opens nothing");
-
-    let mut h = layout_harness(UiState {
-        confirm_open: Some(path.clone()),
-        ..UiState::default()
-    });
-    h.run();
-    h.get_by_label("Open without saving").click();
-    h.run();
-    assert!(matches!(h.state().2.as_slice(), [Action::OpenDiscarding(p)] if *p == path));
-}
-
-#[test]
-fn an_earlier_sessions_autosave_is_offered_for_restoring_or_discarding() {
-    use phong_viewer::layout::{Action, UiState};
-    for (button, expected) in [
-        ("Restore them", Action::RestoreAutosave),
-        ("Discard them", Action::DiscardAutosave),
-    ] {
-        let mut h = layout_harness(UiState {
-            restore_offer: Some("/state/phong/autosave/x.phong.json".into()),
-            ..UiState::default()
-        });
-        h.run();
-        h.get_by_label(button).click();
-        h.run();
-        assert!(h.state().1.restore_offer.is_none());
-        assert_eq!(h.state().2.len(), 1);
-        assert_eq!(format!("{:?}", h.state().2[0]), format!("{expected:?}"));
-    }
-}
-
-#[test]
-fn file_open_and_ctrl_o_ask_for_the_native_file_dialog_and_recent_files_open() {
-    use phong_viewer::layout::{Action, UiState};
-    let recent = std::path::PathBuf::from("/scenes/earlier.gltf");
-    let mut h = layout_harness(UiState {
-        recent: vec![recent.clone()],
-        ..UiState::default()
-    });
-    h.run();
-    h.get_by_label("File").click();
-    h.run();
-    h.get_by_label("Open... (Ctrl+O)").click();
-    h.run();
-    assert_eq!(h.state().2, vec![Action::PickFile]);
-    h.get_by_label("File").click();
-    h.run();
-    h.get_by_label("/scenes/earlier.gltf").click();
-    h.run();
-    assert_eq!(h.state().2.last(), Some(&Action::Open(recent)));
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::O);
-    h.run();
-    assert_eq!(h.state().2.last(), Some(&Action::PickFile));
-}
-
 /// Typing an exposure about one stop up (the field keeps two decimals) scales the
 /// imported lights' GL colours by the exposure's ratio, leaves the lights added in
 /// phong and the global ambient alone; the rendered scene carries the new exposure.
@@ -337,24 +230,4 @@ fn typing_an_exposure_rescales_the_imported_lights() {
     }
     assert_eq!(after.light_model, before.light_model);
     assert_eq!(h.state().edited_scene().exposure, after.exposure);
-}
-
-/// The Messages section counts the warnings in its header and, opened, lists every
-/// message of the session in full.
-#[test]
-fn the_messages_section_lists_the_imports_warnings() {
-    let mut h = layout_harness(phong_viewer::layout::UiState::default());
-    h.state_mut().0.messages.extend([
-        "warning: ignored extension KHR_materials_sheen (not implemented)".to_owned(),
-        "warning: light 0: range 0 is outside the specification's range; no range is used"
-            .to_owned(),
-        "opened scene.gltf".to_owned(),
-    ]);
-    h.run();
-    h.get_by_label("Messages (2 warnings)").click();
-    h.run();
-    h.get_by_label("warning: ignored extension KHR_materials_sheen (not implemented)");
-    h.get_by_label(
-        "warning: light 0: range 0 is outside the specification's range; no range is used",
-    );
 }

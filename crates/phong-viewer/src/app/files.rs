@@ -13,6 +13,20 @@ pub const DEFAULT_SCENE: &[u8] = include_bytes!("../../../../assets/scenes/defau
 /// The name the default scene is shown under.
 pub const DEFAULT_SCENE_NAME: &str = "(bundled default scene)";
 
+/// The viewer's state for the bundled scene, as a session opening it starts (the tests'
+/// starting point).
+///
+/// # Errors
+/// When the bundled scene does not import (a broken build).
+pub fn bundled_state() -> Result<ViewerState, phong_gltf::ImportError> {
+    let import =
+        phong_gltf::import_slice(DEFAULT_SCENE, None, &phong_gltf::ImportOptions::default())?;
+    Ok(ViewerState::new(
+        import.scene,
+        Some(PathBuf::from(DEFAULT_SCENE_NAME)),
+    ))
+}
+
 /// Loads a glTF or phong scene JSON file with `options` and simplifies its geometry for
 /// previews (on the loader thread).
 pub(super) fn load(path: &Path, options: &phong_gltf::ImportOptions) -> LoadResult {
@@ -75,6 +89,7 @@ impl App {
                     .messages
                     .push(format!("exposure {}", report.exposure.describe()));
                 state.messages.push(format!("opened {}", path.display()));
+                state.notices = std::mem::take(&mut self.state.notices);
                 self.state = state;
                 self.messages_echoed = 0;
                 let scene_path = (path != Path::new(DEFAULT_SCENE_NAME)).then_some(path.as_path());
@@ -92,32 +107,36 @@ impl App {
                     self.ui_state.recent = settings.recent;
                     self.save_settings();
                 }
-                self.ui_state.save_path = path.with_extension("phong.json").display().to_string();
+                self.ui_state.save_path = crate::dialogs::default_save_path(
+                    Some(&path),
+                    path == Path::new(DEFAULT_SCENE_NAME),
+                )
+                .display()
+                .to_string();
+                self.ui_state.saved_to = None;
                 if let Some(gpu) = &mut self.gpu {
                     gpu.gpu_scene = None;
                     gpu.render_scene = None;
                     gpu.drawn = None;
                 }
             }
-            Err(e) => self.state.messages.push(e),
+            Err(e) => self.state.report_error(e),
         }
     }
 
-    pub(super) fn save(&mut self, path: &Path, gltf: bool) {
+    /// Writes the edited scene to `path` (as glTF or phong JSON), replacing an existing
+    /// file only with `force` (never a file the scene reads).
+    pub(super) fn save(&mut self, path: &Path, gltf: bool, force: bool) {
         let output = if gltf {
             path.with_extension("gltf")
         } else {
             path.to_path_buf()
         };
         let scene = self.state.edited_scene();
-        match phong_convert::convert(
-            &scene,
-            &self.state.files_read,
-            &output,
-            self.ui_state.overwrite,
-        ) {
+        match phong_convert::convert(&scene, &self.state.files_read, &output, force) {
             Ok(files) => {
-                self.state.dirty = false;
+                self.ui_state.saved_to = Some((output.clone(), gltf));
+                self.state.mark_saved();
                 self.forget_autosave();
                 self.state.messages.push(format!(
                     "saved {}",
@@ -128,7 +147,7 @@ impl App {
                         .join(", ")
                 ));
             }
-            Err(e) => self.state.messages.push(format!("not saved: {e}")),
+            Err(e) => self.state.report_error(format!("not saved: {e}")),
         }
     }
 
@@ -141,7 +160,7 @@ impl App {
         #[cfg(all(unix, not(target_os = "macos")))]
         if std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_none() {
             self.state.messages.push(
-                "no file dialog: there is no desktop session (D-Bus); type the path in File > open"
+                "no file dialog: there is no desktop session (D-Bus); type the path in File > Open"
                     .to_owned(),
             );
             return;
@@ -178,7 +197,7 @@ impl App {
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
                 self.state
                     .messages
-                    .push("the file dialog failed; type the path in File > open".to_owned());
+                    .push("the file dialog failed; type the path in File > Open".to_owned());
                 None
             }
         };

@@ -112,7 +112,7 @@ impl App {
                 true
             }
             Err(e) => {
-                self.state.messages.push(format!(
+                self.state.report_error(format!(
                     "the GPU device was lost ({reason}) and cannot be recreated: {e}"
                 ));
                 false
@@ -242,10 +242,10 @@ impl App {
             size.1,
         ) {
             Ok(report) => self.state.frame_warnings = report.warnings,
-            Err(e) => self.state.messages.push(format!("cannot render: {e}")),
+            Err(e) => self.state.report_error(format!("cannot render: {e}")),
         }
         if let Err(e) = gpu.ctx.take_errors() {
-            self.state.messages.push(e.to_string());
+            self.state.report_error(e.to_string());
         }
     }
 
@@ -293,13 +293,17 @@ impl App {
                     .map(|k| PathBuf::from(format!("phong-snapshot-{k:03}.png")))
                     .find(|p| !p.exists())
                     .unwrap_or_else(|| PathBuf::from("phong-snapshot.png"));
-                let message = match write_png(&image, &path, &self.state.files_read, false) {
-                    Ok(()) => format!("saved {}", path.display()),
-                    Err(e) => e,
-                };
-                self.state.messages.push(message);
+                match write_png(&image, &path, &self.state.files_read, false) {
+                    Ok(()) => {
+                        let absolute = std::path::absolute(&path).unwrap_or(path);
+                        self.state
+                            .messages
+                            .push(format!("saved {}", absolute.display()));
+                    }
+                    Err(e) => self.state.report_error(format!("snapshot not saved: {e}")),
+                }
             }
-            Err(e) => self.state.messages.push(format!("snapshot failed: {e}")),
+            Err(e) => self.state.report_error(format!("snapshot failed: {e}")),
         }
     }
 }

@@ -30,7 +30,7 @@ mod persistence;
 mod quality;
 mod scripted;
 
-pub use files::{DEFAULT_SCENE, DEFAULT_SCENE_NAME};
+pub use files::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, bundled_state};
 use files::{LoadResult, write_png};
 use gpu::Gpu;
 use quality::{PREVIEW_HOLD, PREVIEW_SCALES, Quality, ViewKey, choose_quality, next_preview_scale};
@@ -260,6 +260,15 @@ impl App {
         self.messages_echoed = self.state.messages.len();
     }
 
+    /// Quits, first asking when that would drop unsaved edits.
+    fn quit_asking(&mut self, event_loop: &ActiveEventLoop) {
+        if self.state.dirty && self.options.frames.is_none() {
+            self.ui_state.confirm_quit = true;
+        } else {
+            event_loop.exit();
+        }
+    }
+
     fn frame(&mut self, event_loop: &ActiveEventLoop) {
         self.poll_loader();
         self.poll_file_dialog();
@@ -295,7 +304,8 @@ impl App {
                 .as_ref()
                 .and_then(|g| g.target.as_ref())
                 .map(|t| t.paint.clone()),
-            frame_ms: self.frame_ms,
+            mean_frame_ms: self.frame_stats.recent_mean_ms(),
+            preview_scale: self.preview_scale,
             adapter: self
                 .gpu
                 .as_ref()
@@ -327,8 +337,10 @@ impl App {
                 Action::RestoreAutosave => self.restore_autosave(),
                 Action::DiscardAutosave => self.forget_autosave(),
                 Action::PickFile => self.pick_file(),
-                Action::SaveJson(path) => self.save(&path, false),
-                Action::ExportGltf(path) => self.save(&path, true),
+                Action::SaveJson(path) => self.save(&path, false, self.ui_state.overwrite),
+                Action::ExportGltf(path) => self.save(&path, true, self.ui_state.overwrite),
+                Action::SaveAgain { path, gltf } => self.save(&path, gltf, true),
+                Action::Quit => self.quit_asking(event_loop),
                 Action::Snapshot => self.snapshot(None),
                 Action::SnapshotAt(w, h) => self.snapshot(Some((w, h))),
                 Action::QuitDiscarding => {
@@ -427,13 +439,7 @@ impl ApplicationHandler for App {
         };
         let response = egui_state.on_window_event(&window, &event);
         match event {
-            WindowEvent::CloseRequested => {
-                if self.state.dirty && self.options.frames.is_none() {
-                    self.ui_state.confirm_quit = true;
-                } else {
-                    event_loop.exit();
-                }
-            }
+            WindowEvent::CloseRequested => self.quit_asking(event_loop),
             WindowEvent::Resized(size) => {
                 // A window resized to zero draws nothing until it has a size again.
                 if size.width == 0 || size.height == 0 {

@@ -40,7 +40,7 @@ impl App {
         }
         event_loop.set_control_flow(ControlFlow::Wait);
         if let Err(e) = crate::autosave::write(&file, &self.state.edits) {
-            self.state.messages.push(format!("autosave failed: {e}"));
+            self.state.report_error(format!("autosave failed: {e}"));
             // Do not retry every frame: the next change tries again.
         }
         self.autosaved = Some((self.state.edits.clone(), Instant::now()));
