@@ -231,3 +231,53 @@ fn typing_an_exposure_rescales_the_imported_lights() {
     assert_eq!(after.light_model, before.light_model);
     assert_eq!(h.state().edited_scene().exposure, after.exposure);
 }
+
+/// The materials panel shows tables, not debug output: the glTF values, every mapping's
+/// errors with three significant digits and the one in use marked.
+#[test]
+fn the_materials_panel_tabulates_source_values_and_mapping_errors() {
+    let state = default_state();
+    let material = state.scene.materials[0].clone();
+    let errors = material
+        .mapping_error
+        .expect("a metallic-roughness material");
+    let mut h = harness(state, phong_viewer::panels::materials_panel);
+    h.run();
+    let name = material.name.unwrap_or_else(|| "material 0".to_owned());
+    h.get_by_label(&format!("0: {name}")).click();
+    h.run();
+    h.get_by_label("metallic-roughness");
+    h.get_by_label("fit to the displayed colour (used)");
+    h.get_by_label("assimp's mapping");
+    use phong_viewer::panels::significant;
+    let rms = significant(errors.displayed.rms);
+    assert!(
+        h.query_all_by_label(&rms).count() >= 1,
+        "no cell reads {rms}"
+    );
+    let debug = h.query_all_by_label_contains("BrdfError").count()
+        + h.query_all_by_label_contains("MappingErrors").count();
+    assert_eq!(debug, 0, "no Rust debug output");
+}
+
+/// The panel warns where the attenuation is set to divide by zero.
+#[test]
+fn zero_attenuation_is_warned_about_where_it_is_entered() {
+    let mut state = default_state();
+    let point = state
+        .edits
+        .lights
+        .iter()
+        .position(|l| l.gl.kind() == phong_core::LightKind::Point)
+        .expect("the bundled scene has a point light");
+    state.selected_light = Some(point);
+    state.edits.lights[point].gl.constant_attenuation = 0.0;
+    state.edits.lights[point].gl.linear_attenuation = 0.0;
+    state.edits.lights[point].gl.quadratic_attenuation = 1.0;
+    let mut h = harness(state, lights_panel);
+    h.run();
+    assert!(h.query_by_label_contains("divides by zero").is_none());
+    h.state_mut().edits.lights[point].gl.quadratic_attenuation = 0.0;
+    h.run();
+    h.get_by_label_contains("a0 = a1 = a2 = 0 divides by zero");
+}
