@@ -25,6 +25,42 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("drag a light's handle", "move the light (or aim a spot)"),
 ];
 
+/// One sentence on each GL term the panels edit, shown as the field's tooltip.
+pub mod terms {
+    /// Local viewer.
+    pub const LOCAL_VIEWER: &str = "Specular highlights use the direction to the eye at each \
+        vertex (GL_LIGHT_MODEL_LOCAL_VIEWER) instead of one direction for the whole view.";
+    /// Two-sided lighting.
+    pub const TWO_SIDED: &str = "Back faces are lit with the back material and the reversed \
+        normal (GL_LIGHT_MODEL_TWO_SIDE) instead of as front faces.";
+    /// Separate specular colour.
+    pub const SEPARATE_SPECULAR: &str = "The specular term is added after texturing \
+        (GL_SEPARATE_SPECULAR_COLOR), so a texture does not darken the highlights.";
+    /// Global ambient.
+    pub const GLOBAL_AMBIENT: &str = "Ambient light from no light in particular, times each \
+        material's ambient colour (GL_LIGHT_MODEL_AMBIENT).";
+    /// Exposure.
+    pub const EXPOSURE: &str = "Stops (log2) of GL light colour per candela or lux of the \
+        file's lights: +1 doubles every imported light.";
+    /// Constant attenuation.
+    pub const A0: &str = "Constant attenuation: the light is divided by a0 + a1 d + a2 d^2 \
+        at distance d.";
+    /// Linear attenuation.
+    pub const A1: &str = "Linear attenuation: the a1 d part of a0 + a1 d + a2 d^2.";
+    /// Quadratic attenuation.
+    pub const A2: &str = "Quadratic attenuation: the a2 d^2 part (1/d^2 falloff, as physical \
+        light).";
+    /// Spot cutoff.
+    pub const SPOT_CUTOFF: &str = "Half-angle of the cone in degrees: nothing is lit outside \
+        it (GL_SPOT_CUTOFF, 0 to 90, or 180 for no cone).";
+    /// Spot exponent.
+    pub const SPOT_EXPONENT: &str = "How fast the light falls from the axis to the cutoff: \
+        cos(angle)^exponent (GL_SPOT_EXPONENT, 0 to 128).";
+    /// Solo.
+    pub const SOLO: &str = "Light the view with this light only (not saved; click again \
+        for all).";
+}
+
 /// Draws the help window while `open` is set (its close button clears it).
 pub fn help_window(ctx: &egui::Context, open: &mut bool) {
     egui::Window::new("Keyboard and mouse")

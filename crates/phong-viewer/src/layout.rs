@@ -65,6 +65,8 @@ pub struct UiState {
     pub snapshot_size: (u32, u32),
     /// Hide the lights drawn over the view (and their handles).
     pub hide_lights: bool,
+    /// Draw the grid on the shadow plane and the world axes.
+    pub show_grid: bool,
     /// The native file dialog is showing (set by the application each frame).
     pub picking_file: bool,
     /// The dialog window showing, if any.
@@ -143,6 +145,7 @@ pub fn ui(
                     {
                         ui_state.hide_lights = !show_lights;
                     }
+                    ui.checkbox(&mut ui_state.show_grid, "grid and axes");
                     ui.label("cameras");
                     let orbiting = matches!(state.camera, ViewCamera::Orbit { .. });
                     if ui.radio(orbiting, "orbit camera").clicked() {
@@ -229,6 +232,9 @@ pub fn ui(
                 });
             }
             camera_controls(ui, &response, state);
+            if ui_state.show_grid {
+                crate::overlay::grid_overlay(ui, rect, state);
+            }
             if !ui_state.hide_lights {
                 crate::overlay::light_overlay(ui, rect, state);
             }

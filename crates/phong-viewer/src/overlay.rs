@@ -225,6 +225,10 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
     let painter = ui.painter_at(rect);
     let handles = handles(state, &projector);
     // Lines first, handles on top.
+    let plane = state.edits.plane.as_vec4();
+    if state.edits.shadows && (!state.edits.show_ground || !is_floor(state)) {
+        plane_outline(&painter, &projector, plane, centre, radius);
+    }
     for light in &state.edits.lights {
         let colour = light_colour(light);
         let stroke = Stroke::new(1.5, colour.gamma_multiply(0.8));
@@ -262,6 +266,15 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
             }
             Shape::Point { .. } => {}
         }
+        if light.gl.position.w != 0.0 {
+            depth_cue(
+                &painter,
+                &projector,
+                light.gl.position.truncate() / light.gl.position.w,
+                plane,
+                colour,
+            );
+        }
     }
     let mut selected = None;
     let mut new_edits = None;
@@ -289,16 +302,18 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
         };
         painter.circle(handle.at, size, colour, outline);
         if handle.kind != HandleKind::Aim {
-            painter.text(
+            label(
+                &painter,
                 handle.at + egui::vec2(size + 3.0, size + 1.0),
-                egui::Align2::LEFT_TOP,
-                handle.light.to_string(),
-                egui::FontId::proportional(13.0),
-                Color32::WHITE,
+                &handle.light.to_string(),
             );
         }
+        let name = light
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("light {}", handle.light));
         let response = response.on_hover_text(format!(
-            "light {}: drag to {}",
+            "{}: {name}; drag to {}",
             handle.light,
             match handle.kind {
                 HandleKind::Position => "move it",
@@ -313,10 +328,208 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
             new_edits = dragged(state, &projector, handle, handle.at + response.drag_delta());
         }
     }
+    if let Some(i) = state.selected_light
+        && i < state.edits.lights.len()
+        && !handles
+            .iter()
+            .any(|h| h.light == i && rect.shrink(4.0).contains(h.at))
+    {
+        off_screen_marker(&painter, &projector, rect, i, &state.edits.lights[i]);
+    }
     if let Some(i) = selected {
         state.selected_light = Some(i);
     }
     if let Some(edits) = new_edits {
         state.apply(edits, true);
     }
+}
+
+/// Whether the shadow plane is the floor under the scene (then the ground shows it).
+fn is_floor(state: &ViewerState) -> bool {
+    let floor = crate::state::floor_plane(&state.scene.bounds);
+    (state.edits.plane - floor).abs().max_element() < 1e-6 * (1.0 + floor.w.abs())
+}
+
+/// A label on a dark plate, readable on light and dark floors alike.
+fn label(painter: &egui::Painter, at: Pos2, text: &str) {
+    let galley = painter.layout_no_wrap(
+        text.to_owned(),
+        egui::FontId::proportional(13.0),
+        Color32::WHITE,
+    );
+    let plate = Rect::from_min_size(at, galley.size()).expand(2.0);
+    painter.rect_filled(plate, 3.0, Color32::from_black_alpha(170));
+    painter.galley(at, galley, Color32::WHITE);
+}
+
+/// The depth cue of a positional light: a dashed line down to the shadow plane (along
+/// its normal) and a cross where it meets it.
+fn depth_cue(
+    painter: &egui::Painter,
+    projector: &Projector,
+    p: Vec3,
+    plane: Vec4,
+    colour: Color32,
+) {
+    let n = plane.truncate();
+    let foot = p - n * (n.dot(p) + plane.w);
+    let (Some((top, _)), Some((bottom, _))) = (projector.project(p), projector.project(foot))
+    else {
+        return;
+    };
+    let stroke = Stroke::new(1.0, colour.gamma_multiply(0.7));
+    painter.add(egui::Shape::dashed_line(&[top, bottom], stroke, 4.0, 3.0));
+    let d = 4.0;
+    painter.line_segment(
+        [bottom - egui::vec2(d, d), bottom + egui::vec2(d, d)],
+        stroke,
+    );
+    painter.line_segment(
+        [bottom - egui::vec2(d, -d), bottom + egui::vec2(d, -d)],
+        stroke,
+    );
+}
+
+/// The shadow plane's outline (a square of the scene's size around the scene centre's
+/// foot on it), drawn when the ground does not show the plane.
+fn plane_outline(
+    painter: &egui::Painter,
+    projector: &Projector,
+    plane: Vec4,
+    centre: Vec3,
+    radius: f32,
+) {
+    let n = plane.truncate();
+    let foot = centre - n * (n.dot(centre) + plane.w);
+    let (u, v) = n.normalize_or(Vec3::Y).any_orthonormal_pair();
+    let corners = [
+        (-1.0, -1.0),
+        (1.0, -1.0),
+        (1.0, 1.0),
+        (-1.0, 1.0),
+        (-1.0, -1.0),
+    ]
+    .map(|(a, b)| foot + (u * a + v * b) * radius * 1.2);
+    let stroke = Stroke::new(1.5, Color32::from_rgb(120, 200, 255).gamma_multiply(0.8));
+    let points: Option<Vec<Pos2>> = corners
+        .iter()
+        .map(|&c| projector.project(c).map(|(p, _)| p))
+        .collect();
+    if let Some(points) = points {
+        painter.add(egui::Shape::dashed_line(&points, stroke, 8.0, 4.0));
+        label(painter, points[2] + egui::vec2(4.0, 2.0), "shadow plane");
+    }
+}
+
+/// Where the selected light is off the view: a marker on the view's edge pointing
+/// towards it, with its number (or a note when it is behind the eye).
+fn off_screen_marker(
+    painter: &egui::Painter,
+    projector: &Projector,
+    rect: Rect,
+    index: usize,
+    light: &phong_scene::SceneLight,
+) {
+    let p = light.gl.position;
+    let inner = rect.shrink(18.0);
+    let target = if p.w == 0.0 {
+        None
+    } else {
+        projector.project(p.truncate() / p.w)
+    };
+    match target {
+        Some((at, _)) => {
+            let centre = rect.center();
+            let direction = (at - centre).normalized();
+            // From the centre towards the light, stopped at the inner rectangle.
+            let tx = if direction.x.abs() > 1e-6 {
+                (inner.width() * 0.5) / direction.x.abs()
+            } else {
+                f32::INFINITY
+            };
+            let ty = if direction.y.abs() > 1e-6 {
+                (inner.height() * 0.5) / direction.y.abs()
+            } else {
+                f32::INFINITY
+            };
+            let tip = centre + direction * tx.min(ty);
+            painter.arrow(
+                tip - direction * 14.0,
+                direction * 14.0,
+                Stroke::new(2.5, Color32::YELLOW),
+            );
+            label(
+                painter,
+                tip - direction * 30.0 - egui::vec2(8.0, 8.0),
+                &format!("{index}"),
+            );
+        }
+        None => label(
+            painter,
+            inner.left_bottom() - egui::vec2(0.0, 16.0),
+            &format!("light {index} is out of the view (behind the eye or a directional light)"),
+        ),
+    }
+}
+
+/// The grid on the shadow plane (lines a power of ten apart, about ten across the scene)
+/// and the world axes at the origin (x red, y green, z blue), for orientation.
+pub fn grid_overlay(ui: &mut Ui, rect: Rect, state: &ViewerState) {
+    if !rect.is_positive() {
+        return;
+    }
+    let Ok(view) = state.view((rect.width().round() as u32, rect.height().round() as u32)) else {
+        return;
+    };
+    let projector = Projector::new(&view, rect);
+    let painter = ui.painter_at(rect);
+    let (centre, radius) = scene_scale(state);
+    let plane = state.edits.plane.as_vec4();
+    let n = plane.truncate();
+    // In-plane axes following the world's where they can.
+    let u = (Vec3::X - n * n.dot(Vec3::X))
+        .try_normalize()
+        .unwrap_or_else(|| (Vec3::Z - n * n.dot(Vec3::Z)).normalize());
+    let v = n.cross(u);
+    let step = grid_step(radius);
+    let foot = centre - n * (n.dot(centre) + plane.w);
+    // Snap the grid's centre to a multiple of the step along u and v.
+    let origin_on_plane = -n * plane.w;
+    let snap = |axis: Vec3| ((foot - origin_on_plane).dot(axis) / step).round() * step;
+    let base = origin_on_plane + u * snap(u) + v * snap(v);
+    let cells = ((radius * 1.5) / step).ceil().clamp(1.0, 50.0) as i32;
+    let extent = cells as f32 * step;
+    let stroke = Stroke::new(1.0, Color32::from_gray(140).gamma_multiply(0.5));
+    let line = |a: Vec3, b: Vec3, stroke: Stroke| {
+        if let (Some((pa, _)), Some((pb, _))) = (projector.project(a), projector.project(b)) {
+            painter.line_segment([pa, pb], stroke);
+        }
+    };
+    for k in -cells..=cells {
+        let t = k as f32 * step;
+        line(base + u * t - v * extent, base + u * t + v * extent, stroke);
+        line(base + v * t - u * extent, base + v * t + u * extent, stroke);
+    }
+    let length = radius * 0.5;
+    for (axis, colour, name) in [
+        (Vec3::X, Color32::from_rgb(230, 70, 70), "x"),
+        (Vec3::Y, Color32::from_rgb(80, 200, 80), "y"),
+        (Vec3::Z, Color32::from_rgb(80, 130, 240), "z"),
+    ] {
+        line(Vec3::ZERO, axis * length, Stroke::new(2.0, colour));
+        if let Some((at, _)) = projector.project(axis * length) {
+            label(&painter, at + egui::vec2(3.0, -8.0), name);
+        }
+    }
+    label(
+        &painter,
+        rect.left_bottom() + egui::vec2(8.0, -24.0),
+        &format!("grid {} apart", crate::panels::significant(f64::from(step))),
+    );
+}
+
+/// The grid's spacing for a scene of `radius`: the power of ten nearest a fifth of it.
+#[must_use]
+pub fn grid_step(radius: f32) -> f32 {
+    10f32.powf((radius.max(1e-6) / 5.0).log10().round())
 }

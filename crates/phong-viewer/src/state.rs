@@ -62,6 +62,9 @@ pub struct ViewerState {
     pub camera: ViewCamera,
     /// The selected light.
     pub selected_light: Option<usize>,
+    /// The one light the view is lit by, if one is soloed (a viewing aid: not an edit,
+    /// never saved).
+    pub solo: Option<usize>,
     /// Messages for the user (load errors, saved files), newest last.
     pub messages: Vec<String>,
     /// Warnings of the last frame (a light in the plane, ...).
@@ -118,6 +121,7 @@ impl ViewerState {
                 pan: Vec3::ZERO,
             },
             selected_light: None,
+            solo: None,
             messages,
             frame_warnings: Vec::new(),
             dirty: false,
@@ -210,6 +214,15 @@ impl ViewerState {
         scene
     }
 
+    /// `scene` (edited) as the view shows it: with a soloed light, the others off.
+    pub fn apply_solo(&self, scene: &mut Scene) {
+        if let Some(solo) = self.solo.filter(|&i| i < scene.lights.len()) {
+            for (i, light) in scene.lights.iter_mut().enumerate() {
+                light.enabled = i == solo;
+            }
+        }
+    }
+
     /// Writes the edits (lights, shadow plane, materials) into `scene`, a copy of
     /// [`Self::scene`] with earlier edits applied: cheaper than [`Self::edited_scene`]
     /// for a scene with large textures, which it does not copy.
@@ -278,12 +291,7 @@ impl ViewerState {
 
     /// Adds a light (a white point light above the scene) and selects it.
     pub fn add_light(&mut self) {
-        let bounds = self.scene.bounds;
-        let top = if bounds.is_empty() {
-            Vec3::new(0.0, 2.0, 0.0)
-        } else {
-            bounds.center() + Vec3::Y * (bounds.max.y - bounds.center().y + 1.0)
-        };
+        let top = self.new_light_position();
         let index = self.edits.lights.len();
         let light = Light {
             position: top.extend(1.0),
@@ -298,6 +306,25 @@ impl ViewerState {
         self.selected_light = Some(index);
     }
 
+    /// Where a new light goes: above the scene's centre and towards the viewer, inside
+    /// the bounding sphere the camera frames, so that it shows in the view.
+    fn new_light_position(&self) -> Vec3 {
+        let bounds = phong_render::camera::scene_bounds(&self.scene);
+        let centre = (bounds.min + bounds.max) * 0.5;
+        let radius = phong_render::camera::bounding_radius(&bounds);
+        let (up, towards_eye) = match self.view((16, 9)) {
+            Ok(view) => {
+                let world_from_view = view.view_from_world.inverse();
+                (
+                    world_from_view.transform_vector3(Vec3::Y),
+                    world_from_view.transform_vector3(Vec3::Z),
+                )
+            }
+            Err(_) => (Vec3::Y, Vec3::Z),
+        };
+        centre + (up * 0.6 + towards_eye * 0.4).normalize_or(Vec3::Y) * radius * 0.8
+    }
+
     /// Removes light `index`.
     pub fn remove_light(&mut self, index: usize) {
         if index < self.edits.lights.len() {
@@ -305,6 +332,7 @@ impl ViewerState {
                 e.lights.remove(index);
             });
             self.selected_light = None;
+            self.solo = None;
         }
     }
 

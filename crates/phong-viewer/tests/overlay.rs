@@ -4,6 +4,7 @@
 //! undo step, selects the light, and keeps the light legal.
 
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
 use phong_viewer::ViewerState;
 use phong_viewer::layout::{Action, FrameInfo, UiState};
 use phong_viewer::overlay::{Handle, HandleKind, Projector, handles};
@@ -179,4 +180,29 @@ fn the_projector_maps_points_back_where_they_came_from() {
             "{world} -> {back}"
         );
     }
+}
+
+/// "Add light" puts the new light near the scene and in the view, from any orbit.
+#[test]
+fn an_added_light_shows_in_the_view() {
+    let mut h = harness();
+    for yaw_deg in [0.0, 135.0, 250.0] {
+        if let phong_viewer::state::ViewCamera::Orbit { orbit, .. } = &mut h.state_mut().0.camera {
+            orbit.yaw_deg = yaw_deg;
+        }
+        h.run();
+        h.get_by_label("Add light").click();
+        h.run();
+        let index = h.state().0.edits.lights.len() - 1;
+        assert_eq!(h.state().0.selected_light, Some(index));
+        handle(&h, index, HandleKind::Position);
+    }
+}
+
+#[test]
+fn the_grid_is_a_power_of_ten_about_a_fifth_of_the_scene() {
+    use phong_viewer::overlay::grid_step;
+    assert_eq!(grid_step(5.0), 1.0);
+    assert_eq!(grid_step(60.0), 10.0);
+    assert!((grid_step(0.4) - 0.1).abs() < 1e-6);
 }

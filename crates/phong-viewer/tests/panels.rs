@@ -281,3 +281,35 @@ fn zero_attenuation_is_warned_about_where_it_is_entered() {
     h.run();
     h.get_by_label_contains("a0 = a1 = a2 = 0 divides by zero");
 }
+
+/// Solo lights the view with one light: not an edit (nothing to undo or save), and a
+/// second click brings every light back.
+#[test]
+fn solo_lights_the_view_with_one_light_without_editing() {
+    let mut h = harness(default_state(), lights_panel);
+    h.run();
+    let on_boxes = h.query_all_by_label("on").count();
+    assert_eq!(on_boxes, 3, "each light's checkbox is labelled");
+    h.query_all_by_label("solo")
+        .nth(1)
+        .expect("a solo button per light")
+        .click();
+    h.run();
+    let state = h.state();
+    assert_eq!(state.solo, Some(1));
+    assert!(!state.dirty && !state.can_undo());
+    let mut shown = state.edited_scene();
+    assert!(
+        shown.lights.iter().all(|l| l.enabled),
+        "the saved scene keeps all"
+    );
+    state.apply_solo(&mut shown);
+    let on: Vec<bool> = shown.lights.iter().map(|l| l.enabled).collect();
+    assert_eq!(on, [false, true, false]);
+    h.query_all_by_label("solo")
+        .nth(1)
+        .expect("a solo button per light")
+        .click();
+    h.run();
+    assert_eq!(h.state().solo, None);
+}

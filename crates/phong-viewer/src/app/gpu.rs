@@ -16,8 +16,9 @@ pub(super) struct Gpu {
     pub(super) renderer: Renderer,
     pub(super) gpu_scene: Option<GpuScene>,
     pub(super) target: Option<ViewTarget>,
-    /// The scene as last rendered and the edits it reflects (rebuilt when they change).
-    pub(super) render_scene: Option<(Scene, Edits)>,
+    /// The scene as last rendered and the edits and solo it reflects (rebuilt when they
+    /// change).
+    pub(super) render_scene: Option<(Scene, (Edits, Option<usize>))>,
     /// What the view texture shows, and how well: it is redrawn only when this changes
     /// or a preview is due for its full-quality redraw.
     pub(super) drawn: Option<(ViewKey, Quality)>,
@@ -131,7 +132,12 @@ impl App {
             size.0.clamp(1, gpu.ctx.max_texture_side),
             size.1.clamp(1, gpu.ctx.max_texture_side),
         );
-        let key: ViewKey = (self.state.edits.clone(), self.state.camera, full_size);
+        let key: ViewKey = (
+            self.state.edits.clone(),
+            self.state.solo,
+            self.state.camera,
+            full_size,
+        );
         let now = Instant::now();
         let pointer_down = self.egui_ctx.input(|i| i.pointer.any_down());
         let Some(quality) = choose_quality(
@@ -203,11 +209,17 @@ impl App {
                 }
             }
         }
+        let shown = (self.state.edits.clone(), self.state.solo);
         match &mut gpu.render_scene {
-            None => gpu.render_scene = Some((self.state.edited_scene(), self.state.edits.clone())),
-            Some((scene, edits)) if *edits != self.state.edits => {
+            None => {
+                let mut scene = self.state.edited_scene();
+                self.state.apply_solo(&mut scene);
+                gpu.render_scene = Some((scene, shown));
+            }
+            Some((scene, drawn)) if *drawn != shown => {
                 self.state.apply_edits(scene);
-                edits.clone_from(&self.state.edits);
+                self.state.apply_solo(scene);
+                *drawn = shown;
             }
             Some(_) => {}
         }
@@ -255,7 +267,7 @@ impl App {
         let Some(gpu) = &mut self.gpu else { return };
         // A preview on screen is not what a snapshot shows: render it at full quality.
         let size = match (size, &gpu.drawn) {
-            (None, Some(((_, _, full), Quality::Preview))) => Some(*full),
+            (None, Some(((_, _, _, full), Quality::Preview))) => Some(*full),
             (size, _) => size,
         };
         let rendered = match size {

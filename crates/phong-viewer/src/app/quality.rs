@@ -4,7 +4,8 @@
 use super::*;
 
 /// What the view texture shows: the edits, the camera and the view's size in pixels.
-pub(super) type ViewKey = (Edits, ViewCamera, (u32, u32));
+/// What a drawn view shows: the edits, the soloed light, the camera, the size.
+pub(super) type ViewKey = (Edits, Option<usize>, ViewCamera, (u32, u32));
 
 /// How the 3D view is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,7 +86,7 @@ mod tests {
             orbit.yaw_deg = yaw;
         }
         let state = ViewerState::new(Scene::empty(), None);
-        (state.edits, camera, (640, 360))
+        (state.edits, None, camera, (640, 360))
     }
 
     #[test]

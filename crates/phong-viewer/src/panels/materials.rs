@@ -43,7 +43,13 @@ pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
                 colour_row(ui, "ambient", &mut m.ambient);
                 colour_row(ui, "diffuse", &mut m.diffuse);
                 colour_row(ui, "specular", &mut m.specular);
-                ui.add(egui::Slider::new(&mut m.shininess, 0.0..=128.0).text("shininess"));
+                super::labelled_slider(
+                    ui,
+                    "shininess",
+                    egui::Slider::new(&mut m.shininess, 0.0..=128.0),
+                    "GL_SHININESS: the specular highlight's exponent, 0 to 128 (higher is \
+                     sharper)",
+                );
                 phong.back = phong.front;
             });
     }

@@ -4,14 +4,16 @@
 //! the renderer) and folds one drag gesture into one undo step.
 
 use egui::Ui;
-use egui_plot::{AxisHints, HLine, HoverPosition, Line, Plot, PlotPoints, VLine};
 use glam::{DVec4, Vec3, Vec4};
 use phong_core::{Falloff, Light, LightKind};
 use phong_render::{ColorOutput, Shading};
 
 mod materials;
+mod plots;
 pub use materials::{materials_panel, significant};
+use plots::{attenuation_plot, spot_plot};
 
+use crate::help::terms;
 use crate::state::{Edits, ViewerState};
 
 /// Changes a light's kind, keeping what it can: a directional light keeps the direction
@@ -85,9 +87,11 @@ impl ViewerState {
 
 /// A number field that refuses text which is not a finite number (egui would read
 /// "NaN" or "inf" and clamp them to a range end), so typing them changes nothing.
+/// Shown with three significant digits ([`significant`]), as everywhere in the panels.
 fn number<Num: egui::emath::Numeric>(value: &mut Num) -> egui::DragValue<'_> {
     egui::DragValue::new(value)
         .custom_parser(|text| text.trim().parse::<f64>().ok().filter(|v| v.is_finite()))
+        .custom_formatter(|v, _| significant(v))
 }
 
 fn dragging(ui: &Ui) -> bool {
@@ -120,6 +124,29 @@ fn colour_row(ui: &mut Ui, label: &str, colour: &mut Vec4) {
     });
 }
 
+/// A slider with its label on the left, as every other field.
+fn labelled_slider(ui: &mut Ui, label: &str, slider: egui::Slider<'_>, tip: &str) {
+    ui.horizontal(|ui| {
+        let label = ui.label(label);
+        ui.add(slider).labelled_by(label.id).on_hover_text(tip);
+    });
+}
+
+/// A small square of a light's colour (normalised to its strongest channel).
+fn swatch(ui: &mut Ui, colour: Vec4) {
+    let rgb = colour.truncate();
+    let rgb = rgb / rgb.max_element().max(1e-6);
+    let (rect, response) = ui.allocate_exact_size(egui::vec2(14.0, 14.0), egui::Sense::hover());
+    let fill = egui::Rgba::from_rgb(rgb.x, rgb.y, rgb.z);
+    ui.painter().rect_filled(rect, 2.0, fill);
+    response.on_hover_text(format!(
+        "diffuse colour {} {} {}",
+        significant(f64::from(colour.x)),
+        significant(f64::from(colour.y)),
+        significant(f64::from(colour.z))
+    ));
+}
+
 fn vec3_row(ui: &mut Ui, label: &str, v: &mut Vec3, speed: f64) {
     ui.horizontal(|ui| {
         ui.label(label);
@@ -131,108 +158,6 @@ fn vec3_row(ui: &mut Ui, label: &str, v: &mut Vec3, speed: f64) {
                     .prefix(format!("{axis} ")),
             );
         }
-    });
-}
-
-/// Where the attenuation plot clips the factor (infinite at d = 0 without a0).
-const ATTENUATION_PLOT_MAX: f64 = 10.0;
-
-/// A small plot that keeps its ranges (no drag, zoom or scroll) and shows the curve's
-/// values under the pointer as `x_name = .., y_name = ..`.
-fn fixed_plot<'a>(id: &'a str, x_name: &'a str, y_name: &'a str, x_label: String) -> Plot<'a> {
-    // Tick labels 28 points apart at least (egui_plot's default of 60 left a narrow
-    // panel's distance axis with only its "0").
-    let x_axis = AxisHints::new_x().label(x_label).label_spacing(28.0..=40.0);
-    Plot::new(id)
-        .custom_x_axes(vec![x_axis])
-        .height(120.0)
-        .allow_scroll(false)
-        .allow_drag(false)
-        .allow_zoom(false)
-        .allow_boxed_zoom(false)
-        .label_formatter(move |hover| {
-            let (HoverPosition::NearDataPoint { position, .. }
-            | HoverPosition::Elsewhere { position }) = *hover;
-            Some(format!(
-                "{x_name} = {}\n{y_name} = {}",
-                significant(position.x),
-                significant(position.y)
-            ))
-        })
-}
-
-/// The light's distance term ([`phong_core::reference::attenuation`]) over
-/// `[0, max_distance]` (scene units), cut at [`ATTENUATION_PLOT_MAX`] (the axis says
-/// so when it is), with the line of no attenuation.
-fn attenuation_plot(ui: &mut Ui, light: &Light, max_distance: f64) {
-    let (points, clipped) = attenuation_curve(light, max_distance);
-    let peak = points.iter().map(|p| p[1]).fold(1.0, f64::max);
-    let points: PlotPoints = points.into_iter().collect();
-    let x_label = if clipped {
-        format!("distance (scene units); factor cut at {ATTENUATION_PLOT_MAX}")
-    } else {
-        "distance (scene units)".to_owned()
-    };
-    fixed_plot("attenuation plot", "d", "factor", x_label)
-        .y_axis_label("factor")
-        .default_x_bounds(0.0, max_distance.max(1e-6))
-        .default_y_bounds(0.0, peak * 1.1)
-        .show(ui, |plot| {
-            plot.line(Line::new("distance term", points));
-            plot.hline(HLine::new("1: no attenuation", 1.0));
-        });
-}
-
-/// The attenuation plot's points over `[0, max_distance]`, the factor clipped at
-/// [`ATTENUATION_PLOT_MAX`], and whether it was.
-fn attenuation_curve(light: &Light, max_distance: f64) -> (Vec<[f64; 2]>, bool) {
-    let mut clipped = false;
-    let points = (0..=200)
-        .map(|k| {
-            let d = max_distance * f64::from(k) / 200.0;
-            let factor = phong_core::reference::attenuation(light, Some(d));
-            if factor > ATTENUATION_PLOT_MAX || factor.is_nan() {
-                clipped = true;
-            }
-            [d, factor.min(ATTENUATION_PLOT_MAX)]
-        })
-        .collect();
-    (points, clipped)
-}
-
-/// The widest angle the spot plot shows: a margin past the cutoff, at most 90 degrees.
-fn spot_plot_range_deg(cutoff_deg: f64) -> f64 {
-    if cutoff_deg >= 90.0 {
-        90.0
-    } else {
-        (cutoff_deg * 1.5).max(cutoff_deg + 2.0).min(90.0)
-    }
-}
-
-/// The spot factor ([`phong_core::reference::cone_factor`]) against the angle from the
-/// axis, over a range fitted to the cutoff (marked).
-fn spot_plot(ui: &mut Ui, light: &Light) {
-    let cutoff = f64::from(light.spot_cutoff);
-    let range = spot_plot_range_deg(cutoff);
-    let points: PlotPoints = (0..=240)
-        .map(|k| {
-            let angle_deg = range * f64::from(k) / 240.0;
-            let c = angle_deg.to_radians().cos();
-            [angle_deg, phong_core::reference::cone_factor(light, c)]
-        })
-        .collect();
-    fixed_plot(
-        "spot plot",
-        "angle",
-        "factor",
-        "degrees from the axis".to_owned(),
-    )
-    .y_axis_label("spot factor")
-    .default_x_bounds(0.0, range)
-    .default_y_bounds(0.0, 1.1)
-    .show(ui, |plot| {
-        plot.line(Line::new("spot factor", points));
-        plot.vline(VLine::new("cutoff", cutoff));
     });
 }
 
@@ -255,7 +180,9 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
     let mut edits = state.edits.clone();
     for (i, light) in edits.lights.iter_mut().enumerate() {
         ui.horizontal(|ui| {
-            ui.checkbox(&mut light.enabled, "").on_hover_text("enabled");
+            ui.checkbox(&mut light.enabled, "on")
+                .on_hover_text("the light is on (off: it lights nothing)");
+            swatch(ui, light.gl.diffuse);
             let name = light.name.clone().unwrap_or_else(|| format!("light {i}"));
             let kind = format!("{:?}", light.gl.kind()).to_lowercase();
             if ui
@@ -266,6 +193,14 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
                 .clicked()
             {
                 state.selected_light = Some(i);
+            }
+            let solo = state.solo == Some(i);
+            if ui
+                .selectable_label(solo, "solo")
+                .on_hover_text(terms::SOLO)
+                .clicked()
+            {
+                state.solo = if solo { None } else { Some(i) };
             }
         });
     }
@@ -281,13 +216,18 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
 fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: f64) {
     let gl = &mut light.gl;
     let mut kind = gl.kind();
-    egui::ComboBox::from_label("kind")
-        .selected_text(format!("{kind:?}"))
-        .show_ui(ui, |ui| {
-            for k in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
-                ui.selectable_value(&mut kind, k, format!("{k:?}"));
-            }
-        });
+    ui.horizontal(|ui| {
+        let label = ui.label("kind");
+        egui::ComboBox::from_id_salt("light kind")
+            .selected_text(format!("{kind:?}"))
+            .show_ui(ui, |ui| {
+                for k in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
+                    ui.selectable_value(&mut kind, k, format!("{k:?}"));
+                }
+            })
+            .response
+            .labelled_by(label.id);
+    });
     if kind != gl.kind() {
         set_kind(gl, kind);
     }
@@ -308,17 +248,18 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
     if kind != LightKind::Directional {
         ui.horizontal(|ui| {
             ui.label("attenuation");
-            for (name, a) in [
-                ("a0", &mut gl.constant_attenuation),
-                ("a1", &mut gl.linear_attenuation),
-                ("a2", &mut gl.quadratic_attenuation),
+            for (name, a, tip) in [
+                ("a0", &mut gl.constant_attenuation, terms::A0),
+                ("a1", &mut gl.linear_attenuation, terms::A1),
+                ("a2", &mut gl.quadratic_attenuation, terms::A2),
             ] {
                 ui.add(
                     number(a)
                         .range(0.0..=1.0e6)
                         .speed(0.01)
                         .prefix(format!("{name} ")),
-                );
+                )
+                .on_hover_text(tip);
             }
         });
         if gl.constant_attenuation == 0.0
@@ -339,8 +280,18 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
         if direction != Vec3::ZERO {
             gl.spot_direction = direction;
         }
-        ui.add(egui::Slider::new(&mut gl.spot_cutoff, 0.0..=90.0).text("spot cutoff (degrees)"));
-        ui.add(egui::Slider::new(&mut gl.spot_exponent, 0.0..=128.0).text("spot exponent"));
+        labelled_slider(
+            ui,
+            "spot cutoff (degrees)",
+            egui::Slider::new(&mut gl.spot_cutoff, 0.0..=90.0),
+            terms::SPOT_CUTOFF,
+        );
+        labelled_slider(
+            ui,
+            "spot exponent",
+            egui::Slider::new(&mut gl.spot_exponent, 0.0..=128.0),
+            terms::SPOT_EXPONENT,
+        );
         spot_plot(ui, gl);
     }
     if let Some(source) = &light.source {
@@ -392,9 +343,7 @@ fn exposure_row(ui: &mut Ui, edits: &mut Edits) {
                 .prefix("EV "),
         );
         let field = if photometric {
-            field.on_hover_text(
-                "stops (log2) of GL light colour per candela or lux of the file's lights",
-            )
+            field.on_hover_text(terms::EXPOSURE)
         } else {
             field.on_disabled_hover_text("the scene has no glTF lights to expose")
         };
@@ -412,12 +361,15 @@ pub fn light_model_panel(ui: &mut Ui, state: &mut ViewerState) {
     let mut edits = state.edits.clone();
     exposure_row(ui, &mut edits);
     colour_row(ui, "global ambient", &mut edits.light_model.ambient);
-    ui.checkbox(&mut edits.light_model.local_viewer, "local viewer");
-    ui.checkbox(&mut edits.light_model.two_side, "two-sided lighting");
+    ui.checkbox(&mut edits.light_model.local_viewer, "local viewer")
+        .on_hover_text(terms::LOCAL_VIEWER);
+    ui.checkbox(&mut edits.light_model.two_side, "two-sided lighting")
+        .on_hover_text(terms::TWO_SIDED);
     ui.checkbox(
         &mut edits.light_model.separate_specular,
         "separate specular colour",
-    );
+    )
+    .on_hover_text(terms::SEPARATE_SPECULAR);
     ui.horizontal(|ui| {
         ui.label("shading");
         ui.radio_value(&mut edits.shading, Shading::Vertex, "per vertex");
@@ -517,33 +469,5 @@ pub fn messages_panel(ui: &mut Ui, state: &ViewerState) {
             text
         };
         ui.add(egui::Label::new(text).wrap());
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_attenuation_curve_says_when_it_clips() {
-        let mut light = Light::GL_LIGHT0;
-        let (points, clipped) = attenuation_curve(&light, 5.0);
-        assert!(!clipped);
-        assert!(points.iter().all(|p| p[1] == 1.0));
-        assert_eq!(points.last().map(|p| p[0]), Some(5.0));
-        light.constant_attenuation = 0.0;
-        light.quadratic_attenuation = 1.0;
-        let (points, clipped) = attenuation_curve(&light, 5.0);
-        assert!(clipped, "1/d^2 is infinite at 0");
-        assert_eq!(points[0][1], ATTENUATION_PLOT_MAX);
-        assert!((points[200][1] - 1.0 / 25.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn the_spot_plot_spans_a_margin_past_the_cutoff() {
-        assert_eq!(spot_plot_range_deg(8.0), 12.0);
-        assert_eq!(spot_plot_range_deg(1.0), 3.0);
-        assert_eq!(spot_plot_range_deg(80.0), 90.0);
-        assert_eq!(spot_plot_range_deg(180.0), 90.0);
     }
 }
