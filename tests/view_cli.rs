@@ -238,20 +238,23 @@ fn a_view_changing_every_frame_is_drawn_as_previews_unless_they_are_off() {
     assert_panels_and_scene(&image);
 }
 
-/// The counts of the viewer's exit line: "(3D view redrawn P times as a preview, F at full
-/// quality)".
+/// The frame counts of the viewer's exit summary: its lines "  P preview: mean ..." and
+/// "  F full quality: mean ..." (a kind that did not occur has no line).
 fn view_draws(stderr: &str) -> (u32, u32) {
-    let line = stderr
-        .lines()
-        .find(|l| l.contains("3D view redrawn"))
-        .unwrap_or_else(|| panic!("no frame report: {stderr}"));
-    let numbers: Vec<u32> = line
-        .split(|c: char| !c.is_ascii_digit())
-        .filter_map(|w| w.parse().ok())
-        .collect();
-    // ... redrawn P times as a preview, F at full quality): the last two numbers.
-    match numbers.as_slice() {
-        [.., p, f] => (*p, *f),
-        _ => panic!("cannot read {line}"),
-    }
+    assert!(
+        stderr.contains("frame times (previews at"),
+        "no frame report: {stderr}"
+    );
+    let count = |kind: &str| {
+        stderr
+            .lines()
+            .find_map(|l| {
+                let (n, rest) = l.trim().split_once(' ')?;
+                rest.starts_with(&format!("{kind}:"))
+                    .then(|| n.parse().ok())
+                    .flatten()
+            })
+            .unwrap_or(0)
+    };
+    (count("preview"), count("full quality"))
 }

@@ -154,7 +154,12 @@ pub fn ui(
                     for (i, camera) in state.scene.cameras.iter().enumerate() {
                         let name = camera.name.clone().unwrap_or_else(|| format!("camera {i}"));
                         let active = state.camera == ViewCamera::Scene(i);
-                        if ui.radio(active, format!("{i}: {name}")).clicked() {
+                        let text = if camera.placed {
+                            format!("{i}: {name}")
+                        } else {
+                            format!("{i}: {name} (no node places it: at the origin)")
+                        };
+                        if ui.radio(active, text).clicked() {
                             state.camera = ViewCamera::Scene(i);
                         }
                     }
@@ -391,14 +396,18 @@ fn status_bar(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
             state.edits.lights.len()
         ));
         ui.separator();
-        match info.mean_frame_ms {
-            Some(ms) => ui.label(format!("{:.0} fps ({ms:.0} ms)", 1000.0 / ms.max(1e-3))),
-            None => ui.label("- fps"),
-        }
-        .on_hover_text(format!(
-            "mean of the latest {} frames; previews at {:.0} % of the view's resolution",
-            crate::frame_stats::RECENT_FRAMES,
+        let rate = match info.mean_frame_ms {
+            Some(ms) => format!("{:.0} fps ({ms:.0} ms)", 1000.0 / ms.max(1e-3)),
+            None => "- fps".to_owned(),
+        };
+        ui.label(format!(
+            "{rate}, previews at {:.0}%",
             info.preview_scale * 100.0
+        ))
+        .on_hover_text(format!(
+            "the mean of the latest {} frames; previews (drawn while the view changes) at \
+             this fraction of the view's width and height",
+            crate::frame_stats::RECENT_FRAMES
         ));
         ui.separator();
         ui.label(&info.adapter);

@@ -269,7 +269,7 @@ fn the_status_bar_names_the_file_and_counts_the_scene() {
     );
     h.get_by_label(&counts);
     h.get_by_label("(bundled default scene)");
-    h.get_by_label("50 fps (20 ms)");
+    h.get_by_label("50 fps (20 ms), previews at 50%");
     h.state_mut().0.remove_light(0);
     h.run();
     h.get_by_label("(bundled default scene) (edited)");
@@ -337,4 +337,34 @@ fn the_messages_section_lists_the_imports_warnings_and_errors() {
         "warning: light 0: range 0 is outside the specification's range; no range is used",
     );
     h.get_by_label("error: not saved: /work/a.gltf exists");
+}
+
+/// The View menu marks the camera in use and the cameras no node places.
+#[test]
+fn the_view_menu_marks_the_active_camera_and_unplaced_ones() {
+    let mut h = layout_harness(UiState::default());
+    let camera = |name: &str, placed: bool| phong_scene::Camera {
+        name: Some(name.to_owned()),
+        projection: phong_scene::Projection::Perspective {
+            yfov: 0.8,
+            aspect_ratio: None,
+            znear: 0.1,
+            zfar: None,
+        },
+        world_from_camera: glam::Mat4::from_translation(glam::Vec3::new(0.0, 1.0, 8.0)),
+        placed,
+    };
+    let first = h.state().0.scene.cameras.len();
+    h.state_mut().0.scene.cameras.push(camera("front", true));
+    h.state_mut().0.scene.cameras.push(camera("spare", false));
+    h.run();
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label(&format!(
+        "{}: spare (no node places it: at the origin)",
+        first + 1
+    ));
+    h.get_by_label(&format!("{first}: front")).click();
+    h.run();
+    assert_eq!(h.state().0.camera, ViewCamera::Scene(first));
 }

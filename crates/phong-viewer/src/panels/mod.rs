@@ -311,18 +311,25 @@ fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: 
                 inner_cone_angle,
                 outer_cone_angle,
             } => format!(
-                "spot, cone {:.2} to {:.2} degrees",
-                inner_cone_angle.to_degrees(),
-                outer_cone_angle.to_degrees()
+                "spot, cone {} to {} degrees",
+                significant(f64::from(inner_cone_angle.to_degrees())),
+                significant(f64::from(outer_cone_angle.to_degrees()))
             ),
             other => format!("{other:?}").to_lowercase(),
         };
+        let unit = if matches!(source.kind, phong_scene::PunctualKind::Directional) {
+            "lux"
+        } else {
+            "cd"
+        };
         let range = source
             .range
-            .map_or_else(|| "infinite".to_owned(), |r| format!("{r}"));
+            .map_or_else(|| "infinite".to_owned(), |r| significant(f64::from(r)));
+        let colour = source.color.map(|c| significant(f64::from(c))).join(" ");
         ui.label(format!(
-            "imported KHR_lights_punctual: {kind}, colour {:?}, intensity {}, range {range}",
-            source.color, source.intensity
+            "imported KHR_lights_punctual: {kind}, colour {colour}, intensity {} {unit}, \
+             range {range}",
+            significant(f64::from(source.intensity))
         ));
     }
 }
