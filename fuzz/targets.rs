@@ -92,6 +92,13 @@ fn use_scene(scene: &phong_scene::Scene) {
         };
         let _ = plan_frame(scene, &summary, &view, &RenderSettings::for_scene(scene));
     }
+    // A valid scene's samplers give a value of their width at any time.
+    for channel in scene.animations.iter().flat_map(|a| &a.channels) {
+        let sampler = &channel.sampler;
+        for t in [-1.0, 0.0, 0.5, 1e9, f32::NAN, f32::INFINITY] {
+            assert_eq!(sampler.sample(t).len(), sampler.components);
+        }
+    }
     for primitive in scene.meshes.iter().flat_map(|m| &m.primitives) {
         let vertices = phong_render::upload::interleave(primitive);
         assert_eq!(vertices.len(), primitive.positions.len());
@@ -120,6 +127,19 @@ pub struct FuzzScene {
     cameras: Vec<(f32, f32, Option<f32>)>,
     shadow_plane: [f64; 4],
     exposure: f32,
+    animations: Vec<FuzzSampler>,
+}
+
+/// One animation of one channel: keys of its own (times out of order, counts that do
+/// not match, non-finite values all reachable) and the times it is sampled at.
+#[derive(arbitrary::Arbitrary, Debug)]
+struct FuzzSampler {
+    interpolation: u8,
+    times_s: Vec<f32>,
+    components: u8,
+    values: Vec<f32>,
+    rotation: bool,
+    sample_at_s: [f32; 3],
 }
 
 /// One mesh of one primitive.
@@ -172,6 +192,38 @@ impl FuzzScene {
             TextureRef, Wrap,
         };
         let mut scene = Scene::empty();
+        for a in self.animations {
+            use phong_scene::animation::{
+                Animation, AnimationTarget, Channel, Interpolation, Sampler,
+            };
+            let interpolation = match a.interpolation % 3 {
+                0 => Interpolation::Step,
+                1 => Interpolation::Linear,
+                _ => Interpolation::CubicSpline,
+            };
+            let sampler = Sampler {
+                interpolation,
+                times_s: a.times_s,
+                components: usize::from(a.components % 6),
+                values: a.values,
+                rotation: a.rotation,
+            };
+            // The fuzzer's own times, on keys that pass the check.
+            if sampler.check().is_ok() {
+                for t in a.sample_at_s {
+                    assert_eq!(sampler.sample(t).len(), sampler.components);
+                }
+            }
+            scene.animations.push(Animation {
+                name: None,
+                channels: vec![Channel {
+                    target: AnimationTarget::Pointer {
+                        pointer: "/materials/0/alphaCutoff".to_owned(),
+                    },
+                    sampler,
+                }],
+            });
+        }
         for p in self.meshes {
             let n = p.positions.len();
             let normals = n.saturating_sub(usize::from(p.missing_normals));

@@ -195,3 +195,32 @@ fn a_file_that_does_not_load_exits_1_with_one_message() {
     assert_eq!(out.status.code(), Some(1));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `animations` lists each animation: name, duration, channels, and channels by target.
+#[test]
+fn animations_are_listed_with_their_channels_by_target() {
+    let Some(shared) = shared_dir("the inspect animation test") else {
+        return;
+    };
+    let file = shared.join("gltf/animated/CesiumMan/CesiumMan.glb");
+    let report = inspect_json(&file.to_string_lossy());
+    let animations = report["animations"].as_array().expect("animations");
+    assert_eq!(animations.len(), 1);
+    let a = &animations[0];
+    assert_eq!(a["channels"], 57);
+    assert!((a["duration"].as_f64().expect("seconds") - 2.0).abs() < 1e-3);
+    assert_eq!(
+        a["targets"],
+        serde_json::json!({"translation": 19, "rotation": 19, "scale": 19, "weights": 0, "pointer": 0})
+    );
+    let file =
+        shared.join("gltf/animated/BlenderIO-24_animation_pointer/24_animation_pointer.gltf");
+    let report = inspect_json(&file.to_string_lossy());
+    assert_eq!(report["animations"][0]["targets"]["pointer"], 70);
+    let text = phong(&["inspect", &file.to_string_lossy()]);
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains("animation 0 AllAnimatedProperties: 10.017 s, 70 channels"),
+        "{text}"
+    );
+}

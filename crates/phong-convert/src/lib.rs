@@ -251,12 +251,19 @@ pub(crate) fn png(scene: &Scene, index: usize) -> Result<Vec<u8>, ConvertError> 
 
 /// What `scene` holds, or its own file held, that `format` cannot carry: one line each,
 /// for the user (the CLI prints them once) and for the output (an `.mtl` comment, glTF
-/// `extras.phong.not_carried`). glTF and phong's JSON carry everything phong holds.
+/// `extras.phong.not_carried`). phong's JSON carries everything phong holds; glTF all
+/// but the animations (written as the rest pose, for now).
 #[must_use]
 pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
     let mut lines = scene.not_imported.clone();
     if format == Format::Obj {
         lines.extend(obj::not_carried(scene));
+    }
+    if format != Format::Json && !scene.animations.is_empty() {
+        lines.push(format!(
+            "{} animation(s): the rest pose is written",
+            scene.animations.len()
+        ));
     }
     lines
 }

@@ -76,6 +76,59 @@ pub struct CameraEntry {
     pub placed: bool,
 }
 
+/// One animation of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AnimationEntry {
+    /// Name.
+    pub name: Option<String>,
+    /// Its last key's time, seconds.
+    pub duration: f32,
+    /// Channels read.
+    pub channels: usize,
+    /// Channels by target path.
+    pub targets: AnimationTargets,
+}
+
+/// Channels counted by what they animate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct AnimationTargets {
+    /// Node translations.
+    pub translation: usize,
+    /// Node rotations.
+    pub rotation: usize,
+    /// Node scales.
+    pub scale: usize,
+    /// Morph weights.
+    pub weights: usize,
+    /// KHR_animation_pointer channels.
+    pub pointer: usize,
+}
+
+impl AnimationEntry {
+    fn new(animation: &phong_scene::animation::Animation) -> Self {
+        use phong_scene::animation::{AnimationTarget, NodeProperty};
+        let mut targets = AnimationTargets::default();
+        for channel in &animation.channels {
+            let count = match &channel.target {
+                AnimationTarget::Node { property, .. } => match property {
+                    NodeProperty::Translation => &mut targets.translation,
+                    NodeProperty::Rotation => &mut targets.rotation,
+                    NodeProperty::Scale => &mut targets.scale,
+                    NodeProperty::Weights => &mut targets.weights,
+                },
+                AnimationTarget::Pointer { .. } => &mut targets.pointer,
+            };
+            *count += 1;
+        }
+        Self {
+            name: animation.name.clone(),
+            duration: animation.duration_s(),
+            channels: animation.channels.len(),
+            targets,
+        }
+    }
+}
+
 /// The whole report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct InspectReport {
@@ -95,6 +148,8 @@ pub struct InspectReport {
     pub lights: Vec<LightEntry>,
     /// Cameras.
     pub cameras: Vec<CameraEntry>,
+    /// Animations (phong draws the rest pose; they are listed).
+    pub animations: Vec<AnimationEntry>,
     /// Scene bounds, min and max corners.
     pub bounds: Option<[[f32; 3]; 2]>,
     /// The default shadow plane `(A, B, C, D)`.
@@ -190,6 +245,7 @@ impl InspectReport {
             materials,
             lights,
             cameras,
+            animations: scene.animations.iter().map(AnimationEntry::new).collect(),
             bounds: (!scene.bounds.is_empty())
                 .then(|| [scene.bounds.min.to_array(), scene.bounds.max.to_array()]),
             shadow_plane: scene.shadow_plane.to_array(),
@@ -222,6 +278,21 @@ impl InspectReport {
             );
         }
         let _ = writeln!(out, "exposure {}", self.exposure.describe());
+        for (i, a) in self.animations.iter().enumerate() {
+            let t = &a.targets;
+            let _ = writeln!(
+                out,
+                "animation {i} {}: {:.3} s, {} channels (translation {}, rotation {}, scale {}, weights {}, pointer {})",
+                a.name.as_deref().unwrap_or("(unnamed)"),
+                a.duration,
+                a.channels,
+                t.translation,
+                t.rotation,
+                t.scale,
+                t.weights,
+                t.pointer
+            );
+        }
         for m in &self.materials {
             let name = m.name.as_deref().unwrap_or("(unnamed)");
             let _ = writeln!(out, "\nmaterial {} {name}: {:?}", m.index, m.source);

@@ -29,6 +29,7 @@
 //! milliseconds); everything else is sequential.
 
 mod accessor;
+mod animation;
 mod bounds;
 mod error;
 pub mod inspect;
@@ -206,8 +207,8 @@ pub fn import_slice(
 ) -> Result<Import, ImportError> {
     let (json, blob) = split_container(bytes)?;
     let mut warnings = Vec::new();
-    let document = parse::parse_json(json, &mut warnings)?;
-    import_document(&document, blob, warnings, base, options)
+    let parsed = parse::parse_json(json, &mut warnings)?;
+    import_document(&parsed, blob, warnings, base, options)
 }
 
 /// A GLB's JSON and binary chunks, or the whole of a `.gltf`'s bytes as its JSON.
@@ -222,12 +223,13 @@ fn split_container(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), ImportError> 
 /// The import of a parsed document whose GLB binary chunk, if any, is `blob`; `warnings`
 /// are the parse's.
 fn import_document(
-    document: &gltf::Document,
+    parsed: &parse::Parsed,
     blob: Option<&[u8]>,
     warnings: Vec<String>,
     base: Option<&Path>,
     options: &ImportOptions,
 ) -> Result<Import, ImportError> {
+    let document = &parsed.document;
     let mut report = ImportReport {
         warnings,
         files_read: source::referenced_files(document, base),
@@ -302,6 +304,13 @@ fn import_document(
         scene.lights.push(light);
         report.light_fits.push(fit);
     }
+    scene.animations = animation::convert(
+        parsed.animations.as_ref(),
+        document,
+        &buffers,
+        &options.limits,
+        &mut report.warnings,
+    );
     tangents::add_missing(&mut scene, &mut report.warnings);
     for (i, m) in scene.materials.iter().enumerate() {
         if let Some(n) = m.shininess_unclamped {

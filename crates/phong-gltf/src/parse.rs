@@ -7,19 +7,29 @@
 use crate::SUPPORTED_EXTENSIONS;
 use crate::error::ImportError;
 
+/// A validated document, and the file's `animations` array, taken out before the
+/// `gltf` crate saw it (the crate rejects channels without a `node`, which
+/// KHR_animation_pointer allows; [`crate::animation`] reads it instead).
+pub(crate) struct Parsed {
+    /// The document, without animations and skins.
+    pub document: gltf::Document,
+    /// The `animations` JSON array, if the file has one.
+    pub animations: Option<serde_json::Value>,
+}
+
 /// Parses glTF JSON (a GLB's JSON chunk or a whole `.gltf` file) into a validated
-/// document. Animations and skins are dropped before the `gltf` crate
-/// sees them: phong draws the rest pose, and the crate rejects animation channels
-/// without a `node` (which KHR_animation_pointer allows).
-pub(crate) fn parse_json(
-    json: &[u8],
-    warnings: &mut Vec<String>,
-) -> Result<gltf::Document, ImportError> {
+/// document. Animations and skins are taken out before the `gltf` crate sees them:
+/// phong draws the rest pose.
+pub(crate) fn parse_json(json: &[u8], warnings: &mut Vec<String>) -> Result<Parsed, ImportError> {
+    let mut animations = None;
     let root = match direct_root(json) {
         Some(root) => root,
-        None => repaired_root(json, warnings)?,
+        None => repaired_root(json, warnings, &mut animations)?,
     };
-    validate_root(root)
+    Ok(Parsed {
+        document: validate_root(root)?,
+        animations,
+    })
 }
 
 /// The typed root of glTF JSON that needs none of [`repaired_root`]'s repairs or checks
@@ -66,7 +76,11 @@ fn direct_root(json: &[u8]) -> Option<gltf::json::Root> {
 /// The typed root of glTF JSON after the repairs glTF allows but the `gltf` crate does
 /// not (with a warning for each) and the checks that keep its validation from
 /// panicking, through a `serde_json::Value` tree.
-fn repaired_root(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::json::Root, ImportError> {
+fn repaired_root(
+    json: &[u8],
+    warnings: &mut Vec<String>,
+    animations: &mut Option<serde_json::Value>,
+) -> Result<gltf::json::Root, ImportError> {
     let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
     let mut value: serde_json::Value = serde_json::from_slice(json).map_err(|e| parse_error(&e))?;
     if let Some(root) = value.as_object_mut() {
@@ -123,13 +137,12 @@ fn repaired_root(json: &[u8], warnings: &mut Vec<String>) -> Result<gltf::json::
                 }
             }
         }
-        for key in ["animations", "skins"] {
-            if root
-                .remove(key)
-                .is_some_and(|v| v.as_array().is_some_and(|a| !a.is_empty()))
-            {
-                warnings.push(format!("{key} ignored: phong draws the rest pose"));
-            }
+        *animations = root.remove("animations");
+        if root
+            .remove("skins")
+            .is_some_and(|v| v.as_array().is_some_and(|a| !a.is_empty()))
+        {
+            warnings.push("skins ignored: phong draws the rest pose".to_owned());
         }
         if let Some(nodes) = root
             .get_mut("nodes")
@@ -351,7 +364,10 @@ mod tests {
 
     fn parse(json: &str) -> (Result<gltf::Document, ImportError>, Vec<String>) {
         let mut warnings = Vec::new();
-        (parse_json(json.as_bytes(), &mut warnings), warnings)
+        (
+            parse_json(json.as_bytes(), &mut warnings).map(|p| p.document),
+            warnings,
+        )
     }
 
     /// glTF 2.x loads; another major version, or a minVersion past 2.0, is refused.
@@ -430,8 +446,8 @@ mod tests {
                 continue;
             };
             direct += 1;
-            let repaired =
-                repaired_root(&json, &mut Vec::new()).expect("a direct root also repairs");
+            let repaired = repaired_root(&json, &mut Vec::new(), &mut None)
+                .expect("a direct root also repairs");
             // As JSON values (extras are raw text, whose spacing only the Value route
             // rewrites); roots with the invalid corpus's `Checked::Invalid` values, which
             // do not serialise, by their Debug forms.

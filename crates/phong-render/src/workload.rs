@@ -144,5 +144,6 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         bounds,
         exposure: 1.0,
         not_imported: Vec::new(),
+        animations: Vec::new(),
     }
 }

@@ -8,6 +8,7 @@
 //! [`Scene::to_json`] and [`Scene::from_json`] are its documented JSON form (serde, the
 //! field names below), which `phong convert` writes and the viewer saves.
 
+pub mod animation;
 pub mod exposure;
 mod light_edits;
 pub mod mapping;
@@ -57,6 +58,10 @@ pub struct Scene {
     /// line each, so that every conversion can say so.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub not_imported: Vec<String>,
+    /// The file's animations (phong draws the rest pose: they are listed, not played
+    /// yet).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub animations: Vec<animation::Animation>,
 }
 
 /// The exposure of a scene file that does not say.
@@ -86,6 +91,7 @@ impl Scene {
             bounds: Bounds::EMPTY,
             exposure: 1.0,
             not_imported: Vec::new(),
+            animations: Vec::new(),
         }
     }
 

@@ -89,6 +89,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         bounds,
         exposure: 1.0,
         not_imported: Vec::new(),
+        animations: Vec::new(),
     }
 }
 
