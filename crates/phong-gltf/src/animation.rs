@@ -70,8 +70,8 @@ pub(crate) fn convert(
     let Some(json) = json else {
         return Vec::new();
     };
-    let list: Vec<serde_json::Value> = match json.as_array() {
-        Some(list) => list.clone(),
+    let list = match json.as_array() {
+        Some(list) => list,
         None => {
             warnings.push("animations: not an array: ignored".to_owned());
             return Vec::new();
@@ -79,8 +79,8 @@ pub(crate) fn convert(
     };
     let mut floats_left = limits.max_geometry_bytes / 4;
     let mut animations = Vec::new();
-    for (a, value) in list.into_iter().enumerate() {
-        let animation: JsonAnimation = match serde_json::from_value(value) {
+    for (a, value) in list.iter().enumerate() {
+        let animation = match JsonAnimation::deserialize(value) {
             Ok(animation) => animation,
             Err(e) => {
                 warnings.push(format!("animation {a}: {e}: skipped"));
@@ -175,29 +175,18 @@ fn convert_channel(
             ..
         }
     ) || matches!(&target, AnimationTarget::Pointer { pointer } if pointer.ends_with("/rotation"));
-    let sampler = Sampler {
-        interpolation,
-        times_s,
-        components,
-        values,
-        rotation,
+    let channel = Channel {
+        target,
+        sampler: Sampler {
+            interpolation,
+            times_s,
+            components,
+            values,
+            rotation,
+        },
     };
-    sampler.check()?;
-    if let AnimationTarget::Node { property, .. } = &target {
-        let needed = match property {
-            NodeProperty::Translation | NodeProperty::Scale => Some(3),
-            NodeProperty::Rotation => Some(4),
-            NodeProperty::Weights => None,
-        };
-        if let Some(n) = needed
-            && components != n
-        {
-            return Err(format!(
-                "its values have {components} components, {n} expected"
-            ));
-        }
-    }
-    Ok(Channel { target, sampler })
+    channel.check()?;
+    Ok(channel)
 }
 
 /// The channel's target: a node property, or a pointer into a part of the file that

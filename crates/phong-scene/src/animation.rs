@@ -71,6 +71,36 @@ pub enum NodeProperty {
     Weights,
 }
 
+impl NodeProperty {
+    /// Floats a value has (`None` for weights: one per morph target of the mesh).
+    #[must_use]
+    pub fn components(self) -> Option<usize> {
+        match self {
+            NodeProperty::Translation | NodeProperty::Scale => Some(3),
+            NodeProperty::Rotation => Some(4),
+            NodeProperty::Weights => None,
+        }
+    }
+}
+
+impl Channel {
+    /// Why the channel cannot be sampled, if it cannot: its keys ([`Sampler::check`]), or
+    /// values that are not as wide as the node property they animate.
+    pub fn check(&self) -> Result<(), String> {
+        self.sampler.check()?;
+        if let AnimationTarget::Node { property, .. } = &self.target
+            && let Some(n) = property.components()
+            && self.sampler.components != n
+        {
+            return Err(format!(
+                "its values have {} components, {n} expected",
+                self.sampler.components
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// How a sampler interpolates between keys.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

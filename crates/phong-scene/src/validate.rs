@@ -8,7 +8,6 @@
 use glam::{Mat3, Mat4};
 use phong_core::{Plane, ValidationError};
 
-use crate::animation::{AnimationTarget, NodeProperty};
 use crate::{
     AlphaMode, Camera, Image, Instance, MaterialSource, MaterialTextures, Primitive, Projection,
     PunctualKind, PunctualSource, Scene, SceneLight, SceneMaterial, TextureRef,
@@ -135,27 +134,9 @@ impl Scene {
         }
         for (a, animation) in self.animations.iter().enumerate() {
             for (c, channel) in animation.channels.iter().enumerate() {
-                let path = format!("animations[{a}].channels[{c}].sampler");
                 channel
-                    .sampler
                     .check()
-                    .map_err(|e| SceneError::new(path.clone(), e))?;
-                let needed = match &channel.target {
-                    AnimationTarget::Node { property, .. } => match property {
-                        NodeProperty::Translation | NodeProperty::Scale => Some(3),
-                        NodeProperty::Rotation => Some(4),
-                        NodeProperty::Weights => None,
-                    },
-                    AnimationTarget::Pointer { .. } => None,
-                };
-                if let Some(n) = needed
-                    && channel.sampler.components != n
-                {
-                    return Err(SceneError::new(
-                        format!("{path}.components"),
-                        format!("{} for a property of {n}", channel.sampler.components),
-                    ));
-                }
+                    .map_err(|e| SceneError::new(format!("animations[{a}].channels[{c}]"), e))?;
             }
         }
         Plane::new(self.shadow_plane)

@@ -295,10 +295,7 @@ fn shortcuts(
             ui_state.show_dialog(Dialog::SaveAs);
         }
         if i.consume_key(Modifiers::COMMAND, Key::S) {
-            match ui_state.saved_to.clone() {
-                Some((path, gltf)) => actions.push(Action::SaveAgain { path, gltf }),
-                None => ui_state.show_dialog(Dialog::SaveAs),
-            }
+            save(ui_state, actions);
         }
         if i.consume_key(Modifiers::COMMAND, Key::O) {
             ui_state.show_dialog(Dialog::Open);
@@ -345,10 +342,7 @@ fn file_menu(ui: &mut egui::Ui, ui_state: &mut UiState, actions: &mut Vec<Action
         None => "Save (Ctrl+S)".to_owned(),
     };
     if ui.button(save_label).clicked() {
-        match ui_state.saved_to.clone() {
-            Some((path, gltf)) => actions.push(Action::SaveAgain { path, gltf }),
-            None => ui_state.show_dialog(Dialog::SaveAs),
-        }
+        save(ui_state, actions);
     }
     if ui.button("Save as... (Ctrl+Shift+S)").clicked() {
         ui_state.show_dialog(Dialog::SaveAs);
@@ -363,6 +357,14 @@ fn file_menu(ui: &mut egui::Ui, ui_state: &mut UiState, actions: &mut Vec<Action
     ui.separator();
     if ui.button("Quit (Ctrl+Q)").clicked() {
         actions.push(Action::Quit);
+    }
+}
+
+/// Save (Ctrl+S): again where this session last saved, else ask where (Save as).
+fn save(ui_state: &mut UiState, actions: &mut Vec<Action>) {
+    match ui_state.saved_to.clone() {
+        Some((path, gltf)) => actions.push(Action::SaveAgain { path, gltf }),
+        None => ui_state.show_dialog(Dialog::SaveAs),
     }
 }
 
@@ -418,15 +420,7 @@ fn status_bar(ui: &mut egui::Ui, state: &ViewerState, info: &FrameInfo) {
         }
         if let Some(message) = state.messages.last() {
             ui.separator();
-            let text = egui::RichText::new(message);
-            let text = if message.starts_with("error:") {
-                text.color(ui.visuals().error_fg_color)
-            } else if message.starts_with("warning:") {
-                text.color(ui.visuals().warn_fg_color)
-            } else {
-                text
-            };
-            ui.add(egui::Label::new(text).truncate())
+            ui.add(egui::Label::new(crate::panels::message_text(ui, message)).truncate())
                 .on_hover_text(message);
         }
     });

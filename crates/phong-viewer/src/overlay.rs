@@ -89,16 +89,6 @@ pub struct Handle {
     pub depth: f32,
 }
 
-/// Where the overlay draws things for the scene: its centre and a length that suits its
-/// size (the arrows' and cones' length).
-fn scene_scale(state: &ViewerState) -> (Vec3, f32) {
-    let bounds = phong_render::camera::scene_bounds(&state.scene);
-    (
-        (bounds.min + bounds.max) * 0.5,
-        phong_render::camera::bounding_radius(&bounds),
-    )
-}
-
 /// Where a directional light's arrow starts, in scene radii from the centre: on the
 /// bounding sphere, which the orbit camera keeps in view.
 const DIRECTION_TAIL: f32 = 0.95;
@@ -142,7 +132,7 @@ fn shape(light: &phong_core::Light, centre: Vec3, radius: f32) -> Shape {
 /// The handles of every light that shows in the view, in the edits' order.
 #[must_use]
 pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
-    let (centre, radius) = scene_scale(state);
+    let (centre, radius) = state.scene_centre_and_radius();
     let mut out = Vec::new();
     let mut push = |light: usize, kind: HandleKind, world: Vec3| {
         if let Some((at, depth)) = projector.project(world) {
@@ -179,7 +169,7 @@ pub fn dragged(
     handle: &Handle,
     to: Pos2,
 ) -> Option<crate::state::Edits> {
-    let (centre, _) = scene_scale(state);
+    let (centre, _) = state.scene_centre_and_radius();
     let world = projector.unproject(to, handle.depth)?;
     if world.abs().max_element() > MAX_COORDINATE {
         return None;
@@ -221,7 +211,7 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
         return;
     };
     let projector = Projector::new(&view, rect);
-    let (centre, radius) = scene_scale(state);
+    let (centre, radius) = state.scene_centre_and_radius();
     let painter = ui.painter_at(rect);
     let handles = handles(state, &projector);
     // Lines first, handles on top.
@@ -483,7 +473,7 @@ pub fn grid_overlay(ui: &mut Ui, rect: Rect, state: &ViewerState) {
     };
     let projector = Projector::new(&view, rect);
     let painter = ui.painter_at(rect);
-    let (centre, radius) = scene_scale(state);
+    let (centre, radius) = state.scene_centre_and_radius();
     let plane = state.edits.plane.as_vec4();
     let n = plane.truncate();
     // In-plane axes following the world's where they can.

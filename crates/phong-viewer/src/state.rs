@@ -306,12 +306,21 @@ impl ViewerState {
         self.selected_light = Some(index);
     }
 
+    /// The centre of the scene's bounds and the radius the orbit camera frames: where the
+    /// overlay draws and new lights go, at a size that suits the scene.
+    #[must_use]
+    pub fn scene_centre_and_radius(&self) -> (Vec3, f32) {
+        let bounds = phong_render::camera::scene_bounds(&self.scene);
+        (
+            (bounds.min + bounds.max) * 0.5,
+            phong_render::camera::bounding_radius(&bounds),
+        )
+    }
+
     /// Where a new light goes: above the scene's centre and towards the viewer, inside
     /// the bounding sphere the camera frames, so that it shows in the view.
     fn new_light_position(&self) -> Vec3 {
-        let bounds = phong_render::camera::scene_bounds(&self.scene);
-        let centre = (bounds.min + bounds.max) * 0.5;
-        let radius = phong_render::camera::bounding_radius(&bounds);
+        let (centre, radius) = self.scene_centre_and_radius();
         let (up, towards_eye) = match self.view((16, 9)) {
             Ok(view) => {
                 let world_from_view = view.view_from_world.inverse();

@@ -187,8 +187,15 @@ fn an_error_stays_in_a_notification_until_dismissed() {
     h.get_by_label(error);
     assert!(h.state().0.messages.contains(&format!("error: {error}")));
     h.get_by_label("Copy").click();
-    h.run();
-    assert_eq!(h.state().1.dialog, None);
+    // The frame of the click carries the copy command (later frames do not).
+    h.step();
+    let copied = h
+        .output()
+        .platform_output
+        .commands
+        .iter()
+        .any(|c| matches!(c, egui::OutputCommand::CopyText(text) if text == error));
+    assert!(copied, "Copy puts the whole error on the clipboard");
     h.get_by_label("Dismiss").click();
     h.run();
     assert!(h.state().0.notices.is_empty());
@@ -337,6 +344,10 @@ fn the_messages_section_lists_the_imports_warnings_and_errors() {
         "warning: light 0: range 0 is outside the specification's range; no range is used",
     );
     h.get_by_label("error: not saved: /work/a.gltf exists");
+    // The frame's own warnings follow.
+    h.state_mut().0.frame_warnings = vec!["light 2 lies in the shadow plane: no shadow".to_owned()];
+    h.run();
+    h.get_by_label("warning: light 2 lies in the shadow plane: no shadow");
 }
 
 /// The View menu marks the camera in use and the cameras no node places.

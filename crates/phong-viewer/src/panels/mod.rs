@@ -346,7 +346,6 @@ fn exposure_row(ui: &mut Ui, edits: &mut Edits) {
             number(&mut ev)
                 .speed(0.05)
                 .range(-40.0..=40.0)
-                .fixed_decimals(2)
                 .prefix("EV "),
         );
         let field = if photometric {
@@ -463,18 +462,32 @@ pub fn shadow_panel(ui: &mut Ui, state: &mut ViewerState) {
     state.apply(edits, drag);
 }
 
-/// Every message of the session, oldest first: the import's warnings (in the warning
-/// colour), the exposure chosen, files opened and saved, refused edits.
+/// A message as shown: errors in the error colour, warnings in the warning colour.
+#[must_use]
+pub fn message_text(ui: &Ui, message: &str) -> egui::RichText {
+    let text = egui::RichText::new(message);
+    if message.starts_with("error:") {
+        text.color(ui.visuals().error_fg_color)
+    } else if message.starts_with("warning:") {
+        text.color(ui.visuals().warn_fg_color)
+    } else {
+        text
+    }
+}
+
+/// Every message of the session, oldest first (the import's warnings, the exposure
+/// chosen, files opened and saved, refused edits, errors), then the warnings of the
+/// frame on screen (a light that casts no shadow, ...).
 pub fn messages_panel(ui: &mut Ui, state: &ViewerState) {
     for message in &state.messages {
-        let text = egui::RichText::new(message);
-        let text = if message.starts_with("error:") {
-            text.color(ui.visuals().error_fg_color)
-        } else if message.starts_with("warning:") {
-            text.color(ui.visuals().warn_fg_color)
-        } else {
-            text
-        };
-        ui.add(egui::Label::new(text).wrap());
+        ui.add(egui::Label::new(message_text(ui, message)).wrap());
+    }
+    if !state.frame_warnings.is_empty() {
+        ui.separator();
+        ui.label("this frame:");
+        for warning in &state.frame_warnings {
+            let text = message_text(ui, &format!("warning: {warning}"));
+            ui.add(egui::Label::new(text).wrap());
+        }
     }
 }
