@@ -276,6 +276,7 @@ fn import_document(
         .materials()
         .map(|m| material::convert(&m, &image_facts, options.material_fit, &mut report.warnings))
         .collect();
+    report.warnings.extend(unused_images(&scene));
     let (meshes, bounds, unreadable) =
         convert_meshes(document, &buffers, &scene, options, &mut report.warnings);
     scene.meshes = meshes;
@@ -342,6 +343,37 @@ fn import_document(
     // here (node scales that take positions past f32) is the file's, named as such.
     scene.validate(&options.limits.scene)?;
     Ok(Import { scene, report })
+}
+
+/// A warning for each decoded image that no material uses (decoded for nothing; often a
+/// texture the exporter left behind).
+fn unused_images(scene: &Scene) -> Vec<String> {
+    let mut used = vec![false; scene.images.len()];
+    for m in &scene.materials {
+        let t = &m.textures;
+        for texture in [
+            &t.base_color,
+            &t.emissive,
+            &t.metallic_roughness,
+            &t.normal,
+            &t.occlusion,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            if let Some(slot) = used.get_mut(texture.image) {
+                *slot = true;
+            }
+        }
+    }
+    used.iter()
+        .enumerate()
+        .filter(|(_, used)| !**used)
+        .map(|(i, _)| {
+            let name = scene.images[i].name.as_deref().unwrap_or("unnamed");
+            format!("image {i} ({name}) is used by no material")
+        })
+        .collect()
 }
 
 /// The exposure phong saved in the root's extras (`extras.phong.exposure`), when it is

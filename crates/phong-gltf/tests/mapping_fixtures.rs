@@ -318,3 +318,35 @@ fn the_default_exposure_keys_on_the_brightest_light() {
         );
     }
 }
+
+/// An image no material uses is named in a warning; the used one is not.
+#[test]
+fn an_image_no_material_uses_is_named_in_a_warning() {
+    let text = std::fs::read_to_string(fixture("texture_transform")).expect("fixture");
+    let mut json: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let image = json["images"][0].clone();
+    let mut spare = image.clone();
+    spare["name"] = "left behind".into();
+    json["images"] = serde_json::json!([image, spare]);
+    let bytes = serde_json::to_vec(&json).expect("JSON");
+    let import = phong_gltf::import_slice(&bytes, None, &ImportOptions::default()).expect("loads");
+    let unused: Vec<&String> = import
+        .report
+        .warnings
+        .iter()
+        .filter(|w| w.contains("used by no material"))
+        .collect();
+    assert_eq!(
+        unused,
+        ["image 1 (left behind) is used by no material"],
+        "{:?}",
+        import.report.warnings
+    );
+    assert!(
+        !load("texture_transform")
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.contains("used by no material"))
+    );
+}
