@@ -258,6 +258,7 @@ impl FuzzScene {
                 world_from_local: world,
                 normal_matrix: linear.inverse().transpose(),
                 flips_winding: linear.determinant() < 0.0,
+                placement: None,
             });
         }
         for m in self.materials {
@@ -337,6 +338,7 @@ impl FuzzScene {
                 },
                 world_from_camera: Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0)),
                 placed: true,
+                placement: None,
             });
         }
         for instance in &scene.instances {

@@ -210,3 +210,75 @@ fn a_snapshot_prints_its_exposure_no_false_error_and_refuses_early() {
     assert!(!stderr.contains("warning:"), "{stderr}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn animated_snapshot(out: &Path, extra: &[&str]) -> std::process::Output {
+    let scene = repo_root().join("assets/scenes/animated.gltf");
+    let mut args = vec![
+        "snapshot",
+        scene.to_str().expect("utf-8 path"),
+        "-o",
+        out.to_str().expect("utf-8 path"),
+        "--width",
+        "160",
+        "--height",
+        "96",
+    ];
+    args.extend_from_slice(extra);
+    run_phong(&args)
+}
+
+/// `--time` poses the bundled animated scene (two times differ, and 0 is the default),
+/// `--sequence` writes its frames over the animation's duration from one camera, and
+/// the animation flags refuse what they cannot do, naming it.
+#[test]
+fn animation_times_and_sequences_pose_the_scene() {
+    if !gpu() {
+        return;
+    }
+    let dir = temp_dir("snapshot-animation");
+    let (default, zero, later) = (dir.join("d.png"), dir.join("0.png"), dir.join("2.png"));
+    assert_success(&animated_snapshot(&default, &[]));
+    assert_success(&animated_snapshot(&zero, &["--time", "0"]));
+    assert_success(&animated_snapshot(
+        &later,
+        &["--animation", "show", "--time", "2"],
+    ));
+    assert_eq!(differing_pixels(&load(&default), &load(&zero), 0), 0);
+    let moved = differing_pixels(&load(&zero), &load(&later), 8);
+    assert!(moved > 300, "the pose at 2 s changed only {moved} pixels");
+
+    // "bounce" lasts 1 s: 4 frames a second are 0, 0.25, 0.5, 0.75 and 1 s.
+    let frames = dir.join("bounce.png");
+    let run = animated_snapshot(&frames, &["--animation", "bounce", "--sequence", "4"]);
+    assert_success(&run);
+    let images: Vec<_> = (0..5)
+        .map(|k| load(&dir.join(format!("bounce-{k:03}.png"))))
+        .collect();
+    assert!(!dir.join("bounce-005.png").exists());
+    assert!(
+        differing_pixels(&images[0], &images[2], 8) > 50,
+        "the sphere moves"
+    );
+    // At 0 s and at 1 s the sphere is on the ground: the same picture.
+    assert_eq!(differing_pixels(&images[0], &images[4], 0), 0);
+
+    for (extra, needle) in [
+        (
+            &["--animation", "dance"][..],
+            "no such animation (it has 0: show, 1: bounce)",
+        ),
+        (&["--time", "-1"][..], "0 or more"),
+        (&["--sequence", "0"][..], "more than 0"),
+        (&["--sequence", "1e6"][..], "past the limit"),
+    ] {
+        let result = animated_snapshot(&dir.join("never.png"), extra);
+        assert!(!result.status.success(), "{extra:?} accepted");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+    }
+    let still = snapshot(&dir.join("never.png"), &["--time", "1"]);
+    assert!(!still.status.success());
+    assert!(String::from_utf8_lossy(&still.stderr).contains("has no animations"));
+    assert!(!dir.join("never.png").exists() && !dir.join("never-000.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -404,7 +404,7 @@ fn main() -> ExitCode {
         }
         Command::Snapshot { args, import } => {
             let device = snapshot::PendingDevice::start();
-            match snapshot::refuse_existing_outputs(&args)
+            match snapshot::refuse_known_outputs(&args)
                 .and_then(|()| load_scene(&args.file, &import))
                 .and_then(|loaded| {
                     Ok(loaded.exposure

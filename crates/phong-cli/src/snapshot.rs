@@ -46,8 +46,18 @@ pub struct SnapshotArgs {
     #[arg(long, value_name = "EDITS.json")]
     pub lights: Option<PathBuf>,
     /// Write N frames around the scene (yaw steps of 360/N degrees).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", conflicts_with = "sequence")]
     pub turntable: Option<u32>,
+    /// The animation to pose the scene by: its index or name (default: the first).
+    #[arg(long, value_name = "N|NAME")]
+    pub animation: Option<String>,
+    /// The time in the animation, in seconds (default 0).
+    #[arg(long, value_name = "SECONDS", conflicts_with = "sequence", allow_hyphen_values = true)]
+    pub time: Option<f32>,
+    /// Write the animation as an image sequence at FPS frames a second, from 0 to its
+    /// duration (OUT-000.png ...), from a fixed camera that frames its whole range.
+    #[arg(long, value_name = "FPS")]
+    pub sequence: Option<f32>,
     /// The legacy OpenGL look: lighting results written without sRGB encoding.
     #[arg(long)]
     pub legacy_gl: bool,
@@ -125,7 +135,8 @@ fn png_bytes(image: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// The output names: OUT itself, or OUT-000.png ... for a turntable.
+/// The output names: OUT itself, or OUT-000.png ... for a turntable or sequence of
+/// `frames`.
 fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
     match frames {
         None => vec![output.to_path_buf()],
@@ -139,7 +150,89 @@ fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
     }
 }
 
-/// Runs `phong snapshot`; returns the lines to print.
+/// The most frames a turntable or sequence writes.
+const MAX_FRAMES: u32 = 10_000;
+
+/// What `--animation`, `--time` and `--sequence` ask for.
+struct AnimationChoice {
+    /// The animation to pose by (`None`: the scene as it is).
+    index: Option<usize>,
+    /// The time of a single frame.
+    time_s: f32,
+    /// A sequence's frame rate and frame count.
+    fps: f32,
+    frames: Option<u32>,
+}
+
+impl AnimationChoice {
+    /// Checks the flags against the scene's animations.
+    fn new(args: &SnapshotArgs, scene: &Scene) -> anyhow::Result<Self> {
+        let asked = args.animation.is_some() || args.time.is_some() || args.sequence.is_some();
+        let mut choice = Self {
+            index: None,
+            time_s: 0.0,
+            fps: 0.0,
+            frames: None,
+        };
+        if !asked {
+            return Ok(choice);
+        }
+        anyhow::ensure!(
+            !scene.animations.is_empty(),
+            "{} has no animations (--animation, --time and --sequence pose one)",
+            args.file.display()
+        );
+        let index = match &args.animation {
+            None => 0,
+            Some(name) => scene.find_animation(name).with_context(|| {
+                let names: Vec<String> = scene
+                    .animations
+                    .iter()
+                    .enumerate()
+                    .map(|(i, a)| format!("{i}: {}", a.name.as_deref().unwrap_or("(unnamed)")))
+                    .collect();
+                format!(
+                    "--animation {name}: the scene has no such animation (it has {})",
+                    names.join(", ")
+                )
+            })?,
+        };
+        choice.index = Some(index);
+        if let Some(time_s) = args.time {
+            anyhow::ensure!(
+                time_s.is_finite() && time_s >= 0.0,
+                "--time {time_s}: a time in seconds, 0 or more"
+            );
+            choice.time_s = time_s;
+        }
+        if let Some(fps) = args.sequence {
+            anyhow::ensure!(
+                fps.is_finite() && fps > 0.0,
+                "--sequence {fps}: frames a second, more than 0"
+            );
+            let duration_s = scene.animations[index].duration_s();
+            let frames = (f64::from(duration_s) * f64::from(fps)).floor() + 1.0;
+            anyhow::ensure!(
+                frames <= f64::from(MAX_FRAMES),
+                "--sequence {fps}: {frames} frames over the animation's {duration_s} s, past \
+                 the limit of {MAX_FRAMES}"
+            );
+            choice.fps = fps;
+            choice.frames = Some(frames as u32);
+        }
+        Ok(choice)
+    }
+
+    /// The time of frame `k`.
+    fn time_s(&self, k: usize) -> f32 {
+        if self.frames.is_some() {
+            k as f32 / self.fps
+        } else {
+            self.time_s
+        }
+    }
+}
+
 /// A device being set up on its own thread (on lavapipe some 50 ms of CPU work: the
 /// Vulkan loader, the driver and LLVM), so that it overlaps reading the scene. Dropped
 /// unused (the scene failed to load), it waits for the thread, so that the process never
@@ -171,10 +264,19 @@ impl Drop for PendingDevice {
     }
 }
 
-/// Refuses outputs that exist unless `--force`: checked before the scene is loaded (so
-/// that its warnings are not printed for nothing) and again before rendering.
-pub fn refuse_existing_outputs(args: &SnapshotArgs) -> anyhow::Result<()> {
-    for path in output_paths(&args.output, args.turntable) {
+/// Refuses outputs known before the scene is loaded that exist, unless `--force`
+/// (a sequence's frame count needs the scene): so that the scene's warnings are not
+/// printed for nothing. [`run`] checks them all again before rendering.
+pub fn refuse_known_outputs(args: &SnapshotArgs) -> anyhow::Result<()> {
+    if args.sequence.is_some() {
+        return Ok(());
+    }
+    refuse_existing_outputs(args, args.turntable)
+}
+
+/// Refuses outputs (`frames` of them, see [`output_paths`]) that exist unless `--force`.
+fn refuse_existing_outputs(args: &SnapshotArgs, frames: Option<u32>) -> anyhow::Result<()> {
+    for path in output_paths(&args.output, frames) {
         anyhow::ensure!(
             args.force || !path.exists(),
             "{} exists: pass --force to replace it",
@@ -204,11 +306,13 @@ pub fn run(
     );
     if let Some(n) = args.turntable {
         anyhow::ensure!(
-            (1..=10_000).contains(&n),
-            "--turntable {n} must be within 1..=10000"
+            (1..=MAX_FRAMES).contains(&n),
+            "--turntable {n} must be within 1..={MAX_FRAMES}"
         );
     }
-    for path in output_paths(&args.output, args.turntable) {
+    let animation = AnimationChoice::new(args, &scene)?;
+    let frames = args.turntable.or(animation.frames);
+    for path in output_paths(&args.output, frames) {
         phong_convert::refuse_read_file(&path, reads)?;
     }
     if let Some(plane) = args.shadow_plane {
@@ -241,12 +345,12 @@ pub fn run(
             scene.cameras.len()
         );
     }
-    let outputs = output_paths(&args.output, args.turntable);
-    refuse_existing_outputs(args)?;
+    let outputs = output_paths(&args.output, frames);
+    refuse_existing_outputs(args, frames)?;
 
     let ctx = device.wait().context("cannot set up rendering")?;
     let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;
-    let progress = args.turntable.map(|n| {
+    let progress = frames.map(|n| {
         let bar = indicatif::ProgressBar::new(u64::from(n));
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
@@ -258,6 +362,15 @@ pub fn run(
     let mut lines = String::new();
     let mut warned = false;
     for (k, path) in outputs.iter().enumerate() {
+        if let Some(index) = animation.index {
+            let time_s = animation.time_s(k);
+            let kept = scene.pose_at(index, time_s);
+            if kept > 0 && !warned {
+                eprintln!(
+                    "warning: at {time_s} s, {kept} node(s) of animation {index} have no finite transform and stay at rest"
+                );
+            }
+        }
         let camera = match (args.camera, args.turntable) {
             (Some(index), None) => CameraChoice::Scene(index),
             (_, Some(n)) => CameraChoice::Orbit(Orbit {

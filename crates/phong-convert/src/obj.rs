@@ -303,6 +303,7 @@ mod tests {
             world_from_local: glam::Mat4::IDENTITY,
             normal_matrix: glam::Mat3::IDENTITY,
             flips_winding: false,
+            placement: None,
         };
         scene.instances = vec![instance; 100];
         let error = files_within(&scene, Path::new("out.obj"), 2000)

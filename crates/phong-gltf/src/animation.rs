@@ -106,11 +106,23 @@ pub(crate) fn convert(
             channels,
         });
     }
-    if !animations.is_empty() {
-        warnings.push(format!(
-            "{} animation(s) read; phong draws the rest pose (inspect lists them)",
-            animations.len()
-        ));
+    for (a, animation) in animations.iter().enumerate() {
+        let unplayed = animation
+            .channels
+            .iter()
+            .filter(|c| {
+                c.target
+                    .node_property()
+                    .is_none_or(|(_, p)| p == NodeProperty::Weights)
+            })
+            .count();
+        if unplayed > 0 {
+            warnings.push(format!(
+                "animation {a}: {unplayed} of its {} channels animate morph weights or \
+                 properties phong does not play yet; those stay at rest",
+                animation.channels.len()
+            ));
+        }
     }
     animations
 }

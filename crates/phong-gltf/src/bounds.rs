@@ -99,6 +99,7 @@ mod tests {
             world_from_local,
             normal_matrix: Mat3::IDENTITY,
             flips_winding: false,
+            placement: None,
         };
         // A quarter turn about z (x -> y, y -> -x), then 10 along x.
         let instances = [

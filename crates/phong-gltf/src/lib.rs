@@ -269,6 +269,7 @@ fn import_document(
         document,
         &mut scene,
         sources.len(),
+        parsed.animations.is_some(),
         &options.limits,
         &mut placement_warnings,
     )?;
@@ -330,6 +331,16 @@ fn import_document(
         }
     }
     scene.bounds = bounds;
+    if scene.animations.is_empty() {
+        scene.hierarchy = None;
+    } else {
+        // Frames and grounds the whole of every animation, not only the rest pose.
+        let animated = scene.animated_bounds();
+        if !animated.is_empty() {
+            scene.bounds.add(animated.min);
+            scene.bounds.add(animated.max);
+        }
+    }
     scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
         .unwrap_or_else(|| scene.bounds.ground_plane());
     scene.light_model = saved_light_model(document, &mut report.warnings);

@@ -116,10 +116,6 @@ pub fn gl_light(
     exposure: f32,
 ) -> (Light, LightFit) {
     let colour = Vec3::from(source.color) * source.intensity * exposure;
-    let origin = world_from_light.transform_point3(Vec3::ZERO);
-    let axis = world_from_light
-        .transform_vector3(Vec3::NEG_Z)
-        .normalize_or(Vec3::NEG_Z);
     let mut light = Light {
         ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
         diffuse: colour.extend(1.0),
@@ -128,11 +124,10 @@ pub fn gl_light(
     };
     let mut fit = LightFit::default();
     match source.kind {
-        PunctualKind::Directional => {
-            light.position = (-axis).extend(0.0);
-        }
+        // GL's default position is directional; placed below.
+        PunctualKind::Directional => {}
         PunctualKind::Point | PunctualKind::Spot { .. } => {
-            light.position = origin.extend(1.0);
+            light.position = Vec4::W;
             light.constant_attenuation = NEAR_ATTENUATION;
             light.linear_attenuation = 0.0;
             light.quadratic_attenuation = 1.0;
@@ -151,10 +146,10 @@ pub fn gl_light(
         let exponent = fit_spot_exponent(inner, outer);
         (fit.cone_rms, fit.cone_max) = ConeSamples::new(inner, outer).errors(exponent);
         fit.cone_edge_step = outer.cos().powf(exponent);
-        light.spot_direction = axis;
         light.spot_cutoff = (outer.to_degrees() as f32).clamp(0.0, 90.0);
         light.spot_exponent = exponent as f32;
     }
+    phong_scene::pose::place_light(&mut light, world_from_light);
     (light, fit)
 }
 
@@ -271,7 +266,7 @@ fn within_spec(index: usize, source: PunctualSource, warnings: &mut Vec<String>)
 pub(crate) fn scene_light(
     index: usize,
     light: FileLight,
-    placement: Option<Mat4>,
+    placement: Option<crate::nodes::LightPlacement>,
     exposure: f32,
     options: &crate::ImportOptions,
     warnings: &mut Vec<String>,
@@ -287,7 +282,8 @@ pub(crate) fn scene_light(
             "light {index}: no node places it; it is listed but disabled"
         ));
     }
-    let (mut gl, fit) = gl_light(&source, placement.unwrap_or(Mat4::IDENTITY), exposure);
+    let world_from_light = placement.map_or(Mat4::IDENTITY, |p| p.world_from_light);
+    let (mut gl, fit) = gl_light(&source, world_from_light, exposure);
     if options.gltf_falloff && !gl.is_directional() {
         gl.falloff = source.exact_falloff(gl.spot_cutoff);
     }
@@ -317,6 +313,7 @@ pub(crate) fn scene_light(
         gl,
         source: Some(source),
         enabled: placement.is_some(),
+        placement: placement.and_then(|p| p.placement),
     };
     (light, fit)
 }

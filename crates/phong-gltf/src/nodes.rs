@@ -3,7 +3,8 @@
 
 use std::collections::HashSet;
 
-use glam::{Mat3, Mat4};
+use glam::{Mat4, Quat, Vec3};
+use phong_scene::pose::{Hierarchy, LocalTransform, Placement};
 use phong_scene::{Camera, Instance, Projection, Scene};
 
 use crate::Limits;
@@ -15,23 +16,37 @@ struct Walk<'a> {
     visiting: HashSet<usize>,
     /// Gets the instances; its cameras (from [`convert_camera`]) get their placement.
     scene: &'a mut Scene,
-    /// Per light of the file, the world transform of the first node that places it.
-    light_placement: &'a mut [Option<Mat4>],
+    /// Per light of the file, the first node that places it.
+    light_placement: &'a mut [Option<LightPlacement>],
+    /// The placements so far, when the scene keeps its hierarchy.
+    hierarchy: Option<Hierarchy>,
     limits: &'a Limits,
     warnings: &'a mut Vec<String>,
 }
 
+/// Where a node places a light of the file.
+#[derive(Clone, Copy)]
+pub(crate) struct LightPlacement {
+    /// Light to world.
+    pub(crate) world_from_light: Mat4,
+    /// The node's place in the scene's hierarchy, when it keeps one.
+    pub(crate) placement: Option<usize>,
+}
+
 /// Walks the default scene (else the first; a file without scenes: every root node),
 /// adding an instance per node with a mesh to `scene`, placing its cameras (a camera
-/// placed by several nodes is repeated) and the file's lights (the first node wins).
-/// Returns, per light of the file, its world transform, `None` where no node places it.
+/// placed by several nodes is repeated) and the file's lights (the first node wins),
+/// and keeping the hierarchy in `scene.hierarchy` when `keep_hierarchy` (a file with
+/// animations). Returns, per light of the file, where it is placed, `None` where no
+/// node places it.
 pub(crate) fn place(
     document: &gltf::Document,
     scene: &mut Scene,
     lights: usize,
+    keep_hierarchy: bool,
     limits: &Limits,
     warnings: &mut Vec<String>,
-) -> Result<Vec<Option<Mat4>>, ImportError> {
+) -> Result<Vec<Option<LightPlacement>>, ImportError> {
     let mut light_placement = vec![None; lights];
     let roots: Vec<gltf::Node<'_>> = match document
         .default_scene()
@@ -54,12 +69,14 @@ pub(crate) fn place(
         visiting: HashSet::new(),
         scene,
         light_placement: &mut light_placement,
+        hierarchy: keep_hierarchy.then(Hierarchy::default),
         limits,
         warnings,
     };
     for root in roots {
-        visit(&mut walk, &root, Mat4::IDENTITY, 0)?;
+        visit(&mut walk, &root, Mat4::IDENTITY, None, 0)?;
     }
+    walk.scene.hierarchy = walk.hierarchy;
     Ok(light_placement)
 }
 
@@ -198,17 +215,20 @@ fn estimated_triangles(mesh: &gltf::Mesh<'_>) -> u64 {
         .fold(0, u64::saturating_add)
 }
 
-/// Places `node` under `parent` (at `depth`), then its children.
+/// Places `node` under `parent` (the parent's world transform and its placement, at
+/// `depth`), then its children.
 fn visit(
     walk: &mut Walk<'_>,
     node: &gltf::Node<'_>,
     parent: Mat4,
+    parent_placement: Option<usize>,
     depth: usize,
 ) -> Result<(), ImportError> {
     let Walk {
         visiting,
         scene,
         light_placement,
+        hierarchy,
         limits,
         warnings,
     } = walk;
@@ -236,26 +256,31 @@ fn visit(
             reason: "its world transform is not finite".to_owned(),
         });
     }
+    let placement = hierarchy.as_mut().map(|h| {
+        h.placements.push(Placement {
+            node: index,
+            parent: parent_placement,
+            rest: local_transform(node),
+        });
+        h.placements.len() - 1
+    });
     if let Some(mesh) = node.mesh() {
-        let linear = Mat3::from_mat4(world);
-        let det = linear.determinant();
-        if det == 0.0 {
-            warnings.push(format!(
-                "node {index}: singular transform (zero scale); its mesh is flattened"
-            ));
-        }
-        scene.instances.push(Instance {
+        let mut instance = Instance {
             node: index,
             name: node.name().map(str::to_owned),
             mesh: mesh.index(),
             world_from_local: world,
-            normal_matrix: if det == 0.0 {
-                linear
-            } else {
-                linear.inverse().transpose()
-            },
-            flips_winding: det < 0.0,
-        });
+            normal_matrix: glam::Mat3::IDENTITY,
+            flips_winding: false,
+            placement,
+        };
+        instance.set_world(world);
+        if glam::Mat3::from_mat4(world).determinant() == 0.0 {
+            warnings.push(format!(
+                "node {index}: singular transform (zero scale); its mesh is flattened"
+            ));
+        }
+        scene.instances.push(instance);
     }
     if let Some(camera) = node.camera()
         && let Some(slot) = scene.cameras.get_mut(camera.index())
@@ -267,12 +292,14 @@ fn visit(
             ));
             let placed = Camera {
                 world_from_camera: world,
+                placement,
                 ..slot.clone()
             };
             scene.cameras.push(placed);
         } else {
             slot.world_from_camera = world;
             slot.placed = true;
+            slot.placement = placement;
         }
     }
     if let Some(light) = node.light()
@@ -284,14 +311,35 @@ fn visit(
                 light.index()
             ));
         } else {
-            *slot = Some(world);
+            *slot = Some(LightPlacement {
+                world_from_light: world,
+                placement,
+            });
         }
     }
     for child in node.children() {
-        visit(walk, &child, world, depth + 1)?;
+        visit(walk, &child, world, placement, depth + 1)?;
     }
     walk.visiting.remove(&index);
     Ok(())
+}
+
+/// A node's local transform as the file gives it: T, R and S, or a matrix.
+fn local_transform(node: &gltf::Node<'_>) -> LocalTransform {
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => LocalTransform::Matrix {
+            matrix: Mat4::from_cols_array_2d(&matrix),
+        },
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => LocalTransform::Trs {
+            translation: Vec3::from(translation),
+            rotation: Quat::from_array(rotation),
+            scale: Vec3::from(scale),
+        },
+    }
 }
 
 /// The projection a camera gets when its projection object is missing (the `gltf`
@@ -353,5 +401,6 @@ pub(crate) fn convert_camera(
         projection,
         world_from_camera: Mat4::IDENTITY,
         placed: false,
+        placement: None,
     }
 }

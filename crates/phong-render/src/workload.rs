@@ -72,6 +72,7 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
                 world_from_local: Mat4::from_translation(center),
                 normal_matrix: Mat3::IDENTITY,
                 flips_winding: false,
+                placement: None,
             });
         }
     }
@@ -145,5 +146,6 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         exposure: 1.0,
         not_imported: Vec::new(),
         animations: Vec::new(),
+        hierarchy: None,
     }
 }

@@ -314,6 +314,7 @@ mod tests {
                 range: None,
             }),
             enabled: true,
+            placement: None,
         }
     }
 

@@ -13,6 +13,7 @@ pub mod exposure;
 mod light_edits;
 pub mod mapping;
 mod material;
+pub mod pose;
 mod validate;
 
 use glam::{DVec4, Mat3, Mat4, Vec3};
@@ -58,10 +59,13 @@ pub struct Scene {
     /// line each, so that every conversion can say so.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub not_imported: Vec<String>,
-    /// The file's animations (phong draws the rest pose: they are listed, not played
-    /// yet).
+    /// The file's animations, played through [`Scene::hierarchy`].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub animations: Vec<animation::Animation>,
+    /// The node hierarchy, kept for a scene with animations (`None` for others: a static
+    /// scene needs only its world transforms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hierarchy: Option<pose::Hierarchy>,
 }
 
 /// The exposure of a scene file that does not say.
@@ -92,6 +96,7 @@ impl Scene {
             exposure: 1.0,
             not_imported: Vec::new(),
             animations: Vec::new(),
+            hierarchy: None,
         }
     }
 
@@ -283,6 +288,9 @@ pub struct Instance {
     pub normal_matrix: Mat3,
     /// Negative determinant: the winding (and so the front face) flips.
     pub flips_winding: bool,
+    /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placement: Option<usize>,
 }
 
 /// How a camera projects.
@@ -324,6 +332,9 @@ pub struct Camera {
     pub world_from_camera: Mat4,
     /// Whether a node places it (otherwise it sits at the origin).
     pub placed: bool,
+    /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placement: Option<usize>,
 }
 
 /// A KHR_lights_punctual light as the file gives it.
@@ -390,6 +401,9 @@ pub struct SceneLight {
     pub source: Option<PunctualSource>,
     /// Whether the light is on.
     pub enabled: bool,
+    /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placement: Option<usize>,
 }
 
 impl SceneLight {
@@ -401,6 +415,7 @@ impl SceneLight {
             gl,
             source: None,
             enabled: true,
+            placement: None,
         }
     }
 

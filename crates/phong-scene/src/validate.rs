@@ -139,6 +139,11 @@ impl Scene {
                     .map_err(|e| SceneError::new(format!("animations[{a}].channels[{c}]"), e))?;
             }
         }
+        if let Some(hierarchy) = &self.hierarchy {
+            hierarchy
+                .check(self)
+                .map_err(|(path, problem)| SceneError::new(path, problem))?;
+        }
         Plane::new(self.shadow_plane)
             .map_err(|e| SceneError::new("shadow_plane", e.to_string()))?;
         if let Some(model) = &self.light_model {

@@ -31,6 +31,7 @@ fn legal() -> Scene {
         world_from_local: Mat4::IDENTITY,
         normal_matrix: Mat3::IDENTITY,
         flips_winding: false,
+        placement: None,
     });
     scene.images.push(Image {
         name: None,
@@ -74,6 +75,7 @@ fn legal() -> Scene {
         },
         world_from_camera: Mat4::IDENTITY,
         placed: true,
+        placement: None,
     });
     scene.add_default_lights();
     scene.bounds.add(glam::Vec3::ZERO);

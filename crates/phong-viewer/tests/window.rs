@@ -364,6 +364,7 @@ fn the_view_menu_marks_the_active_camera_and_unplaced_ones() {
         },
         world_from_camera: glam::Mat4::from_translation(glam::Vec3::new(0.0, 1.0, 8.0)),
         placed,
+        placement: None,
     };
     let first = h.state().0.scene.cameras.len();
     h.state_mut().0.scene.cameras.push(camera("front", true));

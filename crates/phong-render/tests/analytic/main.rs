@@ -66,6 +66,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
             world_from_local: Mat4::IDENTITY,
             normal_matrix: Mat3::IDENTITY,
             flips_winding: false,
+            placement: None,
         })
         .collect();
     Scene {
@@ -90,6 +91,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         exposure: 1.0,
         not_imported: Vec::new(),
         animations: Vec::new(),
+        hierarchy: None,
     }
 }
 
