@@ -58,8 +58,9 @@ pub fn eval_json(data: &[u8]) {
 /// [`FuzzScene`], so that the fuzzer also reaches past the parser with scenes whose
 /// every index, length and number it chooses. A scene that `Scene::validate` accepts
 /// then goes through the renderer's CPU side (summary, views, frame plan, the vertex
-/// interleaving of the upload) and every converter, in memory; the scene JSON written
-/// must read back and validate.
+/// interleaving of the upload), posing and deforming (every animation at a few times,
+/// the bounds, the baked rest pose) and every converter, in memory; the scene JSON
+/// written must read back and validate.
 pub fn scene_json(data: &[u8]) {
     let scene = match std::str::from_utf8(data)
         .ok()
@@ -103,6 +104,27 @@ fn use_scene(scene: &phong_scene::Scene) {
         let vertices = phong_render::upload::interleave(primitive);
         assert_eq!(vertices.len(), primitive.positions.len());
     }
+    // Posed at any time, a valid scene deforms every vertex it has and stays finite
+    // where it was placed.
+    if let Some(rest) = scene.rest_pose() {
+        let _ = scene.animated_bounds();
+        for animation in 0..scene.animations.len() {
+            for t in [0.0, 0.5, 1e9] {
+                let mut posed = scene.clone();
+                let pose = posed.pose_at(animation, t).expect("a hierarchy");
+                assert!(pose.worlds.iter().all(glam::Mat4::is_finite));
+                for d in posed.deformed(&pose) {
+                    let mesh = &posed.meshes[posed.instances[d.instance].mesh];
+                    for (p, dp) in mesh.primitives.iter().zip(&d.primitives) {
+                        assert_eq!(p.positions.len(), dp.positions.len());
+                    }
+                }
+            }
+        }
+        let _ = scene.deformed_bounds(&rest);
+        let baked = scene.with_deformation_baked(&rest);
+        assert!(!baked.deforms());
+    }
     for name in ["fuzz.obj", "fuzz.gltf", "fuzz.glb"] {
         let _ = phong_convert::output_files(scene, std::path::Path::new(name));
     }
@@ -128,6 +150,11 @@ pub struct FuzzScene {
     shadow_plane: [f64; 4],
     exposure: f32,
     animations: Vec<FuzzSampler>,
+    /// A node hierarchy: per placement, its parent (any index: later ones and dangling
+    /// ones are reachable) and translation.
+    placements: Option<Vec<(Option<u8>, [f32; 3])>>,
+    /// Skins: joints (placement indices) and how many inverse bind matrices.
+    skins: Vec<(Vec<u8>, u8)>,
 }
 
 /// One animation of one channel: keys of its own (times out of order, counts that do
@@ -140,6 +167,8 @@ struct FuzzSampler {
     values: Vec<f32>,
     rotation: bool,
     sample_at_s: [f32; 3],
+    /// The node it animates (`None`: a material pointer) and which property.
+    node: Option<(u8, u8)>,
 }
 
 /// One mesh of one primitive.
@@ -153,6 +182,12 @@ struct FuzzPrimitive {
     uv_sets: u8,
     colors: bool,
     tangents: bool,
+    /// Morph targets: how many, each displacing every vertex by this much (the
+    /// count of displacements short by the second number).
+    morph: Option<(u8, [f32; 3], u8)>,
+    /// Skin bindings: influences a vertex, joints and weights (any lengths).
+    skin: Option<(u8, Vec<u16>, Vec<f32>)>,
+    weights: Vec<f32>,
 }
 
 #[derive(arbitrary::Arbitrary, Debug)]
@@ -160,6 +195,8 @@ struct FuzzInstance {
     mesh: u8,
     scale: [f32; 3],
     translation: [f32; 3],
+    placement: Option<u8>,
+    skin: Option<u8>,
 }
 
 #[derive(arbitrary::Arbitrary, Debug)]
@@ -194,7 +231,7 @@ impl FuzzScene {
         let mut scene = Scene::empty();
         for a in self.animations {
             use phong_scene::animation::{
-                Animation, AnimationTarget, Channel, Interpolation, Sampler,
+                Animation, AnimationTarget, Channel, Interpolation, NodeProperty, Sampler,
             };
             let interpolation = match a.interpolation % 3 {
                 0 => Interpolation::Step,
@@ -214,14 +251,23 @@ impl FuzzScene {
                     assert_eq!(sampler.sample(t).len(), sampler.components);
                 }
             }
+            let target = match a.node {
+                Some((node, property)) => AnimationTarget::Node {
+                    node: usize::from(node),
+                    property: match property % 4 {
+                        0 => NodeProperty::Translation,
+                        1 => NodeProperty::Rotation,
+                        2 => NodeProperty::Scale,
+                        _ => NodeProperty::Weights,
+                    },
+                },
+                None => AnimationTarget::Pointer {
+                    pointer: "/materials/0/alphaCutoff".to_owned(),
+                },
+            };
             scene.animations.push(Animation {
                 name: None,
-                channels: vec![Channel {
-                    target: AnimationTarget::Pointer {
-                        pointer: "/materials/0/alphaCutoff".to_owned(),
-                    },
-                    sampler,
-                }],
+                channels: vec![Channel { target, sampler }],
             });
         }
         for p in self.meshes {
@@ -240,8 +286,25 @@ impl FuzzScene {
                     indices: p.indices.into_iter().map(u32::from).collect(),
                     material: p.material.map(usize::from),
                     generated_normals: false,
+                    morph_targets: p.morph.map_or_else(Vec::new, |(count, delta, short)| {
+                        let k = n.saturating_sub(usize::from(short));
+                        (0..count.min(4))
+                            .map(|_| phong_scene::deform::MorphTarget {
+                                positions: vec![delta; k],
+                                ..Default::default()
+                            })
+                            .collect()
+                    }),
+                    skin_weights: p.skin.map(|(influences, joints, weights)| {
+                        phong_scene::deform::SkinWeights {
+                            influences: usize::from(influences % 9),
+                            joints,
+                            weights,
+                        }
+                    }),
                     positions: p.positions,
                 }],
+                weights: p.weights,
             });
         }
         for (node, i) in self.instances.into_iter().enumerate() {
@@ -258,7 +321,32 @@ impl FuzzScene {
                 world_from_local: world,
                 normal_matrix: linear.inverse().transpose(),
                 flips_winding: linear.determinant() < 0.0,
-                placement: None,
+                placement: i.placement.map(usize::from),
+                skin: i.skin.map(usize::from),
+            });
+        }
+        scene.hierarchy = self
+            .placements
+            .map(|placements| phong_scene::pose::Hierarchy {
+                placements: placements
+                    .into_iter()
+                    .enumerate()
+                    .map(|(node, (parent, t))| phong_scene::pose::Placement {
+                        node,
+                        parent: parent.map(usize::from),
+                        rest: phong_scene::pose::LocalTransform::Trs {
+                            translation: Vec3::from(t),
+                            rotation: glam::Quat::IDENTITY,
+                            scale: Vec3::ONE,
+                        },
+                    })
+                    .collect(),
+            });
+        for (joints, matrices) in self.skins {
+            scene.skins.push(phong_scene::deform::Skin {
+                name: None,
+                joints: joints.into_iter().map(usize::from).collect(),
+                inverse_bind_matrices: vec![Mat4::IDENTITY; usize::from(matrices)],
             });
         }
         for m in self.materials {

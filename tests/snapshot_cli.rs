@@ -37,10 +37,14 @@ fn gpu() -> bool {
 }
 
 fn snapshot(out: &Path, extra: &[&str]) -> std::process::Output {
-    let scene = default_scene();
+    snapshot_of(&default_scene(), out, extra)
+}
+
+/// A 160 x 96 snapshot of `scene` to `out`, with `extra` arguments.
+fn snapshot_of(scene: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec![
         "snapshot",
-        scene.as_str(),
+        scene,
         "-o",
         out.to_str().expect("utf-8 path"),
         "--width",
@@ -213,18 +217,7 @@ fn a_snapshot_prints_its_exposure_no_false_error_and_refuses_early() {
 
 fn animated_snapshot(out: &Path, extra: &[&str]) -> std::process::Output {
     let scene = repo_root().join("assets/scenes/animated.gltf");
-    let mut args = vec![
-        "snapshot",
-        scene.to_str().expect("utf-8 path"),
-        "-o",
-        out.to_str().expect("utf-8 path"),
-        "--width",
-        "160",
-        "--height",
-        "96",
-    ];
-    args.extend_from_slice(extra);
-    run_phong(&args)
+    snapshot_of(scene.to_str().expect("utf-8 path"), out, extra)
 }
 
 /// `--time` poses the bundled animated scene (two times differ, and 0 is the default),

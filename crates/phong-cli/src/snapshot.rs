@@ -52,7 +52,12 @@ pub struct SnapshotArgs {
     #[arg(long, value_name = "N|NAME")]
     pub animation: Option<String>,
     /// The time in the animation, in seconds (default 0).
-    #[arg(long, value_name = "SECONDS", conflicts_with = "sequence", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        conflicts_with = "sequence",
+        allow_hyphen_values = true
+    )]
     pub time: Option<f32>,
     /// Write the animation as an image sequence at FPS frames a second, from 0 to its
     /// duration (OUT-000.png ...), from a fixed camera that frames its whole range.
@@ -362,12 +367,13 @@ pub fn run(
     let mut lines = String::new();
     let mut warned = false;
     for (k, path) in outputs.iter().enumerate() {
-        if let Some(index) = animation.index {
+        if animation.index.is_some() {
             let time_s = animation.time_s(k);
-            let kept = scene.pose_at(index, time_s);
+            let pose = offscreen.pose(&mut scene, animation.index, time_s);
+            let kept = pose.map_or(0, |p| p.kept_at_rest);
             if kept > 0 && !warned {
                 eprintln!(
-                    "warning: at {time_s} s, {kept} node(s) of animation {index} have no finite transform and stay at rest"
+                    "warning: at {time_s} s, {kept} node(s) of the animation have no finite transform and stay at rest"
                 );
             }
         }

@@ -252,7 +252,7 @@ pub(crate) fn png(scene: &Scene, index: usize) -> Result<Vec<u8>, ConvertError> 
 /// What `scene` holds, or its own file held, that `format` cannot carry: one line each,
 /// for the user (the CLI prints them once) and for the output (an `.mtl` comment, glTF
 /// `extras.phong.not_carried`). phong's JSON carries everything phong holds; glTF all
-/// but the animations (written as the rest pose, for now).
+/// but the animations, skins and morph targets (the rest pose, deformed, for now).
 #[must_use]
 pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
     let mut lines = scene.not_imported.clone();
@@ -264,6 +264,9 @@ pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
             "{} animation(s): the rest pose is written",
             scene.animations.len()
         ));
+    }
+    if format != Format::Json && scene.deforms() {
+        lines.push("skins and morph targets: baked into the rest pose's vertices".to_owned());
     }
     lines
 }
@@ -282,9 +285,19 @@ pub fn convert(
 }
 
 /// The files that writing `scene` to `output` makes (an OBJ's `.mtl` and textures
-/// beside it), in memory: what [`convert`] writes.
+/// beside it), in memory: what [`convert`] writes. OBJ and glTF get the rest pose with
+/// skins and morph targets baked in; phong's JSON keeps them.
 pub fn output_files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
-    Ok(match Format::of(output)? {
+    let format = Format::of(output)?;
+    let baked;
+    let scene = match scene.rest_pose() {
+        Some(rest) if format != Format::Json && scene.deforms() => {
+            baked = scene.with_deformation_baked(&rest);
+            &baked
+        }
+        _ => scene,
+    };
+    Ok(match format {
         Format::Json => vec![OutputFile {
             path: output.to_path_buf(),
             bytes: scene

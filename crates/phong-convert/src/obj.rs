@@ -295,6 +295,7 @@ mod tests {
                 indices: vec![0, 1, 2],
                 ..phong_scene::Primitive::default()
             }],
+            weights: Vec::new(),
         });
         let instance = phong_scene::Instance {
             node: 0,
@@ -304,6 +305,7 @@ mod tests {
             normal_matrix: glam::Mat3::IDENTITY,
             flips_winding: false,
             placement: None,
+            skin: None,
         };
         scene.instances = vec![instance; 100];
         let error = files_within(&scene, Path::new("out.obj"), 2000)

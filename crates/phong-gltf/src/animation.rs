@@ -110,16 +110,13 @@ pub(crate) fn convert(
         let unplayed = animation
             .channels
             .iter()
-            .filter(|c| {
-                c.target
-                    .node_property()
-                    .is_none_or(|(_, p)| p == NodeProperty::Weights)
-            })
+            .filter(|c| c.target.node_property().is_none())
             .count();
         if unplayed > 0 {
             warnings.push(format!(
-                "animation {a}: {unplayed} of its {} channels animate morph weights or \
-                 properties phong does not play yet; those stay at rest",
+                "animation {a}: {unplayed} of its {} channels animate properties other than \
+                 nodes' (materials, lights, cameras), which phong does not play yet; those \
+                 stay at rest",
                 animation.channels.len()
             ));
         }

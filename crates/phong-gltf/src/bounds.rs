@@ -2,7 +2,7 @@
 //! instance's transform.
 
 use glam::{Affine3A, Mat3A, Mat4, Vec3A};
-use phong_scene::{Bounds, Mesh};
+use phong_scene::{Bounds, Mesh, Scene};
 
 use crate::mesh::UsedVertices;
 
@@ -40,6 +40,29 @@ pub(crate) fn instances_bounds(
         min: lo.into(),
         max: hi.into(),
     })
+}
+
+/// The world bounds of what the instances that nothing deforms draw (skinned and morphed
+/// ones are bounded by their deformed vertices instead; [`Scene::deformed_bounds`]).
+pub(crate) fn undeformed_bounds(scene: &Scene) -> Bounds {
+    let mut bounds = Bounds::EMPTY;
+    for (m, mesh) in scene.meshes.iter().enumerate() {
+        let placements: Vec<Mat4> = scene
+            .instances
+            .iter()
+            .filter(|i| i.mesh == m && !scene.is_deformed(i))
+            .map(|i| i.world_from_local)
+            .collect();
+        if placements.is_empty() {
+            continue;
+        }
+        let used: Vec<UsedVertices> = mesh.primitives.iter().map(UsedVertices::of).collect();
+        if let Some(b) = instances_bounds(mesh, &used, &placements) {
+            bounds.add(b.min);
+            bounds.add(b.max);
+        }
+    }
+    bounds
 }
 
 /// The box of the vertices `mesh` draws (`used`, per primitive) under the linear map `m`.
@@ -91,6 +114,7 @@ mod tests {
         let mesh = Mesh {
             name: None,
             primitives: vec![all_used, one_unused],
+            weights: Vec::new(),
         };
         let instance = |world_from_local| Instance {
             node: 0,
@@ -100,6 +124,7 @@ mod tests {
             normal_matrix: Mat3::IDENTITY,
             flips_winding: false,
             placement: None,
+            skin: None,
         };
         // A quarter turn about z (x -> y, y -> -x), then 10 along x.
         let instances = [
@@ -143,6 +168,7 @@ mod tests {
                 indices: (0..36).collect(),
                 ..Primitive::default()
             }],
+            weights: Vec::new(),
         };
         let turn = Quat::from_euler(glam::EulerRot::XYZ, 0.7, 0.2, -1.3);
         let placements = [

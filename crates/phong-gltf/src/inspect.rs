@@ -76,6 +76,17 @@ pub struct CameraEntry {
     pub placed: bool,
 }
 
+/// One skin of the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SkinEntry {
+    /// Name.
+    pub name: Option<String>,
+    /// Its joints.
+    pub joints: usize,
+    /// The mesh instances it deforms.
+    pub instances: usize,
+}
+
 /// One animation of the report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AnimationEntry {
@@ -148,8 +159,14 @@ pub struct InspectReport {
     pub lights: Vec<LightEntry>,
     /// Cameras.
     pub cameras: Vec<CameraEntry>,
-    /// Animations (phong draws the rest pose; they are listed).
+    /// Animations.
     pub animations: Vec<AnimationEntry>,
+    /// Skins.
+    pub skins: Vec<SkinEntry>,
+    /// Meshes with morph targets.
+    pub morph_meshes: usize,
+    /// Morph targets, summed over those meshes.
+    pub morph_targets: usize,
     /// Scene bounds, min and max corners.
     pub bounds: Option<[[f32; 3]; 2]>,
     /// The default shadow plane `(A, B, C, D)`.
@@ -221,6 +238,18 @@ impl InspectReport {
                 })
             })
             .collect();
+        // Per mesh, its morph targets (its primitives' most).
+        let morph_targets: Vec<usize> = scene
+            .meshes
+            .iter()
+            .map(|m| {
+                m.primitives
+                    .iter()
+                    .map(|p| p.morph_targets.len())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
         let cameras = scene
             .cameras
             .iter()
@@ -246,6 +275,18 @@ impl InspectReport {
             lights,
             cameras,
             animations: scene.animations.iter().map(AnimationEntry::new).collect(),
+            skins: scene
+                .skins
+                .iter()
+                .enumerate()
+                .map(|(k, skin)| SkinEntry {
+                    name: skin.name.clone(),
+                    joints: skin.joints.len(),
+                    instances: scene.instances.iter().filter(|i| i.skin == Some(k)).count(),
+                })
+                .collect(),
+            morph_meshes: morph_targets.iter().filter(|&&t| t > 0).count(),
+            morph_targets: morph_targets.iter().sum(),
             bounds: (!scene.bounds.is_empty())
                 .then(|| [scene.bounds.min.to_array(), scene.bounds.max.to_array()]),
             shadow_plane: scene.shadow_plane.to_array(),
@@ -291,6 +332,22 @@ impl InspectReport {
                 t.scale,
                 t.weights,
                 t.pointer
+            );
+        }
+        for (i, skin) in self.skins.iter().enumerate() {
+            let _ = writeln!(
+                out,
+                "skin {i} {}: {} joints, deforms {} instances",
+                skin.name.as_deref().unwrap_or("(unnamed)"),
+                skin.joints,
+                skin.instances
+            );
+        }
+        if self.morph_meshes > 0 {
+            let _ = writeln!(
+                out,
+                "morph targets: {} in {} meshes",
+                self.morph_targets, self.morph_meshes
             );
         }
         for m in &self.materials {

@@ -20,12 +20,15 @@
 //!   than `data:` are refused. A missing or undecodable image is a warning: the material
 //!   drops that texture. A missing buffer is an error.
 //! - Lights that no node places are listed but disabled (they have no position).
+//! - A file with animations, skins or morph targets keeps its node hierarchy
+//!   ([`phong_scene::pose`]), so that it can be posed; a bad channel or skin is skipped
+//!   with a warning and the rest still loads.
 //!
 //! The import reads like the specification, one module a step: `parse` (JSON to a
 //! validated document), `source` (buffers and images), `nodes` (the hierarchy:
-//! instances, cameras and where lights are), `material`, `mesh` (through `accessor`),
-//! `bounds`, [`light`], `tangents` (MikkTSpace, for normal textures), and last the
-//! exposure. Only the image decode runs on several threads (a texture takes
+//! instances, cameras and where lights are), `material`, `mesh` (through `accessor`;
+//! morph targets and skin weights too), `bounds`, [`light`], `animation`, `skin`,
+//! `tangents` (MikkTSpace, for normal textures), and last the exposure. Only the image decode runs on several threads (a texture takes
 //! milliseconds); everything else is sequential.
 
 mod accessor;
@@ -38,6 +41,7 @@ mod material;
 mod mesh;
 mod nodes;
 mod parse;
+mod skin;
 mod source;
 mod tangents;
 pub use source::decode_texture;
@@ -269,7 +273,7 @@ fn import_document(
         document,
         &mut scene,
         sources.len(),
-        parsed.animations.is_some(),
+        keeps_hierarchy(parsed),
         &options.limits,
         &mut placement_warnings,
     )?;
@@ -307,7 +311,7 @@ fn import_document(
         report.light_fits.push(fit);
     }
     scene.animations = animation::convert(
-        parsed.animations.as_ref(),
+        parsed.taken_out.animations.as_ref(),
         document,
         &buffers,
         &options.limits,
@@ -330,15 +334,37 @@ fn import_document(
             }
         }
     }
-    scene.bounds = bounds;
-    if scene.animations.is_empty() {
-        scene.hierarchy = None;
+    skin::convert(
+        &parsed.taken_out,
+        document,
+        &buffers,
+        options.limits.max_accessor_elements,
+        &mut scene,
+        &mut report.warnings,
+    );
+    scene.bounds = if scene.deforms() {
+        bounds::undeformed_bounds(&scene)
     } else {
-        // Frames and grounds the whole of every animation, not only the rest pose.
-        let animated = scene.animated_bounds();
-        if !animated.is_empty() {
-            scene.bounds.add(animated.min);
-            scene.bounds.add(animated.max);
+        bounds
+    };
+    if scene.animations.is_empty() && !scene.deforms() {
+        // Nothing moves or deforms: no hierarchy, and no skin (none is applied).
+        scene.hierarchy = None;
+        scene.skins.clear();
+    } else {
+        // Frames and grounds the whole of every animation and the deformed rest pose,
+        // not only the meshes as the file gives them.
+        let mut more = scene.animated_bounds();
+        if let Some(rest) = scene.rest_pose() {
+            let deformed = scene.deformed_bounds(&rest);
+            if !deformed.is_empty() {
+                more.add(deformed.min);
+                more.add(deformed.max);
+            }
+        }
+        if !more.is_empty() {
+            scene.bounds.add(more.min);
+            scene.bounds.add(more.max);
         }
     }
     scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
@@ -354,6 +380,17 @@ fn import_document(
     // here (node scales that take positions past f32) is the file's, named as such.
     scene.validate(&options.limits.scene)?;
     Ok(Import { scene, report })
+}
+
+/// Whether the scene keeps its node hierarchy: a file with animations, skins or morph
+/// targets, which move or deform what the nodes place.
+fn keeps_hierarchy(parsed: &parse::Parsed) -> bool {
+    parsed.taken_out.animations.is_some()
+        || parsed.taken_out.skins.is_some()
+        || parsed
+            .document
+            .meshes()
+            .any(|m| m.primitives().any(|p| p.morph_targets().len() > 0))
 }
 
 /// A warning for each decoded image that no material uses (decoded for nothing; often a

@@ -273,6 +273,7 @@ fn visit(
             normal_matrix: glam::Mat3::IDENTITY,
             flips_winding: false,
             placement,
+            skin: None,
         };
         instance.set_world(world);
         if glam::Mat3::from_mat4(world).determinant() == 0.0 {

@@ -7,28 +7,40 @@
 use crate::SUPPORTED_EXTENSIONS;
 use crate::error::ImportError;
 
-/// A validated document, and the file's `animations` array, taken out before the
-/// `gltf` crate saw it (the crate rejects channels without a `node`, which
-/// KHR_animation_pointer allows; [`crate::animation`] reads it instead).
+/// A validated document, and what was taken out of the JSON before the `gltf` crate
+/// saw it: the animations (the crate rejects channels without a `node`, which
+/// KHR_animation_pointer allows; [`crate::animation`] reads them instead) and the skins
+/// (whose bad references would fail the whole file there; [`crate::skin`] reads them,
+/// and skips a bad one).
+#[derive(Default)]
+pub(crate) struct TakenOut {
+    /// The `animations` JSON array, if the file has one.
+    pub animations: Option<serde_json::Value>,
+    /// The `skins` JSON array, if the file has one.
+    pub skins: Option<serde_json::Value>,
+    /// Per node, its `skin` value, if any.
+    pub node_skins: Vec<Option<serde_json::Value>>,
+}
+
+/// A validated document and what was taken out of its JSON.
 pub(crate) struct Parsed {
     /// The document, without animations and skins.
     pub document: gltf::Document,
-    /// The `animations` JSON array, if the file has one.
-    pub animations: Option<serde_json::Value>,
+    /// Animations and skins.
+    pub taken_out: TakenOut,
 }
 
 /// Parses glTF JSON (a GLB's JSON chunk or a whole `.gltf` file) into a validated
-/// document. Animations and skins are taken out before the `gltf` crate sees them:
-/// phong draws the rest pose.
+/// document, animations and skins taken out ([`TakenOut`]).
 pub(crate) fn parse_json(json: &[u8], warnings: &mut Vec<String>) -> Result<Parsed, ImportError> {
-    let mut animations = None;
+    let mut taken_out = TakenOut::default();
     let root = match direct_root(json) {
         Some(root) => root,
-        None => repaired_root(json, warnings, &mut animations)?,
+        None => repaired_root(json, warnings, &mut taken_out)?,
     };
     Ok(Parsed {
         document: validate_root(root)?,
-        animations,
+        taken_out,
     })
 }
 
@@ -79,7 +91,7 @@ fn direct_root(json: &[u8]) -> Option<gltf::json::Root> {
 fn repaired_root(
     json: &[u8],
     warnings: &mut Vec<String>,
-    animations: &mut Option<serde_json::Value>,
+    taken_out: &mut TakenOut,
 ) -> Result<gltf::json::Root, ImportError> {
     let parse_error = |e: &dyn std::fmt::Display| ImportError::Parse(e.to_string());
     let mut value: serde_json::Value = serde_json::from_slice(json).map_err(|e| parse_error(&e))?;
@@ -137,23 +149,16 @@ fn repaired_root(
                 }
             }
         }
-        *animations = root.remove("animations");
-        if root
-            .remove("skins")
-            .is_some_and(|v| v.as_array().is_some_and(|a| !a.is_empty()))
-        {
-            warnings.push("skins ignored: phong draws the rest pose".to_owned());
-        }
+        taken_out.animations = root.remove("animations");
+        taken_out.skins = root.remove("skins");
         if let Some(nodes) = root
             .get_mut("nodes")
             .and_then(serde_json::Value::as_array_mut)
         {
-            for node in nodes
+            taken_out.node_skins = nodes
                 .iter_mut()
-                .filter_map(serde_json::Value::as_object_mut)
-            {
-                node.remove("skin");
-            }
+                .map(|node| node.as_object_mut().and_then(|n| n.remove("skin")))
+                .collect();
         }
     }
     check_mesh_references(&value)?;
@@ -414,7 +419,7 @@ mod tests {
         let (doc, warnings) =
             parse(&BASE.replace(r#""asset""#, r#""skins":[{"joints":[0]}],"asset""#));
         assert!(doc.is_ok());
-        assert_eq!(warnings, ["skins ignored: phong draws the rest pose"]);
+        assert_eq!(warnings, Vec::<String>::new());
         let quantized = BASE.replace(
             r#""asset""#,
             r#""extensionsUsed":["KHR_mesh_quantization"],"extensionsRequired":["KHR_mesh_quantization"],"asset""#,
@@ -446,7 +451,7 @@ mod tests {
                 continue;
             };
             direct += 1;
-            let repaired = repaired_root(&json, &mut Vec::new(), &mut None)
+            let repaired = repaired_root(&json, &mut Vec::new(), &mut TakenOut::default())
                 .expect("a direct root also repairs");
             // As JSON values (extras are raw text, whose spacing only the Value route
             // rewrites); roots with the invalid corpus's `Checked::Invalid` values, which

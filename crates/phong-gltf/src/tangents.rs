@@ -194,6 +194,7 @@ mod tests {
         scene.meshes.push(phong_scene::Mesh {
             name: None,
             primitives: vec![quad],
+            weights: Vec::new(),
         });
         let mut warnings = Vec::new();
         add_missing(&mut scene, &mut warnings);

@@ -20,15 +20,12 @@ fn animated_dir() -> Option<std::path::PathBuf> {
 
 #[test]
 fn every_animated_file_loads_with_its_facts_counts() {
-    let Some(dir) = animated_dir() else { return };
-    let facts: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("facts.json")).expect("facts.json"))
-            .expect("facts.json is JSON");
-    let facts = facts.as_array().expect("a list");
-    assert_eq!(facts.len(), 11);
-    for fact in facts {
-        let path = dir.join(fact["path"].as_str().expect("path"));
-        let import = import_file(&path, &ImportOptions::default())
+    let Some(files) = phong_test_support::animated_facts("the animated corpus's counts") else {
+        return;
+    };
+    assert_eq!(files.len(), 11);
+    for (path, fact) in &files {
+        let import = import_file(path, &ImportOptions::default())
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let animations = &import.scene.animations;
         let name = path.display();
@@ -37,6 +34,18 @@ fn every_animated_file_loads_with_its_facts_counts() {
             fact["animations"].as_u64().expect("count"),
             "{name}"
         );
+        let report = phong_gltf::inspect::InspectReport::new(&import);
+        let count = |key: &str| fact[key].as_u64().expect("a count") as usize;
+        assert_eq!(report.skins.len(), count("skins"), "{name}");
+        let joints: usize = report.skins.iter().map(|s| s.joints).sum();
+        assert_eq!(joints, count("joints"), "{name}");
+        assert!(
+            report.skins.iter().all(|s| s.instances > 0),
+            "{name}: {:?}",
+            report.skins
+        );
+        assert_eq!(report.morph_meshes, count("morph_meshes"), "{name}");
+        assert_eq!(report.morph_targets, count("morph_targets"), "{name}");
         let channels: usize = animations.iter().map(|a| a.channels.len()).sum();
         assert_eq!(
             channels as u64,

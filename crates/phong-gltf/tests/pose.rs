@@ -35,7 +35,7 @@ fn the_bundled_scene_poses_as_worked_out() {
     assert!(rest_cube.abs_diff_eq(Vec3::new(0.85, 1.4, 0.0), 1e-6));
 
     let t = 2.0 / 3.0;
-    assert_eq!(scene.pose_at(0, t), 0);
+    assert_eq!(scene.pose_at(0, t).expect("a hierarchy").kept_at_rest, 0);
     // The turntable (at y = 0.05) has turned 60 degrees about +y (LINEAR between keys 0
     // and 120 degrees at 0 and 4/3 s). The cube rides on it, at x = 0.85 in its frame,
     // and bobs on a CUBICSPLINE with zero tangents from y = 1.35 at 0 s to 1.75 at 1 s:
@@ -82,14 +82,32 @@ fn the_bundled_scene_poses_as_worked_out() {
     assert_eq!(instance_origin(&scene, "cube"), cube_before);
 }
 
-/// Every vertex `scene` draws, posed as it is now, lies within `bounds` (to a relative
-/// 1e-5 of their size).
-fn assert_within(scene: &Scene, bounds: &phong_scene::Bounds, what: &str) {
+/// Every vertex `scene` draws at `pose` (which the scene is posed by: the deformed
+/// instances' vertices deformed by it) lies within `bounds` (to a relative 1e-5 of
+/// their size).
+fn assert_within(
+    scene: &Scene,
+    pose: &phong_scene::pose::Pose,
+    bounds: &phong_scene::Bounds,
+    what: &str,
+) {
     let slack = (bounds.max - bounds.min).length() * 1e-5;
-    for instance in &scene.instances {
-        let mesh = &scene.meshes[instance.mesh];
-        for p in mesh.primitives.iter().flat_map(|p| &p.positions) {
-            let w = instance.world_from_local.transform_point3(Vec3::from(*p));
+    let deformed = scene.deformed(pose);
+    for (i, instance) in scene.instances.iter().enumerate() {
+        let positions: Vec<[f32; 3]> = match deformed.iter().find(|d| d.instance == i) {
+            Some(d) => d
+                .primitives
+                .iter()
+                .flat_map(|p| p.positions.clone())
+                .collect(),
+            None => scene.meshes[instance.mesh]
+                .primitives
+                .iter()
+                .flat_map(|p| p.positions.clone())
+                .collect(),
+        };
+        for p in positions {
+            let w = instance.world_from_local.transform_point3(Vec3::from(p));
             assert!(
                 w.cmpge(bounds.min - slack).all() && w.cmple(bounds.max + slack).all(),
                 "{what}: {w} outside {bounds:?}"
@@ -104,23 +122,25 @@ fn the_bundled_scene_is_framed_over_its_whole_animation() {
     let bounds = scene.bounds;
     for animation in 0..scene.animations.len() {
         for k in 0..=40 {
-            scene.pose_at(animation, 4.0 * k as f32 / 40.0);
-            assert_within(&scene, &bounds, &format!("animation {animation} step {k}"));
+            let pose = scene
+                .pose_at(animation, 4.0 * k as f32 / 40.0)
+                .expect("a hierarchy");
+            assert_within(
+                &scene,
+                &pose,
+                &bounds,
+                &format!("animation {animation} step {k}"),
+            );
         }
     }
 }
 
 #[test]
 fn every_animated_file_at_rest_is_its_import_and_its_bounds_hold_every_pose() {
-    let Some(shared) = phong_test_support::shared_dir("the animated glTF corpus") else {
+    let Some(files) = phong_test_support::animated_facts("posing the animated corpus") else {
         return;
     };
-    let dir = shared.join("gltf/animated");
-    let facts: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("facts.json")).expect("facts"))
-            .expect("facts.json is JSON");
-    for fact in facts.as_array().expect("a list") {
-        let path = dir.join(fact["path"].as_str().expect("path"));
+    for (path, _) in files {
         let name = path.display().to_string();
         let mut scene = import_file(&path, &ImportOptions::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"))
@@ -156,10 +176,13 @@ fn every_animated_file_at_rest_is_its_import_and_its_bounds_hold_every_pose() {
         for animation in 0..scene.animations.len() {
             let duration_s = scene.animations[animation].duration_s();
             for k in 0..=12 {
-                let kept = scene.pose_at(animation, duration_s * k as f32 / 12.0);
-                assert_eq!(kept, 0, "{name}");
+                let pose = scene
+                    .pose_at(animation, duration_s * k as f32 / 12.0)
+                    .expect("a hierarchy");
+                assert_eq!(pose.kept_at_rest, 0, "{name}");
                 assert_within(
                     &scene,
+                    &pose,
                     &bounds,
                     &format!("{name} animation {animation} step {k}"),
                 );

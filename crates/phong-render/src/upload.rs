@@ -76,6 +76,9 @@ pub struct GpuScene {
     /// Unique among the scenes uploaded by this process, and renewed when its geometry
     /// changes (the renderer keeps shadow masks for the geometry they were drawn from).
     pub geometry_id: u64,
+    /// Per deformed instance ([`GpuScene::set_deformed`]), the vertex buffers of its
+    /// primitives, drawn instead of its mesh's.
+    pub deformed: HashMap<usize, Vec<wgpu::Buffer>>,
 }
 
 /// A fresh [`GpuScene::geometry_id`].
@@ -132,6 +135,22 @@ fn address_mode(wrap: Wrap) -> wgpu::AddressMode {
 /// Interleaves a primitive's attributes (missing UVs 0, missing colours white).
 #[must_use]
 pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
+    interleave_with(
+        primitive,
+        &primitive.positions,
+        &primitive.normals,
+        primitive.tangents.as_deref(),
+    )
+}
+
+/// Interleaves a primitive's attributes with these positions, normals and tangents
+/// (a deformed primitive's).
+fn interleave_with(
+    primitive: &phong_scene::Primitive,
+    positions: &[[f32; 3]],
+    normals: &[[f32; 3]],
+    tangents: Option<&[[f32; 4]]>,
+) -> Vec<GpuVertex> {
     let uv = |set: usize, i: usize| {
         primitive
             .tex_coords
@@ -140,10 +159,10 @@ pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
             .copied()
             .unwrap_or([0.0; 2])
     };
-    (0..primitive.positions.len())
+    (0..positions.len())
         .map(|i| GpuVertex {
-            position: primitive.positions[i],
-            normal: primitive.normals.get(i).copied().unwrap_or([0.0; 3]),
+            position: positions[i],
+            normal: normals.get(i).copied().unwrap_or([0.0; 3]),
             uv0: uv(0, i),
             uv1: uv(1, i),
             color: primitive
@@ -152,9 +171,7 @@ pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
                 .and_then(|c| c.get(i))
                 .copied()
                 .unwrap_or([1.0; 4]),
-            tangent: primitive
-                .tangents
-                .as_ref()
+            tangent: tangents
                 .and_then(|t| t.get(i))
                 .copied()
                 .unwrap_or([1.0, 0.0, 0.0, 1.0]),
@@ -163,6 +180,86 @@ pub fn interleave(primitive: &phong_scene::Primitive) -> Vec<GpuVertex> {
 }
 
 impl GpuScene {
+    /// Uploads the vertices of deformed instances (from [`Scene::deformed`], for the
+    /// scene this was uploaded from): each instance's own buffers, drawn instead of its
+    /// mesh's, written over in place from the second pose on. Entries that do not match
+    /// the scene's primitives are left out (those draw the mesh's own vertices).
+    pub fn set_deformed(
+        &mut self,
+        ctx: &GpuContext,
+        scene: &Scene,
+        deformed: &[phong_scene::deform::DeformedInstance],
+    ) {
+        for d in deformed {
+            let Some(mesh) = scene
+                .instances
+                .get(d.instance)
+                .and_then(|i| scene.meshes.get(i.mesh))
+            else {
+                continue;
+            };
+            if mesh.primitives.len() != d.primitives.len()
+                || mesh.primitives.iter().zip(&d.primitives).any(|(p, dp)| {
+                    p.positions.len() != dp.positions.len() || p.positions.is_empty()
+                })
+            {
+                continue;
+            }
+            let vertices: Vec<Vec<GpuVertex>> = mesh
+                .primitives
+                .iter()
+                .zip(&d.primitives)
+                .map(|(p, dp)| {
+                    interleave_with(p, &dp.positions, &dp.normals, dp.tangents.as_deref())
+                })
+                .collect();
+            match self.deformed.get(&d.instance) {
+                Some(buffers) => {
+                    for (buffer, v) in buffers.iter().zip(&vertices) {
+                        ctx.queue.write_buffer(buffer, 0, bytemuck::cast_slice(v));
+                    }
+                }
+                None => {
+                    let buffers = vertices
+                        .iter()
+                        .map(|v| {
+                            ctx.device
+                                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                                    label: Some("phong deformed vertices"),
+                                    contents: bytemuck::cast_slice(v),
+                                    usage: wgpu::BufferUsages::VERTEX
+                                        | wgpu::BufferUsages::COPY_DST,
+                                })
+                        })
+                        .collect();
+                    self.deformed.insert(d.instance, buffers);
+                }
+            }
+            let spheres = d
+                .primitives
+                .iter()
+                .map(|p| crate::plan::Sphere::around(&p.positions))
+                .collect();
+            self.summary.deformed_spheres.insert(d.instance, spheres);
+        }
+        self.geometry_id = next_geometry_id();
+    }
+
+    /// The vertex buffer draw `primitive` of `instance` (of mesh `mesh`) uses: its
+    /// deformed one where there is one.
+    #[must_use]
+    pub fn vertices_of(
+        &self,
+        instance: usize,
+        mesh: usize,
+        primitive: usize,
+    ) -> Option<&wgpu::Buffer> {
+        self.deformed
+            .get(&instance)
+            .and_then(|b| b.get(primitive))
+            .or_else(|| self.meshes.get(mesh)?.get(primitive).map(|p| &p.vertices))
+    }
+
     /// Uploads the simplified index buffers of `lod` (made by
     /// [`crate::lod::preview_lod`] for the scene this was uploaded from) for previews.
     /// Entries that do not match a primitive, or index beyond its vertices, are left
@@ -210,7 +307,7 @@ impl GpuScene {
         self.geometry_id = next_geometry_id();
     }
 
-    /// Uploads `scene`.
+    /// Uploads `scene` (its skinned and morphed instances deformed at rest).
     pub fn new(
         ctx: &GpuContext,
         layout: &wgpu::BindGroupLayout,
@@ -406,13 +503,19 @@ impl GpuScene {
             let legacy = group(ColorOutput::LegacyGl);
             material_bind_groups.push([srgb, legacy]);
         }
-        Ok(Self {
+        let mut gpu = Self {
             meshes,
             material_bind_groups,
             default_bind_group,
             summary: SceneSummary::new(scene),
+            deformed: HashMap::new(),
             uploaded_bytes,
             geometry_id: next_geometry_id(),
-        })
+        };
+        // Skinned and morphed meshes are drawn deformed from the start: at rest.
+        if let Some(rest) = scene.rest_pose().filter(|_| scene.deforms()) {
+            gpu.set_deformed(ctx, scene, &scene.deformed(&rest));
+        }
+        Ok(gpu)
     }
 }

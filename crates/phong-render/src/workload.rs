@@ -43,6 +43,8 @@ pub fn uv_sphere(rings: u32, segments: u32) -> Primitive {
         material: Some(0),
         generated_normals: false,
         tangents: None,
+        morph_targets: Vec::new(),
+        skin_weights: None,
     }
 }
 
@@ -73,6 +75,7 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
                 normal_matrix: Mat3::IDENTITY,
                 flips_winding: false,
                 placement: None,
+                skin: None,
             });
         }
     }
@@ -119,6 +122,7 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         meshes: vec![Mesh {
             name: Some("sphere".to_owned()),
             primitives: vec![uv_sphere(rings, segments)],
+            weights: Vec::new(),
         }],
         instances,
         materials: vec![SceneMaterial {
@@ -147,5 +151,6 @@ pub fn sphere_grid(grid: u32, rings: u32, segments: u32, lights: usize, kind: Li
         not_imported: Vec::new(),
         animations: Vec::new(),
         hierarchy: None,
+        skins: Vec::new(),
     }
 }

@@ -9,6 +9,7 @@
 //! field names below), which `phong convert` writes and the viewer saves.
 
 pub mod animation;
+pub mod deform;
 pub mod exposure;
 mod light_edits;
 pub mod mapping;
@@ -66,6 +67,9 @@ pub struct Scene {
     /// scene needs only its world transforms).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hierarchy: Option<pose::Hierarchy>,
+    /// Skins, indexed by [`Instance::skin`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skins: Vec<deform::Skin>,
 }
 
 /// The exposure of a scene file that does not say.
@@ -97,6 +101,7 @@ impl Scene {
             not_imported: Vec::new(),
             animations: Vec::new(),
             hierarchy: None,
+            skins: Vec::new(),
         }
     }
 
@@ -239,6 +244,9 @@ pub struct Mesh {
     pub name: Option<String>,
     /// Its triangle lists.
     pub primitives: Vec<Primitive>,
+    /// Default morph target weights, one per target of its primitives (empty: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub weights: Vec<f32>,
 }
 
 impl Mesh {
@@ -271,6 +279,13 @@ pub struct Primitive {
     /// a normal texture and the file gives none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tangents: Option<Vec<[f32; 4]>>,
+    /// Morph targets: displacements added in proportion to the weights
+    /// ([`deform`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub morph_targets: Vec<deform::MorphTarget>,
+    /// The joints and weights that bind each vertex to a skin ([`deform`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin_weights: Option<deform::SkinWeights>,
 }
 
 /// A mesh placed by a node.
@@ -291,6 +306,10 @@ pub struct Instance {
     /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placement: Option<usize>,
+    /// The skin that deforms its mesh (an index into [`Scene::skins`]): its vertices
+    /// are then placed by the skin's joints, not by `world_from_local`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<usize>,
 }
 
 /// How a camera projects.

@@ -88,8 +88,8 @@ pub struct Hierarchy {
 
 impl Hierarchy {
     /// Why the hierarchy does not fit `scene`, if it does not: a parent that is not an
-    /// earlier placement, a rest transform that is not finite, or an instance, light or
-    /// camera that names no placement. The error is `(path, problem)`, the path from the
+    /// earlier placement, a rest transform (local, or world down its parents) that is
+    /// not finite, or an instance, light or camera that names no placement. The error is `(path, problem)`, the path from the
     /// scene's root.
     pub fn check(&self, scene: &Scene) -> Result<(), (String, String)> {
         for (p, placement) in self.placements.iter().enumerate() {
@@ -111,6 +111,18 @@ impl Hierarchy {
             if !finite {
                 return Err((format!("{path}.rest"), "is not finite".to_owned()));
             }
+        }
+        // Finite parts can still multiply past f32 down a chain of parents.
+        if let Some(p) = self
+            .pose(None, 0.0)
+            .worlds
+            .iter()
+            .position(|w| !w.is_finite())
+        {
+            return Err((
+                format!("hierarchy.placements[{p}]"),
+                "its world transform at rest is not finite".to_owned(),
+            ));
         }
         let placed = scene
             .instances
@@ -160,6 +172,7 @@ impl Hierarchy {
             first_placement[placement.node].get_or_insert(i);
         }
         let mut animated: Vec<Option<(Vec3, Quat, Vec3)>> = vec![None; nodes];
+        let mut weights: Vec<Option<Vec<f32>>> = vec![None; nodes];
         for channel in animation.iter().flat_map(|a| &a.channels) {
             let Some((node, property)) = channel.target.node_property() else {
                 continue;
@@ -167,10 +180,11 @@ impl Hierarchy {
             let Some(&Some(first)) = first_placement.get(node) else {
                 continue;
             };
+            let value = channel.sampler.sample(time_s);
             if property == NodeProperty::Weights {
+                weights[node] = Some(value);
                 continue;
             }
-            let value = channel.sampler.sample(time_s);
             let trs = animated[node].get_or_insert_with(|| self.placements[first].rest.trs());
             match property {
                 NodeProperty::Translation => trs.0 = Vec3::from_slice(&value),
@@ -207,6 +221,7 @@ impl Hierarchy {
         Pose {
             worlds,
             moves,
+            weights,
             kept_at_rest,
         }
     }
@@ -221,6 +236,8 @@ pub struct Pose {
     /// ancestor): [`Scene::set_pose`] moves only those, so that edits of what the
     /// animation does not move (a light the viewer dragged) stay.
     pub moves: Vec<bool>,
+    /// Per node of the file, its morph target weights where the animation sets them.
+    pub weights: Vec<Option<Vec<f32>>>,
     /// Placements whose animated world transform was not finite, left at rest.
     pub kept_at_rest: usize,
 }
@@ -322,22 +339,27 @@ impl Scene {
     }
 
     /// The scene at `time_s` of animation `animation` (an index into
-    /// [`Scene::animations`]): its hierarchy posed and applied. Returns the placements
-    /// left at rest because their animated transform was not finite.
-    pub fn pose_at(&mut self, animation: usize, time_s: f32) -> usize {
-        let Some(hierarchy) = &self.hierarchy else {
-            return 0;
-        };
+    /// [`Scene::animations`]; past the end: the rest pose): its hierarchy posed and
+    /// applied. Returns the pose (for [`Scene::deformed`]); `None` without a hierarchy.
+    pub fn pose_at(&mut self, animation: usize, time_s: f32) -> Option<Pose> {
+        let hierarchy = self.hierarchy.as_ref()?;
         let pose = hierarchy.pose(self.animations.get(animation), time_s);
         self.set_pose(&pose);
-        pose.kept_at_rest
+        Some(pose)
+    }
+
+    /// The rest pose (no animation); `None` without a hierarchy.
+    #[must_use]
+    pub fn rest_pose(&self) -> Option<Pose> {
+        Some(self.hierarchy.as_ref()?.pose(None, 0.0))
     }
 
     /// A box around everything the scene draws over the whole of every animation: each
     /// instance's mesh box under the instance's world transform, at every key time and
     /// at 30 samples a second between them (at most [`MAX_BOUNDS_SAMPLES`] times an
     /// animation, fewer for a scene so large that they would pass [`BOUNDS_WORK`]
-    /// instances and placements posed). Conservative (a rotated box's box), for framing; empty without a
+    /// instances, placements and deformed vertices posed); deformed instances by their
+    /// deformed vertices. Conservative (a rotated box's box), for framing; empty without a
     /// hierarchy.
     #[must_use]
     pub fn animated_bounds(&self) -> Bounds {
@@ -347,12 +369,32 @@ impl Scene {
         };
         let mesh_boxes: Vec<Bounds> = self.meshes.iter().map(mesh_box).collect();
         // Each pose costs a pass over the placements and instances.
-        let per_pose = hierarchy.placements.len() + self.instances.len();
+        let deforms = self.deforms();
+        let deformed_vertices: usize = self
+            .instances
+            .iter()
+            .filter(|i| self.is_deformed(i))
+            .filter_map(|i| self.meshes.get(i.mesh))
+            .map(|m| {
+                m.primitives
+                    .iter()
+                    .map(|p| p.positions.len())
+                    .sum::<usize>()
+            })
+            .sum();
+        let per_pose = hierarchy.placements.len() + self.instances.len() + deformed_vertices;
         let samples = (BOUNDS_WORK / per_pose.max(1)).clamp(2, MAX_BOUNDS_SAMPLES);
         for animation in &self.animations {
             for time_s in sample_times(animation, samples) {
                 let pose = hierarchy.pose(Some(animation), time_s);
-                for instance in &self.instances {
+                if deforms {
+                    let deformed = self.deformed_bounds(&pose);
+                    if !deformed.is_empty() {
+                        bounds.add(deformed.min);
+                        bounds.add(deformed.max);
+                    }
+                }
+                for instance in self.instances.iter().filter(|i| !self.is_deformed(i)) {
                     let Some(b) = mesh_boxes.get(instance.mesh).filter(|b| !b.is_empty()) else {
                         continue;
                     };

@@ -139,6 +139,7 @@ impl Scene {
                     .map_err(|e| SceneError::new(format!("animations[{a}].channels[{c}]"), e))?;
             }
         }
+        check_deformation(self)?;
         if let Some(hierarchy) = &self.hierarchy {
             hierarchy
                 .check(self)
@@ -164,6 +165,45 @@ impl Scene {
         }
         Ok(())
     }
+}
+
+/// Mesh weights, skins and the instances they deform: finite weights and matrices, a
+/// matrix per joint, joints among the hierarchy's placements, skins that exist.
+fn check_deformation(scene: &Scene) -> Checked {
+    for (m, mesh) in scene.meshes.iter().enumerate() {
+        check_finite(&format!("meshes[{m}].weights"), &mesh.weights)?;
+    }
+    let placements = scene.hierarchy.as_ref().map_or(0, |h| h.placements.len());
+    for (s, skin) in scene.skins.iter().enumerate() {
+        if skin.inverse_bind_matrices.len() != skin.joints.len() {
+            return Err(SceneError::new(
+                format!("skins[{s}].inverse_bind_matrices"),
+                format!(
+                    "has {} matrices for {} joints",
+                    skin.inverse_bind_matrices.len(),
+                    skin.joints.len()
+                ),
+            ));
+        }
+        for (j, m) in skin.inverse_bind_matrices.iter().enumerate() {
+            check_matrix(&format!("skins[{s}].inverse_bind_matrices[{j}]"), m)?;
+        }
+        if let Some(j) = skin.joints.iter().position(|&p| p >= placements) {
+            return Err(SceneError::new(
+                format!("skins[{s}].joints[{j}]"),
+                format!("names no placement of the hierarchy ({placements} placements)"),
+            ));
+        }
+    }
+    for (i, instance) in scene.instances.iter().enumerate() {
+        check_index(
+            &format!("instances[{i}].skin"),
+            instance.skin,
+            scene.skins.len(),
+            "skins",
+        )?;
+    }
+    Ok(())
 }
 
 fn check_count(path: &str, count: usize, limit: usize) -> Checked {
@@ -216,6 +256,43 @@ fn check_primitive(path: &str, primitive: &Primitive, materials: usize) -> Check
     }
     if let Some(tangents) = &primitive.tangents {
         check_attribute(&format!("{path}.tangents"), tangents, vertices)?;
+    }
+    for (t, target) in primitive.morph_targets.iter().enumerate() {
+        let lists = [
+            ("positions", &target.positions),
+            ("normals", &target.normals),
+            ("tangents", &target.tangents),
+        ];
+        for (name, list) in lists {
+            if !list.is_empty() {
+                check_attribute(&format!("{path}.morph_targets[{t}].{name}"), list, vertices)?;
+            }
+        }
+    }
+    if let Some(skin) = &primitive.skin_weights {
+        let at = format!("{path}.skin_weights");
+        if skin.influences == 0 || !skin.influences.is_multiple_of(4) {
+            return Err(SceneError::new(
+                format!("{at}.influences"),
+                format!("{} is not a positive multiple of 4", skin.influences),
+            ));
+        }
+        let expected = vertices.saturating_mul(skin.influences);
+        for (name, len) in [
+            ("joints", skin.joints.len()),
+            ("weights", skin.weights.len()),
+        ] {
+            if len != expected {
+                return Err(SceneError::new(
+                    format!("{at}.{name}"),
+                    format!(
+                        "has {len} entries, {expected} expected ({} a vertex)",
+                        skin.influences
+                    ),
+                ));
+            }
+        }
+        check_finite(&format!("{at}.weights"), &skin.weights)?;
     }
     if !primitive.indices.len().is_multiple_of(3) {
         return Err(SceneError::new(

@@ -22,7 +22,10 @@ fn legal() -> Scene {
             material: Some(0),
             generated_normals: false,
             tangents: None,
+            morph_targets: Vec::new(),
+            skin_weights: None,
         }],
+        weights: Vec::new(),
     });
     scene.instances.push(Instance {
         node: 0,
@@ -32,6 +35,7 @@ fn legal() -> Scene {
         normal_matrix: Mat3::IDENTITY,
         flips_winding: false,
         placement: None,
+        skin: None,
     });
     scene.images.push(Image {
         name: None,

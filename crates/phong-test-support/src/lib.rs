@@ -64,6 +64,25 @@ pub fn shared_dir(what: &str) -> Option<PathBuf> {
     skip_or_fail(found, what)
 }
 
+/// The animated corpus (`gltf/animated/` of the shared folder) for `what`: each file's
+/// path and its entry of the corpus's `facts.json`; `None` as [`shared_dir`] gives it.
+pub fn animated_facts(what: &str) -> Option<Vec<(PathBuf, serde_json::Value)>> {
+    let dir = shared_dir(what)?.join("gltf/animated");
+    let path = dir.join("facts.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let facts: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let list = facts.as_array().expect("facts.json is a list");
+    Some(
+        list.iter()
+            .map(|fact| {
+                let file = fact["path"].as_str().expect("each fact has a path");
+                (dir.join(file), fact.clone())
+            })
+            .collect(),
+    )
+}
+
 /// Every `.gltf` and `.glb` file under `dir`, in sorted order, subfolders included.
 pub fn gltf_files(dir: &Path) -> Vec<PathBuf> {
     let mut entries: Vec<_> = std::fs::read_dir(dir)

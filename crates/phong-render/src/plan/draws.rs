@@ -73,10 +73,7 @@ pub(super) fn plan_draws(
                 None => None,
             };
             let sphere = summary
-                .primitive_spheres
-                .get(instance.mesh)
-                .and_then(|s| s.get(primitive_index))
-                .copied()
+                .sphere(instance_index, instance.mesh, primitive_index)
                 .unwrap_or(Sphere {
                     center: Vec3::ZERO,
                     radius: f32::INFINITY,

@@ -146,6 +146,9 @@ impl Sphere {
 pub struct SceneSummary {
     /// Local bounding sphere of each primitive, per mesh.
     pub primitive_spheres: Vec<Vec<Sphere>>,
+    /// Per deformed instance, the local bounding spheres of its deformed primitives,
+    /// which replace its mesh's.
+    pub deformed_spheres: std::collections::HashMap<usize, Vec<Sphere>>,
 }
 
 impl SceneSummary {
@@ -163,7 +166,19 @@ impl SceneSummary {
                         .collect()
                 })
                 .collect(),
+            deformed_spheres: std::collections::HashMap::new(),
         }
+    }
+
+    /// The local bounding sphere of primitive `primitive` of instance `instance` (of
+    /// mesh `mesh`): its deformed one where it is deformed; `None` if unknown.
+    #[must_use]
+    pub fn sphere(&self, instance: usize, mesh: usize, primitive: usize) -> Option<Sphere> {
+        self.deformed_spheres
+            .get(&instance)
+            .or_else(|| self.primitive_spheres.get(mesh))
+            .and_then(|s| s.get(primitive))
+            .copied()
     }
 }
 

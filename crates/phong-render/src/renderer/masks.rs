@@ -164,12 +164,12 @@ pub(super) fn encode_shadow_masks(
                 if draw.blended {
                     continue;
                 }
-                let Some(primitive) = primitive_of(d.scene, d.gpu, draw) else {
+                let Some((primitive, vertices)) = primitive_of(d.scene, d.gpu, draw) else {
                     continue;
                 };
                 pass.set_bind_group(1, d.draw_group, &[(k as u64 * DRAW_STRIDE) as u32]);
                 let (indices, index_count) = primitive.indices_for(detail);
-                pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+                pass.set_vertex_buffer(0, vertices.slice(..));
                 pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
                 pass.draw_indexed(0..index_count, 0, 0..1);
             }

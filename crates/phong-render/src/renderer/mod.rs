@@ -476,7 +476,7 @@ fn encode_scene(
     let color_mode = usize::from(p.settings.color == ColorOutput::LegacyGl);
     let draw_one = |pass: &mut wgpu::RenderPass<'_>, k: usize| {
         let draw = &draws[k];
-        let Some(primitive) = primitive_of(d.scene, d.gpu, draw) else {
+        let Some((primitive, vertices)) = primitive_of(d.scene, d.gpu, draw) else {
             return;
         };
         pass.set_pipeline(&p.draw_pipelines[k]);
@@ -487,7 +487,7 @@ fn encode_scene(
             .map_or(&d.gpu.default_bind_group, |g| &g[color_mode]);
         pass.set_bind_group(2, textures, &[]);
         let (indices, index_count) = primitive.indices_for(detail);
-        pass.set_vertex_buffer(0, primitive.vertices.slice(..));
+        pass.set_vertex_buffer(0, vertices.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
         pass.draw_indexed(0..index_count, 0, 0..1);
     };
@@ -511,13 +511,15 @@ fn encode_scene(
     }
 }
 
+/// A draw's primitive buffers and the vertex buffer it draws (a deformed instance's own).
 pub(super) fn primitive_of<'a>(
     scene: &Scene,
     gpu: &'a GpuScene,
     d: &crate::plan::DrawPlan,
-) -> Option<&'a crate::upload::GpuPrimitive> {
+) -> Option<(&'a crate::upload::GpuPrimitive, &'a wgpu::Buffer)> {
     let mesh = scene.instances.get(d.instance)?.mesh;
-    gpu.meshes.get(mesh)?.get(d.primitive)
+    let primitive = gpu.meshes.get(mesh)?.get(d.primitive)?;
+    Some((primitive, gpu.vertices_of(d.instance, mesh, d.primitive)?))
 }
 
 /// The draws' uniforms (and the ground's, last) at [`DRAW_STRIDE`] apart.

@@ -67,6 +67,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
             normal_matrix: Mat3::IDENTITY,
             flips_winding: false,
             placement: None,
+            skin: None,
         })
         .collect();
     Scene {
@@ -75,6 +76,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
             .map(|p| Mesh {
                 name: None,
                 primitives: vec![p],
+                weights: Vec::new(),
             })
             .collect(),
         instances,
@@ -92,6 +94,7 @@ fn scene(meshes: Vec<Primitive>, materials: Vec<SceneMaterial>, lights: Vec<Ligh
         not_imported: Vec::new(),
         animations: Vec::new(),
         hierarchy: None,
+        skins: Vec::new(),
     }
 }
 
@@ -121,6 +124,8 @@ fn quad(z: f32, half: f32, n: u32, material: usize) -> Primitive {
         material: Some(material),
         generated_normals: false,
         tangents: None,
+        morph_targets: Vec::new(),
+        skin_weights: None,
     }
 }
 
