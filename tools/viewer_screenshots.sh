@@ -35,3 +35,11 @@ xdotool key Escape
 xdotool mousemove 43 37 click 1; sleep 0.5; xdotool mousemove 60 60 click 1; sleep 0.5
 xdotool mousemove 60 83 click 1; sleep 0.5; xdotool mousemove 52 106 click 1; sleep 0.5
 xdotool mousemove 60 129 click 1; xdotool mousemove 1000 600; shot materials
+# The timeline: the bundled animated scene (a fresh layout), played for 2.5 s with
+# Space, then paused.
+kill $VIEWER; sleep 1; rm -rf "$STATE"; mkdir -p "$STATE"
+XDG_STATE_HOME=$STATE XDG_CONFIG_HOME=$STATE "$PHONG" view assets/scenes/animated.gltf >/dev/null 2>&1 &
+VIEWER=$!
+sleep 6
+xdotool search --sync --name phong windowfocus
+xdotool mousemove 1000 600; xdotool key space; sleep 2.5; xdotool key space; shot timeline

@@ -242,6 +242,17 @@ pub struct Pose {
     pub kept_at_rest: usize,
 }
 
+impl Pose {
+    /// The world transform of `placement` where this pose moves it; `None` where it
+    /// does not (or for no placement).
+    #[must_use]
+    pub fn moved_world(&self, placement: Option<usize>) -> Option<&Mat4> {
+        placement
+            .filter(|&p| self.moves.get(p) == Some(&true))
+            .and_then(|p| self.worlds.get(p))
+    }
+}
+
 impl AnimationTarget {
     /// The node and node property the target animates: a channel's node target, or a
     /// KHR_animation_pointer to `/nodes/N/translation` (`rotation`, `scale`, `weights`).
@@ -316,11 +327,7 @@ impl Scene {
     /// [`Hierarchy::pose`]) moves; the others (what the animation leaves alone, lights
     /// phong added) stay as they are.
     pub fn set_pose(&mut self, pose: &Pose) {
-        let world = |placement: Option<usize>| {
-            placement
-                .filter(|&p| pose.moves.get(p) == Some(&true))
-                .and_then(|p| pose.worlds.get(p))
-        };
+        let world = |placement: Option<usize>| pose.moved_world(placement);
         for instance in &mut self.instances {
             if let Some(w) = world(instance.placement) {
                 instance.set_world(*w);

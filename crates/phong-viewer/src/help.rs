@@ -15,6 +15,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("Ctrl+Y, Ctrl+Shift+Z", "redo"),
     ("Delete", "remove the selected light"),
     ("F", "frame the whole scene (orbit camera)"),
+    ("Space", "play or pause the animation"),
     ("arrow keys", "orbit (90 degrees a second)"),
     ("+ and -", "zoom in and out"),
     ("Ctrl+Q", "quit (asks about unsaved edits)"),

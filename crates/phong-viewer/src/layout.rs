@@ -180,6 +180,16 @@ pub fn ui(
     egui::Panel::bottom("status")
         .frame(panel_frame)
         .show(root, |ui| status_bar(ui, state, info));
+    if !state.scene.animations.is_empty() {
+        let dt_s = ctx.input(|i| i.stable_dt);
+        state.playback.advance(dt_s, &state.scene);
+        if state.playback.playing {
+            ctx.request_repaint();
+        }
+        egui::Panel::bottom("timeline")
+            .frame(panel_frame)
+            .show(root, |ui| crate::panels::timeline(ui, state));
+    }
     egui::Panel::left("editors")
         .frame(panel_frame)
         .default_size(380.0)
@@ -316,6 +326,9 @@ fn shortcuts(
         }
         if i.consume_key(Modifiers::NONE, Key::F) {
             frame_all(state);
+        }
+        if i.consume_key(Modifiers::NONE, Key::Space) && !state.scene.animations.is_empty() {
+            state.playback.toggle(&state.scene);
         }
     });
 }

@@ -26,6 +26,7 @@ pub mod layout;
 pub mod notices;
 pub mod overlay;
 pub mod panels;
+pub mod playback;
 pub mod settings;
 pub mod state;
 pub mod store;

@@ -144,7 +144,7 @@ pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
             });
         }
     };
-    for (i, light) in state.edits.lights.iter().enumerate() {
+    for (i, light) in state.shown_lights().iter().enumerate() {
         match shape(&light.gl, centre, radius) {
             Shape::Arrow { tail, .. } => push(i, HandleKind::Direction, tail),
             Shape::Point { position } => push(i, HandleKind::Position, position),
@@ -219,7 +219,8 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
     if state.edits.shadows && (!state.edits.show_ground || !is_floor(state)) {
         plane_outline(&painter, &projector, plane, centre, radius);
     }
-    for light in &state.edits.lights {
+    let lights = state.shown_lights();
+    for light in &lights {
         let colour = light_colour(light);
         let stroke = Stroke::new(1.5, colour.gamma_multiply(0.8));
         let line = |a: Vec3, b: Vec3| {
@@ -269,7 +270,7 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
     let mut selected = None;
     let mut new_edits = None;
     for handle in &handles {
-        let light = &state.edits.lights[handle.light];
+        let light = &lights[handle.light];
         let colour = light_colour(light);
         let is_selected = state.selected_light == Some(handle.light);
         let size = if handle.kind == HandleKind::Aim {
@@ -324,7 +325,7 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
             .iter()
             .any(|h| h.light == i && rect.shrink(4.0).contains(h.at))
     {
-        off_screen_marker(&painter, &projector, rect, i, &state.edits.lights[i]);
+        off_screen_marker(&painter, &projector, rect, i, &lights[i]);
     }
     if let Some(i) = selected {
         state.selected_light = Some(i);

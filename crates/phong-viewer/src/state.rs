@@ -78,6 +78,8 @@ pub struct ViewerState {
     saved_edits: Edits,
     /// A drag gesture's first change was recorded (later ones update in place).
     pub(crate) gesture_active: bool,
+    /// The animation timeline (a viewing aid: not an edit, never saved).
+    pub playback: crate::playback::Playback,
 }
 
 /// Most undo steps kept.
@@ -108,6 +110,7 @@ impl ViewerState {
             exposure: scene.exposure,
         };
         Self {
+            playback: crate::playback::Playback::new(&scene),
             saved_edits: edits.clone(),
             notices: Vec::new(),
             scene,
@@ -212,6 +215,16 @@ impl ViewerState {
         let mut scene = self.scene.clone();
         self.apply_edits(&mut scene);
         scene
+    }
+
+    /// The edited lights where the animation's current pose puts them (as edited for a
+    /// scene without animations): what the view's light handles show.
+    #[must_use]
+    pub fn shown_lights(&self) -> Vec<SceneLight> {
+        if self.scene.animations.is_empty() {
+            return self.edits.lights.clone();
+        }
+        self.playback.posed_lights(&self.scene, &self.edits.lights)
     }
 
     /// `scene` (edited) as the view shows it: with a soloed light, the others off.

@@ -313,3 +313,64 @@ fn solo_lights_the_view_with_one_light_without_editing() {
     h.run();
     assert_eq!(h.state().solo, None);
 }
+
+/// The bundled animated scene in the viewer's state.
+fn animated_state() -> ViewerState {
+    let path = phong_test_support::repo_root().join("assets/scenes/animated.gltf");
+    let import = phong_gltf::import_file(&path, &phong_gltf::ImportOptions::default())
+        .expect("the bundled animated scene loads");
+    ViewerState::new(import.scene, Some(path))
+}
+
+/// The timeline: Play starts the clock, dragging the time slider scrubs (and pauses),
+/// the animation can be chosen; the light handles follow the pose the view draws.
+#[test]
+fn the_timeline_plays_scrubs_and_chooses_the_animation() {
+    let mut h = harness(animated_state(), phong_viewer::panels::timeline);
+    h.get_by_label("Play").click();
+    h.run();
+    assert!(h.state().playback.playing);
+    h.get_by_label("Pause").click();
+    h.run();
+    assert!(!h.state().playback.playing);
+
+    // Drag the slider's handle to the middle: half of "all animations" (4 s).
+    h.get_by_label("Play").click();
+    h.run();
+    let slider = h.get_by_role_and_label(Role::Slider, "of 4.00 s");
+    let rect = slider.rect();
+    let start = egui::pos2(rect.left() + 4.0, rect.center().y);
+    h.hover_at(start);
+    h.drag_at(start);
+    h.run();
+    let middle = egui::pos2(rect.center().x, rect.center().y);
+    h.hover_at(middle);
+    h.run();
+    h.drop_at(middle);
+    h.run();
+    let state = h.state();
+    assert!(!state.playback.playing, "scrubbing pauses");
+    let t = state.playback.time_s;
+    assert!((1.0..3.0).contains(&t), "{t}");
+
+    // The circling spot's handle is where the pose puts it (its rig has turned about
+    // half way round), not at its rest place.
+    let rest = state.edits.lights[1].gl.position;
+    let shown = state.shown_lights()[1].gl.position;
+    assert!(
+        (shown - rest).length() > 0.5,
+        "{shown} against the rest {rest}"
+    );
+
+    h.get_by_label("plays").click();
+    h.run();
+    h.get_by_label("bounce").click();
+    h.run();
+    let state = h.state();
+    assert_eq!(state.playback.animation, Some(1));
+    assert_eq!(state.playback.duration_s(&state.scene), 1.0);
+    assert!(
+        state.playback.time_s <= 1.0,
+        "the time stays within the choice"
+    );
+}

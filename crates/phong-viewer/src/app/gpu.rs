@@ -11,14 +11,17 @@ pub(super) struct ViewTarget {
     pub(super) size: (u32, u32),
 }
 
+/// What the render scene reflects: the edits, the soloed light and the pose.
+pub(super) type Shown = (Edits, Option<usize>, PlaybackKey);
+
 pub(super) struct Gpu {
     pub(super) ctx: GpuContext,
     pub(super) renderer: Renderer,
     pub(super) gpu_scene: Option<GpuScene>,
     pub(super) target: Option<ViewTarget>,
-    /// The scene as last rendered and the edits and solo it reflects (rebuilt when they
-    /// change).
-    pub(super) render_scene: Option<(Scene, (Edits, Option<usize>))>,
+    /// The scene as last rendered and the edits, solo and pose it reflects (updated when
+    /// they change).
+    pub(super) render_scene: Option<(Scene, Shown)>,
     /// What the view texture shows, and how well: it is redrawn only when this changes
     /// or a preview is due for its full-quality redraw.
     pub(super) drawn: Option<(ViewKey, Quality)>,
@@ -137,6 +140,7 @@ impl App {
             self.state.solo,
             self.state.camera,
             full_size,
+            self.state.playback.key(),
         );
         let now = Instant::now();
         let pointer_down = self.egui_ctx.input(|i| i.pointer.any_down());
@@ -146,6 +150,7 @@ impl App {
             self.last_view_change,
             now,
             pointer_down
+                || self.state.playback.playing
                 || self.options.orbit_each_frame.is_some()
                 || self.options.move_light_each_frame.is_some(),
             !self.options.no_previews,
@@ -209,19 +214,34 @@ impl App {
                 }
             }
         }
-        let shown = (self.state.edits.clone(), self.state.solo);
-        match &mut gpu.render_scene {
+        let shown = (
+            self.state.edits.clone(),
+            self.state.solo,
+            self.state.playback.key(),
+        );
+        let changed = match &mut gpu.render_scene {
             None => {
-                let mut scene = self.state.edited_scene();
-                self.state.apply_solo(&mut scene);
-                gpu.render_scene = Some((scene, shown));
+                gpu.render_scene = Some((self.state.edited_scene(), shown));
+                true
             }
             Some((scene, drawn)) if *drawn != shown => {
                 self.state.apply_edits(scene);
-                self.state.apply_solo(scene);
                 *drawn = shown;
+                true
             }
-            Some(_) => {}
+            Some(_) => false,
+        };
+        if changed
+            && let (Some((scene, _)), Some(gpu_scene)) = (&mut gpu.render_scene, &mut gpu.gpu_scene)
+        {
+            self.state.apply_solo(scene);
+            // Posed after the edits: what the animation moves follows it (an edited
+            // light its node animates included).
+            if let Some(pose) = self.state.playback.pose(scene)
+                && scene.deforms()
+            {
+                gpu_scene.set_deformed(&gpu.ctx, scene, &scene.deformed(&pose));
+            }
         }
         let (Some(target), Some(gpu_scene), Some((scene, _))) =
             (&gpu.target, &gpu.gpu_scene, &gpu.render_scene)
@@ -267,7 +287,7 @@ impl App {
         let Some(gpu) = &mut self.gpu else { return };
         // A preview on screen is not what a snapshot shows: render it at full quality.
         let size = match (size, &gpu.drawn) {
-            (None, Some(((_, _, _, full), Quality::Preview))) => Some(*full),
+            (None, Some(((_, _, _, full, _), Quality::Preview))) => Some(*full),
             (size, _) => size,
         };
         let rendered = match size {

@@ -33,7 +33,9 @@ mod scripted;
 pub use files::{DEFAULT_SCENE, DEFAULT_SCENE_NAME, bundled_state};
 use files::{LoadResult, write_png};
 use gpu::Gpu;
-use quality::{PREVIEW_HOLD, PREVIEW_SCALES, Quality, ViewKey, choose_quality, next_preview_scale};
+use quality::{
+    PREVIEW_HOLD, PREVIEW_SCALES, PlaybackKey, Quality, ViewKey, choose_quality, next_preview_scale,
+};
 
 /// What can stop the viewer.
 #[derive(Debug, thiserror::Error)]

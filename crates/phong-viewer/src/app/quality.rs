@@ -5,7 +5,10 @@ use super::*;
 
 /// What the view texture shows: the edits, the camera and the view's size in pixels.
 /// What a drawn view shows: the edits, the soloed light, the camera, the size.
-pub(super) type ViewKey = (Edits, Option<usize>, ViewCamera, (u32, u32));
+pub(super) type ViewKey = (Edits, Option<usize>, ViewCamera, (u32, u32), PlaybackKey);
+
+/// The animation and time the view is posed at ([`crate::playback::Playback::key`]).
+pub(super) type PlaybackKey = (Option<usize>, u32);
 
 /// How the 3D view is drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,7 +89,7 @@ mod tests {
             orbit.yaw_deg = yaw;
         }
         let state = ViewerState::new(Scene::empty(), None);
-        (state.edits, None, camera, (640, 360))
+        (state.edits, None, camera, (640, 360), (None, 0))
     }
 
     #[test]

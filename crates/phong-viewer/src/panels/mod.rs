@@ -10,8 +10,10 @@ use phong_render::{ColorOutput, Shading};
 
 mod materials;
 mod plots;
+mod timeline;
 pub use materials::{materials_panel, significant};
 use plots::{attenuation_plot, spot_plot};
+pub use timeline::timeline;
 
 use crate::help::terms;
 use crate::state::{Edits, ViewerState};
