@@ -110,6 +110,9 @@ enum Command {
         /// window on some systems), then the real size again.
         #[arg(long, value_name = "N", hide = true)]
         zero_size_at_frame: Option<u32>,
+        /// Start playing the file's animations once it is loaded (Space pauses).
+        #[arg(long)]
+        play: bool,
         /// Measuring: turn the orbit camera by DEG degrees every frame after the load (as
         /// a mouse drag would), so that every frame redraws the view.
         #[arg(long, value_name = "DEG", hide = true, allow_hyphen_values = true)]
@@ -351,6 +354,7 @@ fn main() -> ExitCode {
         orbit_each_frame: None,
         move_light_each_frame: None,
         no_previews: false,
+        play: false,
         import: ImportArgs {
             exposure: phong_scene::exposure::Exposure::Auto,
             gltf_falloff: false,
@@ -380,6 +384,7 @@ fn main() -> ExitCode {
             orbit_each_frame,
             move_light_each_frame,
             no_previews,
+            play,
             import,
         } => {
             let options = phong_viewer::app::ViewerOptions {
@@ -392,6 +397,7 @@ fn main() -> ExitCode {
                 orbit_each_frame,
                 move_light_each_frame,
                 no_previews,
+                play,
                 import: import.options(),
             };
             match phong_viewer::app::run(options) {

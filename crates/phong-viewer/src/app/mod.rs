@@ -87,6 +87,8 @@ pub struct ViewerOptions {
     pub move_light_each_frame: Option<f32>,
     /// Draw the view at full quality also while it changes (no previews).
     pub no_previews: bool,
+    /// Start playing the scene's animations once it is loaded.
+    pub play: bool,
     /// How files are imported (`--exposure`, `--gltf-falloff`).
     pub import: phong_gltf::ImportOptions,
 }

@@ -4,10 +4,17 @@
 use super::*;
 
 impl App {
-    /// Applies this frame's scripted changes (`--orbit-each-frame`,
+    /// Applies this frame's scripted changes (`--play` at the load, `--orbit-each-frame`,
     /// `--move-light-each-frame`, and the simulated device loss and zero-size window of
     /// the tests); `false` when the frame is to be skipped.
     pub(super) fn scripted_changes(&mut self, event_loop: &ActiveEventLoop) -> bool {
+        if self.options.play
+            && self.loaded_once
+            && self.loader.is_none()
+            && self.frames_after_load == 0
+        {
+            self.state.playback.playing = !self.state.scene.animations.is_empty();
+        }
         if let Some(degrees) = self.options.orbit_each_frame
             && self.loaded_once
             && self.loader.is_none()
