@@ -330,3 +330,52 @@ fn light_edits_with_a_light_model_survive_conversion() {
     assert!(!back.scene.lights[1].enabled);
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// `--animation` and `--time` write the pose at that time into OBJ and glTF: the
+/// bundled animated scene at 2.25 s, read back, has its sphere where the animation puts
+/// it; the refusals name what is wrong.
+#[test]
+fn time_writes_the_pose_and_refusals_are_named() {
+    let input = phong_test_support::repo_root().join("assets/scenes/animated.gltf");
+    let dir = temp_dir("convert-pose");
+    let (rest, posed) = (dir.join("rest.glb"), dir.join("posed.glb"));
+    ok(&convert(&input, &rest, &[]));
+    let run = convert(&input, &posed, &["--animation", "show", "--time", "2.25"]);
+    ok(&run);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("the pose of show at 2.25 s is written"),
+        "{stderr}"
+    );
+    let origin = |path: &Path| {
+        let scene = import_file(path, &ImportOptions::default())
+            .expect("reads back")
+            .scene;
+        let sphere = scene
+            .instances
+            .iter()
+            .find(|i| i.name.as_deref() == Some("sphere"))
+            .expect("the sphere")
+            .world_from_local;
+        sphere.transform_point3(glam::Vec3::ZERO)
+    };
+    // The bounce is LINEAR between 0.3 at 2 s and 1.1 at 2.5 s: 0.7 at 2.25 s.
+    assert!((origin(&rest).y - 0.3).abs() < 1e-5);
+    assert!((origin(&posed).y - 0.7).abs() < 1e-5, "{}", origin(&posed));
+
+    for (output, extra, needle) in [
+        (
+            "x.json",
+            &["--time", "1"][..],
+            "a .json scene keeps the animations",
+        ),
+        ("x.obj", &["--animation", "dance"][..], "no such animation"),
+        ("x.obj", &["--time", "-2"][..], "0 or more"),
+    ] {
+        let run = convert(&input, &dir.join(output), extra);
+        assert!(!run.status.success(), "{extra:?}");
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+        assert!(!dir.join(output).exists());
+    }
+}

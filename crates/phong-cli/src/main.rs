@@ -62,6 +62,14 @@ enum Command {
         /// Light edits (JSON, `phong eval` field names) applied before writing.
         #[arg(long, value_name = "EDITS.json")]
         lights: Option<PathBuf>,
+        /// For OBJ and glTF: write the pose of this animation (index or name; default
+        /// the first) at --time.
+        #[arg(long, value_name = "N|NAME")]
+        animation: Option<String>,
+        /// For OBJ and glTF: write the pose at this time, in seconds (default: the rest
+        /// pose, skins and morph targets baked in).
+        #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+        time: Option<f32>,
         #[command(flatten)]
         import: ImportArgs,
     },
@@ -196,11 +204,17 @@ fn convert(
     output: &Path,
     force: bool,
     lights: Option<&Path>,
+    (animation, time_s): (Option<&str>, Option<f32>),
     import: &ImportArgs,
 ) -> anyhow::Result<String> {
     // Checked before loading, so a bad or existing output costs nothing (the files
     // written beside an OBJ are checked again when it is written).
-    phong_convert::Format::of(output)?;
+    let format = phong_convert::Format::of(output)?;
+    let posed = animation.is_some() || time_s.is_some();
+    anyhow::ensure!(
+        !posed || format != phong_convert::Format::Json,
+        "--animation and --time pose OBJ and glTF outputs; a .json scene keeps the animations themselves"
+    );
     anyhow::ensure!(
         force || !output.exists(),
         "{} exists: pass --force to replace it",
@@ -217,6 +231,28 @@ fn convert(
         let mut model = phong_render::RenderSettings::for_scene(&scene).light_model;
         light_edits::apply(edits, &mut scene, &mut model)?;
         scene.light_model = Some(model);
+    }
+    if posed {
+        let (index, time_s) = snapshot::chosen_pose(
+            &scene,
+            input,
+            animation,
+            time_s,
+            "--animation and --time pose one",
+        )?;
+        if let Some(pose) = scene.pose_at(index, time_s) {
+            scene = scene.with_deformation_baked(&pose);
+        }
+        let name = scene.animations[index]
+            .name
+            .clone()
+            .unwrap_or_else(|| format!("animation {index}"));
+        // The output holds this pose, not the animations.
+        scene.not_imported.push(format!(
+            "{} animation(s): the pose of {name} at {time_s} s is written",
+            scene.animations.len()
+        ));
+        scene.animations.clear();
     }
     let written = phong_convert::convert(&scene, &files_read, output, force)?;
     for line in phong_convert::not_carried(&scene, phong_convert::Format::of(output)?) {
@@ -449,8 +485,17 @@ fn main() -> ExitCode {
             output,
             force,
             lights,
+            animation,
+            time,
             import,
-        } => match convert(&input, &output, force, lights.as_deref(), &import) {
+        } => match convert(
+            &input,
+            &output,
+            force,
+            lights.as_deref(),
+            (animation.as_deref(), time),
+            &import,
+        ) {
             Ok(text) => print(&text),
             Err(e) => {
                 eprintln!("phong convert: {}", report(&e));

@@ -158,6 +158,45 @@ fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
 /// The most frames a turntable or sequence writes.
 const MAX_FRAMES: u32 = 10_000;
 
+/// The animation (an index) and time that `--animation NAME` and `--time SECONDS` pick
+/// in `scene` (read from `file`): the first animation and 0 s by default. Refuses a
+/// scene without animations (`flags` says what would pose it), a name or index the
+/// scene does not have (listing those it has), and a time that is not 0 or more.
+pub fn chosen_pose(
+    scene: &Scene,
+    file: &Path,
+    name: Option<&str>,
+    time_s: Option<f32>,
+    flags: &str,
+) -> anyhow::Result<(usize, f32)> {
+    anyhow::ensure!(
+        !scene.animations.is_empty(),
+        "{} has no animations ({flags})",
+        file.display()
+    );
+    let index = match name {
+        None => 0,
+        Some(name) => scene.find_animation(name).with_context(|| {
+            let names: Vec<String> = scene
+                .animations
+                .iter()
+                .enumerate()
+                .map(|(i, a)| format!("{i}: {}", a.name.as_deref().unwrap_or("(unnamed)")))
+                .collect();
+            format!(
+                "--animation {name}: the scene has no such animation (it has {})",
+                names.join(", ")
+            )
+        })?,
+    };
+    let time_s = time_s.unwrap_or(0.0);
+    anyhow::ensure!(
+        time_s.is_finite() && time_s >= 0.0,
+        "--time {time_s}: a time in seconds, 0 or more"
+    );
+    Ok((index, time_s))
+}
+
 /// What `--animation`, `--time` and `--sequence` ask for.
 struct AnimationChoice {
     /// The animation to pose by (`None`: the scene as it is).
@@ -182,34 +221,15 @@ impl AnimationChoice {
         if !asked {
             return Ok(choice);
         }
-        anyhow::ensure!(
-            !scene.animations.is_empty(),
-            "{} has no animations (--animation, --time and --sequence pose one)",
-            args.file.display()
-        );
-        let index = match &args.animation {
-            None => 0,
-            Some(name) => scene.find_animation(name).with_context(|| {
-                let names: Vec<String> = scene
-                    .animations
-                    .iter()
-                    .enumerate()
-                    .map(|(i, a)| format!("{i}: {}", a.name.as_deref().unwrap_or("(unnamed)")))
-                    .collect();
-                format!(
-                    "--animation {name}: the scene has no such animation (it has {})",
-                    names.join(", ")
-                )
-            })?,
-        };
+        let (index, time_s) = chosen_pose(
+            scene,
+            &args.file,
+            args.animation.as_deref(),
+            args.time,
+            "--animation, --time and --sequence pose one",
+        )?;
         choice.index = Some(index);
-        if let Some(time_s) = args.time {
-            anyhow::ensure!(
-                time_s.is_finite() && time_s >= 0.0,
-                "--time {time_s}: a time in seconds, 0 or more"
-            );
-            choice.time_s = time_s;
-        }
+        choice.time_s = time_s;
         if let Some(fps) = args.sequence {
             anyhow::ensure!(
                 fps.is_finite() && fps > 0.0,
