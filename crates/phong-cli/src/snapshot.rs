@@ -387,9 +387,9 @@ pub fn run(
     let mut lines = String::new();
     let mut warned = false;
     for (k, path) in outputs.iter().enumerate() {
-        if animation.index.is_some() {
+        if let Some(index) = animation.index {
             let time_s = animation.time_s(k);
-            let pose = offscreen.pose(&mut scene, animation.index, time_s);
+            let pose = offscreen.pose(&mut scene, index, time_s);
             let kept = pose.map_or(0, |p| p.kept_at_rest);
             if kept > 0 && !warned {
                 eprintln!(

@@ -38,20 +38,16 @@ impl Offscreen {
         })
     }
 
-    /// Poses `scene` (the scene uploaded here) at `time_s` of animation `animation`
-    /// (`None`: the rest pose, which moves nothing) and uploads the vertices the pose
-    /// deforms (skins and morph targets, deformed even at rest). Returns the pose;
-    /// `None` for a scene without a hierarchy.
+    /// Poses `scene` (the scene uploaded here) at `time_s` of animation `animation` and
+    /// uploads the vertices the pose deforms (skins and morph targets; the upload
+    /// deformed them at rest). Returns the pose; `None` for a scene without a hierarchy.
     pub fn pose(
         &mut self,
         scene: &mut Scene,
-        animation: Option<usize>,
+        animation: usize,
         time_s: f32,
     ) -> Option<phong_scene::pose::Pose> {
-        let pose = match animation {
-            Some(index) => scene.pose_at(index, time_s)?,
-            None => scene.rest_pose()?,
-        };
+        let pose = scene.pose_at(animation, time_s)?;
         if scene.deforms() {
             let deformed = scene.deformed(&pose);
             self.gpu_scene.set_deformed(&self.ctx, scene, &deformed);

@@ -39,7 +39,7 @@ fn every_animated_file_moves_between_two_times() {
             // Every animation in turn: each moves only what it animates, so all of
             // InterpolationTest's nine play.
             for animation in 0..scene.animations.len() {
-                offscreen.pose(&mut scene, Some(animation), fraction * duration_s);
+                offscreen.pose(&mut scene, animation, fraction * duration_s);
             }
             let (image, _) = offscreen
                 .render(

@@ -129,9 +129,14 @@ fn shape(light: &phong_core::Light, centre: Vec3, radius: f32) -> Shape {
     }
 }
 
-/// The handles of every light that shows in the view, in the edits' order.
+/// The handles of `lights` (the lights as the view shows them,
+/// [`ViewerState::shown_lights`]), in the edits' order.
 #[must_use]
-pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
+pub fn handles(
+    state: &ViewerState,
+    lights: &[phong_scene::SceneLight],
+    projector: &Projector,
+) -> Vec<Handle> {
     let (centre, radius) = state.scene_centre_and_radius();
     let mut out = Vec::new();
     let mut push = |light: usize, kind: HandleKind, world: Vec3| {
@@ -144,7 +149,7 @@ pub fn handles(state: &ViewerState, projector: &Projector) -> Vec<Handle> {
             });
         }
     };
-    for (i, light) in state.shown_lights().iter().enumerate() {
+    for (i, light) in lights.iter().enumerate() {
         match shape(&light.gl, centre, radius) {
             Shape::Arrow { tail, .. } => push(i, HandleKind::Direction, tail),
             Shape::Point { position } => push(i, HandleKind::Position, position),
@@ -213,13 +218,13 @@ pub fn light_overlay(ui: &mut Ui, rect: Rect, state: &mut ViewerState) {
     let projector = Projector::new(&view, rect);
     let (centre, radius) = state.scene_centre_and_radius();
     let painter = ui.painter_at(rect);
-    let handles = handles(state, &projector);
+    let lights = state.shown_lights();
+    let handles = handles(state, &lights, &projector);
     // Lines first, handles on top.
     let plane = state.edits.plane.as_vec4();
     if state.edits.shadows && (!state.edits.show_ground || !is_floor(state)) {
         plane_outline(&painter, &projector, plane, centre, radius);
     }
-    let lights = state.shown_lights();
     for light in &lights {
         let colour = light_colour(light);
         let stroke = Stroke::new(1.5, colour.gamma_multiply(0.8));

@@ -38,7 +38,7 @@ fn projector(h: &Harness<'static, World>) -> Projector {
 }
 
 fn handle(h: &Harness<'static, World>, light: usize, kind: HandleKind) -> Handle {
-    let all = handles(&h.state().0, &projector(h));
+    let all = handles(&h.state().0, &h.state().0.shown_lights(), &projector(h));
     let found = all
         .into_iter()
         .find(|x| x.light == light && x.kind == kind)

@@ -219,25 +219,29 @@ impl App {
             self.state.solo,
             self.state.playback.key(),
         );
+        // What changed: `Some(true)` when the pose did too (or the scene is new), so
+        // that an edit alone (a light dragged) does not deform the meshes again.
         let changed = match &mut gpu.render_scene {
             None => {
                 gpu.render_scene = Some((self.state.edited_scene(), shown));
-                true
+                Some(true)
             }
             Some((scene, drawn)) if *drawn != shown => {
+                let pose_changed = drawn.2 != shown.2;
                 self.state.apply_edits(scene);
                 *drawn = shown;
-                true
+                Some(pose_changed)
             }
-            Some(_) => false,
+            Some(_) => None,
         };
-        if changed
+        if let Some(pose_changed) = changed
             && let (Some((scene, _)), Some(gpu_scene)) = (&mut gpu.render_scene, &mut gpu.gpu_scene)
         {
             self.state.apply_solo(scene);
             // Posed after the edits: what the animation moves follows it (an edited
             // light its node animates included).
             if let Some(pose) = self.state.playback.pose(scene)
+                && pose_changed
                 && scene.deforms()
             {
                 gpu_scene.set_deformed(&gpu.ctx, scene, &scene.deformed(&pose));
