@@ -11,12 +11,11 @@ Animations: "show" (4 s, everything) and "bounce" (the sphere alone, 1 s).
 Usage: python3 tools/make_animated_scene.py
 """
 import base64
-import json
 import math
 import os
 import struct
 
-from make_default_scene import box, cylinder, look_rotation, sphere
+from make_default_scene import MATERIALS, box, cylinder, look_rotation, sphere, write
 
 OUT = os.path.join(os.path.dirname(__file__), "..", "assets", "scenes", "animated.gltf")
 
@@ -64,12 +63,7 @@ def main():
         fmt = {"VEC3": "<3f", "VEC4": "<4f"}[kind]
         return add([tuple(v) for v in values], fmt, kind, len(values))
 
-    materials = [
-        {"name": "red plastic", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.12, 0.1, 1], "metallicFactor": 0.0, "roughnessFactor": 0.35}},
-        {"name": "blue matte", "pbrMetallicRoughness": {"baseColorFactor": [0.15, 0.3, 0.8, 1], "metallicFactor": 0.0, "roughnessFactor": 0.8}},
-        {"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.78, 0.34, 1], "metallicFactor": 1.0, "roughnessFactor": 0.45}},
-        {"name": "white", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.85, 0.82, 1], "metallicFactor": 0.0, "roughnessFactor": 0.5}},
-    ]
+    materials = MATERIALS
     m_disc = mesh("turntable", cylinder(1.3, 0.1), 3)
     m_column = mesh("column", cylinder(0.18, 1.0), 2)
     m_cube = mesh("cube", box((0.2, 0.2, 0.2)), 1)
@@ -150,10 +144,7 @@ def main():
         "buffers": [{"byteLength": len(data), "uri": "data:application/octet-stream;base64," + base64.b64encode(bytes(data)).decode()}],
         "extras": {"phong": {"exposure": 1.0}},
     }
-    os.makedirs(os.path.dirname(OUT), exist_ok=True)
-    with open(OUT, "w") as f:
-        json.dump(doc, f, indent=1)
-        f.write("\n")
+    write(OUT, doc)
 
 
 if __name__ == "__main__":

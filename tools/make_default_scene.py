@@ -15,6 +15,23 @@ import struct
 OUT = os.path.join(os.path.dirname(__file__), "..", "assets", "scenes", "default.gltf")
 
 
+# The bundled scenes' materials (metallic-roughness), shared with make_animated_scene.py.
+MATERIALS = [
+    {"name": "red plastic", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.12, 0.1, 1], "metallicFactor": 0.0, "roughnessFactor": 0.35}},
+    {"name": "blue matte", "pbrMetallicRoughness": {"baseColorFactor": [0.15, 0.3, 0.8, 1], "metallicFactor": 0.0, "roughnessFactor": 0.8}},
+    {"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.78, 0.34, 1], "metallicFactor": 1.0, "roughnessFactor": 0.45}},
+    {"name": "white", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.85, 0.82, 1], "metallicFactor": 0.0, "roughnessFactor": 0.5}},
+]
+
+
+def write(path, doc):
+    """Writes the glTF document `doc` to `path`, one space a level, with a final newline."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+
+
 def sphere(radius, rings=24, segments=48):
     pos, nrm, idx = [], [], []
     for r in range(rings + 1):
@@ -115,12 +132,7 @@ def main():
         meshes.append({"name": name, "primitives": [{"attributes": {"POSITION": p, "NORMAL": n}, "indices": i, "material": material}]})
         return len(meshes) - 1
 
-    materials = [
-        {"name": "red plastic", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.12, 0.1, 1], "metallicFactor": 0.0, "roughnessFactor": 0.35}},
-        {"name": "blue matte", "pbrMetallicRoughness": {"baseColorFactor": [0.15, 0.3, 0.8, 1], "metallicFactor": 0.0, "roughnessFactor": 0.8}},
-        {"name": "gold", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.78, 0.34, 1], "metallicFactor": 1.0, "roughnessFactor": 0.45}},
-        {"name": "white", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.85, 0.82, 1], "metallicFactor": 0.0, "roughnessFactor": 0.5}},
-    ]
+    materials = MATERIALS
     m_sphere = mesh("sphere", sphere(0.5), 0)
     m_box = mesh("box", box((0.3, 0.3, 0.3)), 1)
     m_column = mesh("column", cylinder(0.22, 1.2), 2)
@@ -165,10 +177,7 @@ def main():
         # recorded as phong records it, so that --exposure auto keeps it.
         "extras": {"phong": {"exposure": 1.0}},
     }
-    os.makedirs(os.path.dirname(OUT), exist_ok=True)
-    with open(OUT, "w") as f:
-        json.dump(doc, f, indent=1)
-        f.write("\n")
+    write(OUT, doc)
 
 
 if __name__ == "__main__":
