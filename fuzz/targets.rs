@@ -363,6 +363,7 @@ impl FuzzScene {
                     metallic: 0.0,
                     roughness: 0.5,
                     emissive: [0.0; 3],
+                    emissive_strength: 1.0,
                 },
                 phong: phong_core::Materials::both(gl),
                 lit: true,
@@ -381,6 +382,7 @@ impl FuzzScene {
                 },
                 shininess_unclamped: None,
                 mapping_error: None,
+                metallic_roughness_mean: None,
             });
         }
         for (width, height, short) in self.images {

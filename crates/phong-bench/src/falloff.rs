@@ -5,8 +5,8 @@
 use glam::{Mat4, Vec3};
 use phong_core::accuracy::error_against;
 use phong_core::{BatchEvaluator, BatchOutput, Light, LightModel, Lighting, Materials};
-use phong_gltf::light::gl_light;
 use phong_render::GpuContext;
+use phong_scene::mapping::light::gl_light;
 use phong_scene::{PunctualKind, PunctualSource, Scene, SceneLight};
 
 use crate::report::{ErrorUnit, Row, Section};
@@ -100,6 +100,7 @@ pub fn fitted_and_exact(source: &PunctualSource, position: Vec3) -> (SceneLight,
         source: Some(*source),
         enabled: true,
         placement: None,
+        file_light: None,
     };
     (scene_light(fitted), scene_light(exact))
 }

@@ -149,7 +149,7 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
             let mut ext = serde_json::Map::new();
             let base_texture = m.textures.base_color.map(|t| texture_info(&t, &mut extensions_used));
             match m.source {
-                MaterialSource::MetallicRoughness { base_color, metallic, roughness, emissive: e } => {
+                MaterialSource::MetallicRoughness { base_color, metallic, roughness, .. } => {
                     let mut pbr = json!({"baseColorFactor": base_color, "metallicFactor": metallic, "roughnessFactor": roughness});
                     if let Some(t) = base_texture {
                         pbr["baseColorTexture"] = t;
@@ -158,21 +158,21 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
                         pbr["metallicRoughnessTexture"] = texture_info(&t, &mut extensions_used);
                     }
                     out["pbrMetallicRoughness"] = pbr;
-                    let (factor, strength) = emissive(e);
+                    let (factor, strength) = emissive(m.source.emission());
                     out["emissiveFactor"] = factor;
                     if let Some(s) = strength {
                         use_ext("KHR_materials_emissive_strength", &mut extensions_used);
                         ext.insert("KHR_materials_emissive_strength".into(), json!({"emissiveStrength": s}));
                     }
                 }
-                MaterialSource::SpecularGlossiness { diffuse, specular, glossiness, emissive: e } => {
+                MaterialSource::SpecularGlossiness { diffuse, specular, glossiness, .. } => {
                     use_ext("KHR_materials_pbrSpecularGlossiness", &mut extensions_used);
                     let mut sg = json!({"diffuseFactor": diffuse, "specularFactor": specular, "glossinessFactor": glossiness});
                     if let Some(t) = base_texture {
                         sg["diffuseTexture"] = t;
                     }
                     ext.insert("KHR_materials_pbrSpecularGlossiness".into(), sg);
-                    let (factor, strength) = emissive(e);
+                    let (factor, strength) = emissive(m.source.emission());
                     out["emissiveFactor"] = factor;
                     if let Some(s) = strength {
                         use_ext("KHR_materials_emissive_strength", &mut extensions_used);

@@ -36,7 +36,7 @@ mod animation;
 mod bounds;
 mod error;
 pub mod inspect;
-pub mod light;
+mod light;
 mod material;
 mod mesh;
 mod nodes;
@@ -54,7 +54,7 @@ use phong_scene::mapping::MaterialFit;
 use phong_scene::{Bounds, Mesh, Scene, SceneLimits};
 
 pub use error::ImportError;
-pub use light::LightFit;
+pub use phong_scene::mapping::light::LightFit;
 
 /// Bounds on what one import may use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -3,10 +3,7 @@
 
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
-use phong_scene::mapping::{
-    MaterialFit, PhongTerms, gl_material, map_metallic_roughness, map_specular_glossiness,
-    unlit_material,
-};
+use phong_scene::mapping::{MaterialFit, map_source};
 use phong_scene::{
     AlphaMode, ColorSpace, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
     TextureTransform, Wrap,
@@ -80,11 +77,6 @@ fn info_ref(
         scale: t.scale(),
     });
     texture_ref(&info.texture(), tex_coord, transform, color_space, images)
-}
-
-/// The shininess before OpenGL's clamp, when the terms were clamped.
-fn clamped_shininess(terms: &PhongTerms) -> Option<f32> {
-    (terms.shininess_unclamped > terms.shininess).then_some(terms.shininess_unclamped)
 }
 
 /// What converting the materials needs of a file's decoded images, taken where each
@@ -186,8 +178,7 @@ pub(crate) fn convert(
         material.emissive_strength().unwrap_or(1.0),
         MAX_EMISSIVE_STRENGTH,
     );
-    let emissive =
-        Vec3::from(factors.unit_all("emissiveFactor", material.emissive_factor())) * strength;
+    let emissive = Vec3::from(factors.unit_all("emissiveFactor", material.emissive_factor()));
     let pbr = material.pbr_metallic_roughness();
     let base_color = Vec4::from(factors.unit_all("baseColorFactor", pbr.base_color_factor()));
     let mut textures = MaterialTextures {
@@ -209,18 +200,13 @@ pub(crate) fn convert(
             .clamp(0.0, 1.0),
         ..MaterialTextures::default()
     };
-    let mut mapping_error = None;
-    let (source, phong, lit, shininess_unclamped) = if material.unlit() {
+    let mut metallic_roughness_mean = None;
+    let emissive = emissive.to_array();
+    let source = if material.unlit() {
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
-        let m = unlit_material(base_color);
-        (
-            MaterialSource::Unlit {
-                base_color: base_color.to_array(),
-            },
-            m,
-            false,
-            None,
-        )
+        MaterialSource::Unlit {
+            base_color: base_color.to_array(),
+        }
     } else if let Some(sg) = material.pbr_specular_glossiness() {
         textures.base_color = info_ref(sg.diffuse_texture(), ColorSpace::Srgb, images);
         if sg.specular_glossiness_texture().is_some() {
@@ -228,59 +214,41 @@ pub(crate) fn convert(
                 "material {index}: specular-glossiness texture not used (factors only)"
             ));
         }
-        let diffuse = Vec4::from(factors.unit_all("diffuseFactor", sg.diffuse_factor()));
-        let specular = factors.unit_all("specularFactor", sg.specular_factor());
-        let glossiness = factors.clamp("glossinessFactor", sg.glossiness_factor(), 1.0);
-        let (terms, errors) =
-            map_specular_glossiness(diffuse.truncate(), Vec3::from(specular), glossiness, fit);
-        mapping_error = Some(errors);
-        (
-            MaterialSource::SpecularGlossiness {
-                diffuse: diffuse.to_array(),
-                specular,
-                glossiness,
-                emissive: emissive.to_array(),
-            },
-            gl_material(&terms, emissive, diffuse.w),
-            true,
-            clamped_shininess(&terms),
-        )
+        MaterialSource::SpecularGlossiness {
+            diffuse: factors.unit_all("diffuseFactor", sg.diffuse_factor()),
+            specular: factors.unit_all("specularFactor", sg.specular_factor()),
+            glossiness: factors.clamp("glossinessFactor", sg.glossiness_factor(), 1.0),
+            emissive,
+            emissive_strength: strength,
+        }
     } else {
         textures.base_color = info_ref(pbr.base_color_texture(), ColorSpace::Srgb, images);
         textures.metallic_roughness =
             info_ref(pbr.metallic_roughness_texture(), ColorSpace::Linear, images);
-        // One GL material per glTF material: with a metallic-roughness texture, its mean
-        // texel stands for the surface (the renderer applies the texture per texel).
-        let metallic_factor = factors.clamp("metallicFactor", pbr.metallic_factor(), 1.0);
-        let roughness_factor = factors.clamp("roughnessFactor", pbr.roughness_factor(), 1.0);
-        let (mut metallic, mut roughness) = (metallic_factor, roughness_factor);
+        let metallic = factors.clamp("metallicFactor", pbr.metallic_factor(), 1.0);
+        let roughness = factors.clamp("roughnessFactor", pbr.roughness_factor(), 1.0);
         if let Some(&(g, b)) = textures
             .metallic_roughness
             .and_then(|t| images.mean_green_blue.get(t.image)?.as_ref())
         {
-            metallic *= b;
-            roughness *= g;
+            metallic_roughness_mean = Some([g, b]);
             factors.warnings.push(format!(
-                "material {index}: GL values use the mean of its metallic-roughness texture (metallic {metallic:.3}, roughness {roughness:.3})"
+                "material {index}: GL values use the mean of its metallic-roughness texture (metallic {:.3}, roughness {:.3})",
+                metallic * b,
+                roughness * g
             ));
         }
-        let base = base_color.truncate();
-        let (terms, errors) = map_metallic_roughness(base, metallic, roughness, fit);
-        mapping_error = Some(errors);
-        (
-            MaterialSource::MetallicRoughness {
-                base_color: base_color.to_array(),
-                metallic: metallic_factor,
-                roughness: roughness_factor,
-                emissive: emissive.to_array(),
-            },
-            gl_material(&terms, emissive, base_color.w),
-            true,
-            clamped_shininess(&terms),
-        )
+        MaterialSource::MetallicRoughness {
+            base_color: base_color.to_array(),
+            metallic,
+            roughness,
+            emissive,
+            emissive_strength: strength,
+        }
     };
+    let mapped = map_source(&source, metallic_roughness_mean, fit);
     // GL values saved by phong (possibly edited) win over the mapping, when legal.
-    let mut phong = phong;
+    let mut phong = mapped.phong;
     if let Some(saved) = crate::phong_extra::<phong_core::Material>(material.extras(), "gl") {
         match saved.validate() {
             Ok(()) => phong = saved,
@@ -304,11 +272,12 @@ pub(crate) fn convert(
         name: material.name().map(str::to_owned),
         source,
         phong: Materials::both(phong),
-        lit,
+        lit: mapped.lit,
         alpha,
         double_sided: material.double_sided(),
         textures,
-        shininess_unclamped,
-        mapping_error,
+        shininess_unclamped: mapped.shininess_unclamped,
+        mapping_error: mapped.mapping_error,
+        metallic_roughness_mean,
     }
 }

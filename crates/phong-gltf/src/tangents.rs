@@ -181,6 +181,7 @@ mod tests {
             textures: phong_scene::MaterialTextures::default(),
             shininess_unclamped: None,
             mapping_error: None,
+            metallic_roughness_mean: None,
         };
         material.textures.normal = Some(phong_scene::TextureRef {
             image: 0,

@@ -315,6 +315,7 @@ mod tests {
             }),
             enabled: true,
             placement: None,
+            file_light: None,
         }
     }
 

@@ -423,6 +423,10 @@ pub struct SceneLight {
     /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placement: Option<usize>,
+    /// Its index among the file's KHR_lights_punctual lights (what animation pointers
+    /// name), for a light from a file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file_light: Option<usize>,
 }
 
 impl SceneLight {
@@ -435,6 +439,7 @@ impl SceneLight {
             source: None,
             enabled: true,
             placement: None,
+            file_light: None,
         }
     }
 

@@ -35,8 +35,12 @@ pub enum MaterialSource {
         metallic: f32,
         /// Roughness factor.
         roughness: f32,
-        /// Emissive factor times KHR_materials_emissive_strength.
+        /// Emissive factor.
         emissive: [f32; 3],
+        /// KHR_materials_emissive_strength (1 without it): the emission is the factor
+        /// times this.
+        #[serde(default = "one")]
+        emissive_strength: f32,
     },
     /// KHR_materials_pbrSpecularGlossiness.
     SpecularGlossiness {
@@ -46,14 +50,38 @@ pub enum MaterialSource {
         specular: [f32; 3],
         /// Glossiness factor.
         glossiness: f32,
-        /// Emissive factor times strength.
+        /// Emissive factor.
         emissive: [f32; 3],
+        /// KHR_materials_emissive_strength (1 without it).
+        #[serde(default = "one")]
+        emissive_strength: f32,
     },
     /// KHR_materials_unlit: the base colour, no lighting.
     Unlit {
         /// Linear RGBA base colour factor.
         base_color: [f32; 4],
     },
+}
+
+impl MaterialSource {
+    /// The linear emission: the emissive factor times its strength (black for unlit
+    /// materials, whose colour is their base colour).
+    #[must_use]
+    pub fn emission(&self) -> [f32; 3] {
+        match *self {
+            MaterialSource::MetallicRoughness {
+                emissive,
+                emissive_strength,
+                ..
+            }
+            | MaterialSource::SpecularGlossiness {
+                emissive,
+                emissive_strength,
+                ..
+            } => emissive.map(|e| e * emissive_strength),
+            MaterialSource::Unlit { .. } => [0.0; 3],
+        }
+    }
 }
 
 /// Which texture slot a [`TextureRef`] fills, and so how its texels are decoded.
@@ -169,6 +197,25 @@ pub struct SceneMaterial {
     /// How the GL material was chosen and how close each candidate mapping is to the
     /// glTF reference BRDF (metallic-roughness materials).
     pub mapping_error: Option<mapping::MappingErrors>,
+    /// The mean roughness (green) and metallic (blue) of its metallic-roughness
+    /// texture, which the GL material stands for ([`mapping::map_source`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metallic_roughness_mean: Option<[f32; 2]>,
+}
+
+impl SceneMaterial {
+    /// Maps the source values to GL again (after an animation changed them), with the
+    /// fit the material was mapped with.
+    pub fn remap(&mut self) {
+        let fit = self
+            .mapping_error
+            .map_or(mapping::MaterialFit::Displayed, |e| e.used.fit());
+        let mapped = mapping::map_source(&self.source, self.metallic_roughness_mean, fit);
+        self.phong = Materials::both(mapped.phong);
+        self.lit = mapped.lit;
+        self.shininess_unclamped = mapped.shininess_unclamped;
+        self.mapping_error = mapped.mapping_error;
+    }
 }
 
 /// A decoded image: RGBA8 texels, row-major from the top-left.

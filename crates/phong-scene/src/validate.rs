@@ -390,22 +390,26 @@ fn check_material(path: &str, material: &SceneMaterial, images: usize) -> Checke
             metallic,
             roughness,
             emissive,
+            emissive_strength,
         } => {
             check_finite(&format!("{source}.base_color"), &base_color)?;
             check_finite(&format!("{source}.metallic"), &[metallic])?;
             check_finite(&format!("{source}.roughness"), &[roughness])?;
             check_finite(&format!("{source}.emissive"), &emissive)?;
+            check_finite(&format!("{source}.emissive_strength"), &[emissive_strength])?;
         }
         MaterialSource::SpecularGlossiness {
             diffuse,
             specular,
             glossiness,
             emissive,
+            emissive_strength,
         } => {
             check_finite(&format!("{source}.diffuse"), &diffuse)?;
             check_finite(&format!("{source}.specular"), &specular)?;
             check_finite(&format!("{source}.glossiness"), &[glossiness])?;
             check_finite(&format!("{source}.emissive"), &emissive)?;
+            check_finite(&format!("{source}.emissive_strength"), &[emissive_strength])?;
         }
         MaterialSource::Unlit { base_color } => {
             check_finite(&format!("{source}.base_color"), &base_color)?;

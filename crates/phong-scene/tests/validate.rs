@@ -50,6 +50,7 @@ fn legal() -> Scene {
             metallic: 0.0,
             roughness: 0.5,
             emissive: [0.0; 3],
+            emissive_strength: 1.0,
         },
         phong: Materials::both(Material::GL_DEFAULT),
         lit: true,
@@ -68,6 +69,7 @@ fn legal() -> Scene {
         },
         shininess_unclamped: None,
         mapping_error: None,
+        metallic_roughness_mean: None,
     });
     scene.cameras.push(phong_scene::Camera {
         name: None,

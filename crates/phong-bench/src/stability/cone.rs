@@ -104,7 +104,7 @@ pub fn khr_cone_narrow(points: usize) -> Study {
             intensity: 1.0,
             range: None,
         };
-        let (gl, lf) = phong_gltf::light::gl_light(&source, glam::Mat4::IDENTITY, 1.0);
+        let (gl, lf) = phong_scene::mapping::light::gl_light(&source, glam::Mat4::IDENTITY, 1.0);
         fit.push((outer_deg, lf.cone_rms));
         // The fitted GL spot at the origin shining down -z, vertices at unit distance.
         let light = Light {

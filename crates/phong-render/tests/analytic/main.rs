@@ -39,6 +39,7 @@ fn material(m: Material, double_sided: bool) -> SceneMaterial {
             metallic: 0.0,
             roughness: 1.0,
             emissive: [0.0; 3],
+            emissive_strength: 1.0,
         },
         phong: Materials::both(m),
         lit: true,
@@ -47,6 +48,7 @@ fn material(m: Material, double_sided: bool) -> SceneMaterial {
         textures: MaterialTextures::default(),
         shininess_unclamped: None,
         mapping_error: None,
+        metallic_roughness_mean: None,
     }
 }
 

@@ -137,6 +137,7 @@ fn metallic_roughness_texels_under(ctx: phong_render::GpuContext, fit: MaterialF
         metallic: 1.0,
         roughness: 1.0,
         emissive: [0.0; 3],
+        emissive_strength: 1.0,
     };
     let used = match fit {
         MaterialFit::Displayed => MappingChoice::Displayed,

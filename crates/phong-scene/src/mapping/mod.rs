@@ -34,6 +34,7 @@ mod brdf;
 #[cfg(test)]
 mod brdf_tests;
 mod fit;
+pub mod light;
 
 pub use brdf::{
     BrdfError, brdf_error, from_specular_glossiness, gl_colour, map_specular_glossiness,
@@ -149,6 +150,76 @@ pub fn unlit_material(base_color: Vec4) -> Material {
         diffuse: Vec3::ZERO.extend(base_color.w),
         specular: Vec4::new(0.0, 0.0, 0.0, 1.0),
         shininess: 0.0,
+    }
+}
+
+/// The GL side of a glTF material, as [`map_source`] gives it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MappedMaterial {
+    /// The GL material.
+    pub phong: Material,
+    /// Whether lighting applies (false for unlit materials).
+    pub lit: bool,
+    /// The shininess before OpenGL's clamp to 128, when it was clamped.
+    pub shininess_unclamped: Option<f32>,
+    /// How close each candidate mapping is (lit materials).
+    pub mapping_error: Option<MappingErrors>,
+}
+
+/// The GL material of a glTF material's source values, its terms fitted as `fit` says:
+/// the one mapping the importer and animated material values both use.
+/// `metallic_roughness_mean` is the mean roughness (green) and metallic (blue) of a
+/// metallic-roughness texture, which scale the factors: one GL material stands for the
+/// surface (the renderer applies the texture per texel).
+#[must_use]
+pub fn map_source(
+    source: &crate::MaterialSource,
+    metallic_roughness_mean: Option<[f32; 2]>,
+    fit: MaterialFit,
+) -> MappedMaterial {
+    use crate::MaterialSource;
+    let emission = Vec3::from(source.emission());
+    let (terms, errors, alpha) = match *source {
+        MaterialSource::Unlit { base_color } => {
+            return MappedMaterial {
+                phong: unlit_material(Vec4::from(base_color)),
+                lit: false,
+                shininess_unclamped: None,
+                mapping_error: None,
+            };
+        }
+        MaterialSource::SpecularGlossiness {
+            diffuse,
+            specular,
+            glossiness,
+            ..
+        } => {
+            let (terms, errors) = map_specular_glossiness(
+                Vec3::new(diffuse[0], diffuse[1], diffuse[2]),
+                Vec3::from(specular),
+                glossiness,
+                fit,
+            );
+            (terms, errors, diffuse[3])
+        }
+        MaterialSource::MetallicRoughness {
+            base_color,
+            metallic,
+            roughness,
+            ..
+        } => {
+            let [g, b] = metallic_roughness_mean.unwrap_or([1.0, 1.0]);
+            let base = Vec3::new(base_color[0], base_color[1], base_color[2]);
+            let (terms, errors) = map_metallic_roughness(base, metallic * b, roughness * g, fit);
+            (terms, errors, base_color[3])
+        }
+    };
+    MappedMaterial {
+        phong: gl_material(&terms, emission, alpha),
+        lit: true,
+        shininess_unclamped: (terms.shininess_unclamped > terms.shininess)
+            .then_some(terms.shininess_unclamped),
+        mapping_error: Some(errors),
     }
 }
 

@@ -86,24 +86,34 @@ fn source_table(ui: &mut Ui, index: usize, material: &SceneMaterial) {
             metallic,
             roughness,
             emissive,
+            emissive_strength,
         } => vec![
             ("model", "metallic-roughness".to_owned()),
             ("base colour", values(&base_color)),
             ("metallic", significant(f64::from(metallic))),
             ("roughness", significant(f64::from(roughness))),
             ("emissive", values(&emissive)),
+            (
+                "emissive strength",
+                significant(f64::from(emissive_strength)),
+            ),
         ],
         MaterialSource::SpecularGlossiness {
             diffuse,
             specular,
             glossiness,
             emissive,
+            emissive_strength,
         } => vec![
             ("model", "specular-glossiness".to_owned()),
             ("diffuse", values(&diffuse)),
             ("specular", values(&specular)),
             ("glossiness", significant(f64::from(glossiness))),
             ("emissive", values(&emissive)),
+            (
+                "emissive strength",
+                significant(f64::from(emissive_strength)),
+            ),
         ],
         MaterialSource::Unlit { base_color } => vec![
             ("model", "unlit".to_owned()),
