@@ -6,6 +6,7 @@
 use phong_scene::animation::{
     Animation, AnimationTarget, Channel, Interpolation, NodeProperty, Sampler,
 };
+use phong_scene::pointer::Property;
 use serde::Deserialize;
 
 use crate::Limits;
@@ -89,6 +90,7 @@ pub(crate) fn convert(
         };
         let mut channels = Vec::new();
         for (c, channel) in animation.channels.iter().enumerate() {
+            let mut clamped = Vec::new();
             match convert_channel(
                 channel,
                 &animation.samplers,
@@ -96,10 +98,16 @@ pub(crate) fn convert(
                 buffers,
                 limits,
                 &mut floats_left,
+                &mut clamped,
             ) {
                 Ok(channel) => channels.push(channel),
                 Err(e) => warnings.push(format!("animation {a} channel {c}: {e}: skipped")),
             }
+            warnings.extend(
+                clamped
+                    .into_iter()
+                    .map(|w| format!("animation {a} channel {c}: {w}")),
+            );
         }
         animations.push(Animation {
             name: animation.name,
@@ -107,17 +115,21 @@ pub(crate) fn convert(
         });
     }
     for (a, animation) in animations.iter().enumerate() {
-        let unplayed = animation
+        let unplayed: Vec<String> = animation
             .channels
             .iter()
-            .filter(|c| c.target.node_property().is_none())
-            .count();
-        if unplayed > 0 {
+            .filter(|c| c.target.property().is_none())
+            .map(|c| describe(&c.target))
+            .collect();
+        if !unplayed.is_empty() {
+            let shown = unplayed.len().min(4);
             warnings.push(format!(
-                "animation {a}: {unplayed} of its {} channels animate properties other than \
-                 nodes' (materials, lights, cameras), which phong does not play yet; those \
-                 stay at rest",
-                animation.channels.len()
+                "animation {a}: {} of its {} channels animate properties phong's lighting does \
+                 not model ({}{}); those stay at rest",
+                unplayed.len(),
+                animation.channels.len(),
+                unplayed[..shown].join(", "),
+                if unplayed.len() > shown { ", ..." } else { "" }
             ));
         }
     }
@@ -131,6 +143,7 @@ fn convert_channel(
     buffers: &Buffers<'_>,
     limits: &Limits,
     floats_left: &mut u64,
+    clamped: &mut Vec<String>,
 ) -> Result<Channel, String> {
     let target = target(&channel.target, document)?;
     let sampler = samplers.get(channel.sampler).ok_or_else(|| {
@@ -158,10 +171,16 @@ fn convert_channel(
     } else {
         1
     };
-    let weights = match &target {
-        AnimationTarget::Node { property, .. } => *property == NodeProperty::Weights,
-        AnimationTarget::Pointer { pointer } => pointer.ends_with("/weights"),
-    };
+    let property = target.property();
+    let weights = matches!(
+        property,
+        Some(
+            Property::Node {
+                property: NodeProperty::Weights,
+                ..
+            } | Property::MeshWeights { .. }
+        )
+    );
     let components = match weights {
         true => {
             // One scalar a morph target: the outputs are keys x groups x targets.
@@ -177,13 +196,7 @@ fn convert_channel(
         }
         false => per_element,
     };
-    let rotation = matches!(
-        target,
-        AnimationTarget::Node {
-            property: NodeProperty::Rotation,
-            ..
-        }
-    ) || matches!(&target, AnimationTarget::Pointer { pointer } if pointer.ends_with("/rotation"));
+    let rotation = property.is_some_and(|p| p.is_rotation());
     let channel = Channel {
         target,
         sampler: Sampler {
@@ -195,6 +208,18 @@ fn convert_channel(
         },
     };
     channel.check()?;
+    if let Some(property) = property {
+        let mut values = channel.sampler.values.clone();
+        if values
+            .chunks_mut(channel.sampler.components)
+            .fold(false, |changed, value| property.clamp(value) | changed)
+        {
+            clamped.push(format!(
+                "{} has values outside the property's range; they are clamped into it when played",
+                describe(&channel.target)
+            ));
+        }
+    }
     Ok(channel)
 }
 
@@ -227,6 +252,14 @@ fn target(target: &JsonTarget, document: &gltf::Document) -> Result<AnimationTar
         .ok_or("a pointer channel without KHR_animation_pointer's pointer")?;
     check_pointer(&pointer, document)?;
     Ok(AnimationTarget::Pointer { pointer })
+}
+
+/// The target as a warning names it: the node property, or the pointer.
+fn describe(target: &AnimationTarget) -> String {
+    match target {
+        AnimationTarget::Node { node, property } => format!("node {node} {property:?}"),
+        AnimationTarget::Pointer { pointer } => format!("pointer {pointer}"),
+    }
 }
 
 /// Refuses a pointer to a list phong does not know or an index the file does not have.

@@ -3,7 +3,7 @@
 
 use glam::{Vec3, Vec4};
 use phong_core::Materials;
-use phong_scene::mapping::{MaterialFit, map_source};
+use phong_scene::mapping::{MAX_EMISSIVE_STRENGTH, MaterialFit, map_source};
 use phong_scene::{
     AlphaMode, ColorSpace, MaterialSource, MaterialTextures, SceneMaterial, TextureRef,
     TextureTransform, Wrap,
@@ -119,10 +119,6 @@ pub(crate) fn mean_green_blue(rgba8: &[u8]) -> (f32, f32) {
     });
     ((g as f64 / n / 255.0) as f32, (b as f64 / n / 255.0) as f32)
 }
-
-/// The largest `KHR_materials_emissive_strength` kept: glTF bounds it only below, and a
-/// larger one (a file's 1e308 reads as infinity in f32) would overflow the emission.
-const MAX_EMISSIVE_STRENGTH: f32 = 1.0e6;
 
 /// Brings a material's factors into glTF's ranges, with one warning per factor it
 /// changes, so that the mapping never sees NaN or infinity.

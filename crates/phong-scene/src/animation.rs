@@ -85,11 +85,10 @@ impl NodeProperty {
 
 impl Channel {
     /// Why the channel cannot be sampled, if it cannot: its keys ([`Sampler::check`]), or
-    /// values that are not as wide as the node property they animate.
+    /// values that are not as wide as the property they animate.
     pub fn check(&self) -> Result<(), String> {
         self.sampler.check()?;
-        if let AnimationTarget::Node { property, .. } = &self.target
-            && let Some(n) = property.components()
+        if let Some(n) = self.target.property().and_then(|p| p.components())
             && self.sampler.components != n
         {
             return Err(format!(

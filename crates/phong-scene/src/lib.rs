@@ -14,6 +14,7 @@ pub mod exposure;
 mod light_edits;
 pub mod mapping;
 mod material;
+pub mod pointer;
 pub mod pose;
 mod validate;
 

@@ -105,6 +105,15 @@ pub struct TextureTransform {
     pub scale: [f32; 2],
 }
 
+impl TextureTransform {
+    /// No transform.
+    pub const IDENTITY: Self = Self {
+        offset: [0.0, 0.0],
+        rotation: 0.0,
+        scale: [1.0, 1.0],
+    };
+}
+
 /// glTF sampler wrap modes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -14,6 +14,7 @@ use phong_core::Light;
 use serde::{Deserialize, Serialize};
 
 use crate::animation::{Animation, AnimationTarget, NodeProperty};
+use crate::pointer::Property;
 use crate::{Bounds, Instance, Scene};
 
 /// A node's transform relative to its parent.
@@ -173,9 +174,15 @@ impl Hierarchy {
         }
         let mut animated: Vec<Option<(Vec3, Quat, Vec3)>> = vec![None; nodes];
         let mut weights: Vec<Option<Vec<f32>>> = vec![None; nodes];
+        let mut values = Vec::new();
         for channel in animation.iter().flat_map(|a| &a.channels) {
-            let Some((node, property)) = channel.target.node_property() else {
-                continue;
+            let (node, property) = match channel.target.property() {
+                Some(Property::Node { node, property }) => (node, property),
+                Some(other) => {
+                    values.push((other, channel.sampler.sample(time_s)));
+                    continue;
+                }
+                None => continue,
             };
             let Some(&Some(first)) = first_placement.get(node) else {
                 continue;
@@ -222,6 +229,7 @@ impl Hierarchy {
             worlds,
             moves,
             weights,
+            values,
             kept_at_rest,
         }
     }
@@ -238,6 +246,9 @@ pub struct Pose {
     pub moves: Vec<bool>,
     /// Per node of the file, its morph target weights where the animation sets them.
     pub weights: Vec<Option<Vec<f32>>>,
+    /// The other animated values (lights, materials, cameras, mesh weights) at this
+    /// time, for [`Scene::set_animated_values`].
+    pub values: Vec<(Property, Vec<f32>)>,
     /// Placements whose animated world transform was not finite, left at rest.
     pub kept_at_rest: usize,
 }
@@ -258,20 +269,9 @@ impl AnimationTarget {
     /// KHR_animation_pointer to `/nodes/N/translation` (`rotation`, `scale`, `weights`).
     #[must_use]
     pub fn node_property(&self) -> Option<(usize, NodeProperty)> {
-        match self {
-            AnimationTarget::Node { node, property } => Some((*node, *property)),
-            AnimationTarget::Pointer { pointer } => {
-                let mut parts = pointer.strip_prefix("/nodes/")?.split('/');
-                let node = parts.next()?.parse().ok()?;
-                let property = match (parts.next()?, parts.next()) {
-                    ("translation", None) => NodeProperty::Translation,
-                    ("rotation", None) => NodeProperty::Rotation,
-                    ("scale", None) => NodeProperty::Scale,
-                    ("weights", None) => NodeProperty::Weights,
-                    _ => return None,
-                };
-                Some((node, property))
-            }
+        match self.property()? {
+            Property::Node { node, property } => Some((node, property)),
+            _ => None,
         }
     }
 }
@@ -324,9 +324,11 @@ impl Scene {
     }
 
     /// Moves the instances, lights and cameras that `pose` (from this scene's
-    /// [`Hierarchy::pose`]) moves; the others (what the animation leaves alone, lights
-    /// phong added) stay as they are.
+    /// [`Hierarchy::pose`]) moves, and sets the light, material and camera values it
+    /// animates; the others (what the animation leaves alone, lights phong added) stay
+    /// as they are.
     pub fn set_pose(&mut self, pose: &Pose) {
+        self.set_animated_values(&pose.values);
         let world = |placement: Option<usize>| pose.moved_world(placement);
         for instance in &mut self.instances {
             if let Some(w) = world(instance.placement) {

@@ -47,6 +47,10 @@ use fit::{fit_displayed, fit_over};
 /// OpenGL's largest legal shininess.
 pub const MAX_SHININESS: f32 = 128.0;
 
+/// The largest `KHR_materials_emissive_strength` kept: glTF bounds it only below, and a
+/// larger one (a file's 1e308 reads as infinity in f32) would overflow the emission.
+pub const MAX_EMISSIVE_STRENGTH: f32 = 1.0e6;
+
 /// Dielectric reflectance at normal incidence in glTF's metallic-roughness model.
 pub const DIELECTRIC_F0: f32 = 0.04;
 
