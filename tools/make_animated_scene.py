@@ -105,22 +105,34 @@ def main():
     bounce = outputs([(-1.9, y, 0.6) for y in (0.3, 1.1) * 4 + (0.3,)], "VEC3")
     step_t = times([0.0, 1.0, 2.0, 3.0])
     steps = outputs([(s, s, s) for s in (1.0, 1.6, 0.6, 1.0)], "VEC3")
+    # KHR_animation_pointer: the spot's colour (warm, cool, rose, warm) and its outer
+    # cone (28, 20, 36, 28 degrees) over the turn, and the sphere's glow at each bounce.
+    spot_color = outputs([(1.0, 0.85, 0.6), (0.6, 0.8, 1.0), (1.0, 0.6, 0.7), (1.0, 0.85, 0.6)], "VEC3")
+    spot_cone = add([math.radians(a) for a in (28, 20, 36, 28)], "<f", "SCALAR", 4)
+    glow = outputs([(0.0, 0.0, 0.0) if k % 2 == 0 else (0.35, 0.12, 0.0) for k in range(9)], "VEC3")
     one_bounce_t = times([0.0, 0.5, 1.0])
     one_bounce = outputs([(-1.9, y, 0.6) for y in (0.3, 1.1, 0.3)], "VEC3")
 
     def sampler(inp, out, interpolation="LINEAR"):
         return {"input": inp, "output": out, "interpolation": interpolation}
 
+    def pointer(sampler_index, json_pointer):
+        return {"sampler": sampler_index, "target": {"path": "pointer", "extensions": {"KHR_animation_pointer": {"pointer": json_pointer}}}}
+
     animations = [
         {
             "name": "show",
-            "samplers": [sampler(turn_t, turn), sampler(bob_t, bob, "CUBICSPLINE"), sampler(bounce_t, bounce), sampler(step_t, steps, "STEP"), sampler(turn_t, spot_turn)],
+            "samplers": [sampler(turn_t, turn), sampler(bob_t, bob, "CUBICSPLINE"), sampler(bounce_t, bounce), sampler(step_t, steps, "STEP"), sampler(turn_t, spot_turn),
+                         sampler(turn_t, spot_color), sampler(turn_t, spot_cone), sampler(bounce_t, glow)],
             "channels": [
                 {"sampler": 0, "target": {"node": 0, "path": "rotation"}},
                 {"sampler": 1, "target": {"node": 2, "path": "translation"}},
                 {"sampler": 2, "target": {"node": 3, "path": "translation"}},
                 {"sampler": 3, "target": {"node": 4, "path": "scale"}},
                 {"sampler": 4, "target": {"node": 6, "path": "rotation"}},
+                pointer(5, "/extensions/KHR_lights_punctual/lights/1/color"),
+                pointer(6, "/extensions/KHR_lights_punctual/lights/1/spot/outerConeAngle"),
+                pointer(7, "/materials/0/emissiveFactor"),
             ],
         },
         {
@@ -131,7 +143,7 @@ def main():
     ]
     doc = {
         "asset": {"version": "2.0", "generator": "phong tools/make_animated_scene.py"},
-        "extensionsUsed": ["KHR_lights_punctual"],
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_animation_pointer"],
         "extensions": {"KHR_lights_punctual": {"lights": lights}},
         "scene": 0,
         "scenes": [{"name": "phong animated scene", "nodes": [0, 3, 4, 5, 6]}],

@@ -147,6 +147,7 @@ pub struct Import {
 
 /// Extensions phong implements (accepted in `extensionsRequired`).
 pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_animation_pointer",
     "KHR_lights_punctual",
     "KHR_materials_emissive_strength",
     "KHR_materials_pbrSpecularGlossiness",

@@ -135,53 +135,63 @@ impl View {
                         scene.cameras.len()
                     ),
                 })?;
-                let view_from_world = camera.world_from_camera.inverse();
-                if !view_from_world.is_finite() {
-                    return Err(RenderError::Camera {
-                        reason: format!("camera {index}'s node transform is not invertible"),
-                    });
-                }
-                let eye = camera.world_from_camera.transform_point3(Vec3::ZERO);
-                let (clip_from_view, orthographic) = match camera.projection {
-                    Projection::Perspective {
-                        yfov, znear, zfar, ..
-                    } => {
-                        let proj = match zfar {
-                            Some(far) => glam::camera::rh::proj::directx::perspective(
-                                yfov, aspect, znear, far,
-                            ),
-                            None => glam::camera::rh::proj::directx::perspective_infinite(
-                                yfov, aspect, znear,
-                            ),
-                        };
-                        (proj, false)
-                    }
-                    Projection::Orthographic {
-                        ymag, znear, zfar, ..
-                    } => {
-                        // The output's aspect wins over xmag, as for perspective cameras.
-                        let xmag = ymag * aspect;
-                        (
-                            glam::camera::rh::proj::directx::orthographic(
-                                -xmag, xmag, -ymag, ymag, znear, zfar,
-                            ),
-                            true,
-                        )
-                    }
-                };
-                if !clip_from_view.is_finite() {
-                    return Err(RenderError::Camera {
-                        reason: format!("camera {index}'s projection is degenerate"),
-                    });
-                }
-                Ok(Self {
-                    view_from_world,
-                    clip_from_view,
-                    eye,
-                    orthographic,
-                })
+                Self::of_camera(camera, index, aspect)
             }
         }
+    }
+
+    /// The view through a glTF camera (`index` names it in errors) at an output aspect
+    /// ratio (which wins over the camera's own, as viewers do).
+    pub fn of_camera(
+        camera: &phong_scene::Camera,
+        index: usize,
+        aspect: f32,
+    ) -> Result<Self, RenderError> {
+        let view_from_world = camera.world_from_camera.inverse();
+        if !view_from_world.is_finite() {
+            return Err(RenderError::Camera {
+                reason: format!("camera {index}'s node transform is not invertible"),
+            });
+        }
+        let eye = camera.world_from_camera.transform_point3(Vec3::ZERO);
+        let (clip_from_view, orthographic) = match camera.projection {
+            Projection::Perspective {
+                yfov, znear, zfar, ..
+            } => {
+                let proj = match zfar {
+                    Some(far) => {
+                        glam::camera::rh::proj::directx::perspective(yfov, aspect, znear, far)
+                    }
+                    None => {
+                        glam::camera::rh::proj::directx::perspective_infinite(yfov, aspect, znear)
+                    }
+                };
+                (proj, false)
+            }
+            Projection::Orthographic {
+                ymag, znear, zfar, ..
+            } => {
+                // The output's aspect wins over xmag, as for perspective cameras.
+                let xmag = ymag * aspect;
+                (
+                    glam::camera::rh::proj::directx::orthographic(
+                        -xmag, xmag, -ymag, ymag, znear, zfar,
+                    ),
+                    true,
+                )
+            }
+        };
+        if !clip_from_view.is_finite() {
+            return Err(RenderError::Camera {
+                reason: format!("camera {index}'s projection is degenerate"),
+            });
+        }
+        Ok(Self {
+            view_from_world,
+            clip_from_view,
+            eye,
+            orthographic,
+        })
     }
 }
 

@@ -333,72 +333,107 @@ impl AnimationTarget {
 impl Scene {
     /// Writes animated values (other than node transforms and node weights, which the
     /// pose places) into the scene: lights and materials mapped to GL again from their
-    /// source values, cameras, texture transforms and mesh weights set. A value for
-    /// something the scene does not have is ignored.
+    /// source values ([`animate_lights`], [`animate_materials`]), cameras and mesh
+    /// weights set. A value for something the scene does not have is ignored.
     pub fn set_animated_values(&mut self, values: &[(Property, Vec<f32>)]) {
-        let mut lights_changed = vec![false; self.lights.len()];
-        let mut materials_changed = vec![false; self.materials.len()];
+        animate_lights(&mut self.lights, values, self.exposure);
+        animate_materials(&mut self.materials, values);
+        animate_cameras(&mut self.cameras, values);
         for (property, value) in values {
-            let mut value = value.clone();
-            property.clamp(&mut value);
-            match *property {
-                Property::Node { .. } => {}
-                Property::MeshWeights { mesh } => {
-                    if let Some(mesh) = self.meshes.get_mut(mesh) {
-                        mesh.weights = value;
-                    }
-                }
-                Property::Light { light, property } => {
-                    for (i, scene_light) in self.lights.iter_mut().enumerate() {
-                        if scene_light.file_light == Some(light)
-                            && let Some(source) = &mut scene_light.source
-                        {
-                            lights_changed[i] |= set_light_value(source, property, &value);
-                        }
-                    }
-                }
-                Property::Material { material, property } => {
-                    if let Some(m) = self.materials.get_mut(material) {
-                        materials_changed[material] |= set_material_value(m, property, &value);
-                    }
-                }
-                Property::Camera { camera, property } => {
-                    if let Some(camera) = self.cameras.get_mut(camera) {
-                        set_camera_value(&mut camera.projection, property, value[0]);
-                    }
-                }
+            if let Property::MeshWeights { mesh } = *property
+                && let Some(mesh) = self.meshes.get_mut(mesh)
+            {
+                mesh.weights.clone_from(value);
             }
-        }
-        for (light, _) in self
-            .lights
-            .iter_mut()
-            .zip(&lights_changed)
-            .filter(|(_, c)| **c)
-        {
-            let Some(source) = light.source else { continue };
-            let (mapped, _) = gl_light(&source, Mat4::IDENTITY, self.exposure);
-            let gl = &mut light.gl;
-            gl.ambient = mapped.ambient;
-            gl.diffuse = mapped.diffuse;
-            gl.specular = mapped.specular;
-            gl.constant_attenuation = mapped.constant_attenuation;
-            gl.linear_attenuation = mapped.linear_attenuation;
-            gl.quadratic_attenuation = mapped.quadratic_attenuation;
-            gl.spot_cutoff = mapped.spot_cutoff;
-            gl.spot_exponent = mapped.spot_exponent;
-            if matches!(gl.falloff, Falloff::Gltf { .. }) {
-                gl.falloff = source.exact_falloff(gl.spot_cutoff);
-            }
-        }
-        for (material, _) in self
-            .materials
-            .iter_mut()
-            .zip(&materials_changed)
-            .filter(|(_, c)| **c)
-        {
-            material.remap();
         }
     }
+}
+
+/// Writes the animated camera values of `values` into `cameras` (indexed as the
+/// file's).
+pub fn animate_cameras(cameras: &mut [crate::Camera], values: &[(Property, Vec<f32>)]) {
+    for (property, value) in values {
+        if let Property::Camera { camera, property } = *property
+            && let Some(camera) = cameras.get_mut(camera)
+        {
+            let mut value = value.clone();
+            Property::Camera {
+                camera: 0,
+                property,
+            }
+            .clamp(&mut value);
+            set_camera_value(&mut camera.projection, property, value[0]);
+        }
+    }
+}
+
+/// Writes the animated light values of `values` into `lights` (each light from a file
+/// that the values name, by [`crate::SceneLight::file_light`]) and maps each changed
+/// light to GL again at `exposure`; its position and direction stay (the pose places
+/// them). Returns per light whether it changed.
+pub fn animate_lights(
+    lights: &mut [crate::SceneLight],
+    values: &[(Property, Vec<f32>)],
+    exposure: f32,
+) -> Vec<bool> {
+    let mut changed = vec![false; lights.len()];
+    for (property, value) in values {
+        let Property::Light { light, property } = *property else {
+            continue;
+        };
+        let mut value = value.clone();
+        Property::Light { light, property }.clamp(&mut value);
+        for (i, scene_light) in lights.iter_mut().enumerate() {
+            if scene_light.file_light == Some(light)
+                && let Some(source) = &mut scene_light.source
+            {
+                changed[i] |= set_light_value(source, property, &value);
+            }
+        }
+    }
+    for (light, _) in lights.iter_mut().zip(&changed).filter(|(_, c)| **c) {
+        let Some(source) = light.source else { continue };
+        let (mapped, _) = gl_light(&source, Mat4::IDENTITY, exposure);
+        let gl = &mut light.gl;
+        gl.ambient = mapped.ambient;
+        gl.diffuse = mapped.diffuse;
+        gl.specular = mapped.specular;
+        gl.constant_attenuation = mapped.constant_attenuation;
+        gl.linear_attenuation = mapped.linear_attenuation;
+        gl.quadratic_attenuation = mapped.quadratic_attenuation;
+        gl.spot_cutoff = mapped.spot_cutoff;
+        gl.spot_exponent = mapped.spot_exponent;
+        if matches!(gl.falloff, Falloff::Gltf { .. }) {
+            gl.falloff = source.exact_falloff(gl.spot_cutoff);
+        }
+    }
+    changed
+}
+
+/// Writes the animated material values of `values` into `materials` (indexed as the
+/// file's) and maps those whose factors changed to GL again. Returns per material
+/// whether anything of it changed.
+pub fn animate_materials(
+    materials: &mut [crate::SceneMaterial],
+    values: &[(Property, Vec<f32>)],
+) -> Vec<bool> {
+    let mut changed = vec![false; materials.len()];
+    let mut remap = vec![false; materials.len()];
+    for (property, value) in values {
+        let Property::Material { material, property } = *property else {
+            continue;
+        };
+        let mut value = value.clone();
+        Property::Material { material, property }.clamp(&mut value);
+        if let Some(m) = materials.get_mut(material) {
+            changed[material] = true;
+            remap[material] |= set_material_value(m, property, &value);
+        }
+    }
+    for (material, _) in materials.iter_mut().zip(&remap).filter(|(_, r)| **r) {
+        material.remap();
+    }
+    changed
 }
 
 /// Sets a light's KHR value; whether it must be mapped to GL again.

@@ -41,6 +41,9 @@ pub struct SavedEdits {
     /// The exposure the lights are at (files saved before it was kept: the scene's).
     #[serde(default)]
     pub exposure: Option<f32>,
+    /// Lights and materials whose edits win over the animation.
+    #[serde(default)]
+    pub overrides: crate::state::Overrides,
 }
 
 /// The `format` of a saved edits file.
@@ -61,6 +64,7 @@ impl SavedEdits {
             plane: edits.plane.to_array(),
             materials: edits.materials.clone(),
             exposure: Some(edits.exposure),
+            overrides: edits.overrides.clone(),
         }
     }
 
@@ -91,6 +95,7 @@ impl SavedEdits {
         }
         let plane = crate::state::normalized(DVec4::from_array(self.plane))
             .ok_or("the shadow plane has no normal")?;
+        let light_count = self.lights.len();
         Ok(Edits {
             lights: self.lights,
             light_model: self.light_model,
@@ -112,6 +117,20 @@ impl SavedEdits {
                 .exposure
                 .filter(|e| e.is_finite() && *e > 0.0)
                 .unwrap_or(scene.exposure),
+            overrides: crate::state::Overrides {
+                lights: self
+                    .overrides
+                    .lights
+                    .into_iter()
+                    .filter(|&i| i < light_count)
+                    .collect(),
+                materials: self
+                    .overrides
+                    .materials
+                    .into_iter()
+                    .filter(|&i| i < scene.materials.len())
+                    .collect(),
+            },
         })
     }
 }

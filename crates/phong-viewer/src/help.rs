@@ -60,6 +60,11 @@ pub mod terms {
     /// Solo.
     pub const SOLO: &str = "Light the view with this light only (not saved; click again \
         for all).";
+    /// Animated values.
+    pub const ANIMATED: &str = "The file's animation drives these values (its node moves \
+        the light, or KHR_animation_pointer channels set its colour, intensity, range or \
+        cone, mapped to GL as at load). Editing one pauses playback and keeps your values \
+        over the animation's until you press Reset.";
 }
 
 /// Draws the help window while `open` is set (its close button clears it).

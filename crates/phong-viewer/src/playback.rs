@@ -3,8 +3,9 @@
 //! panel drives it and the renderer draws the pose.
 
 use phong_scene::animation::Animation;
+use phong_scene::pointer::Property;
 use phong_scene::pose::Pose;
-use phong_scene::{Scene, SceneLight};
+use phong_scene::{Scene, SceneLight, SceneMaterial};
 
 /// Where the timeline stands.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,13 +100,29 @@ impl Playback {
         Some(pose)
     }
 
-    /// `lights` (the scene's, edited) where the current pose puts them: the view's
-    /// light handles follow the animation as the lighting does.
+    /// The pose at the current time; `None` for a scene without a hierarchy.
+    fn current_pose(&self, scene: &Scene) -> Option<Pose> {
+        Some(
+            scene
+                .hierarchy
+                .as_ref()?
+                .pose(Some(self.current(scene)), self.time_s),
+        )
+    }
+
+    /// `lights` (the scene's, edited) as the current pose shows them: placed where it
+    /// puts them and with the values it animates, mapped at `exposure` (the view's
+    /// light handles and the lights panel show these, as the lighting does).
     #[must_use]
-    pub fn posed_lights(&self, scene: &Scene, lights: &[SceneLight]) -> Vec<SceneLight> {
+    pub fn posed_lights(
+        &self,
+        scene: &Scene,
+        lights: &[SceneLight],
+        exposure: f32,
+    ) -> Vec<SceneLight> {
         let mut out = lights.to_vec();
-        if let Some(hierarchy) = &scene.hierarchy {
-            let pose = hierarchy.pose(Some(self.current(scene)), self.time_s);
+        if let Some(pose) = self.current_pose(scene) {
+            phong_scene::pointer::animate_lights(&mut out, &pose.values, exposure);
             for light in &mut out {
                 if let Some(world) = pose.moved_world(light.placement) {
                     phong_scene::pose::place_light(&mut light.gl, *world);
@@ -113,6 +130,66 @@ impl Playback {
             }
         }
         out
+    }
+
+    /// The scene's materials with the values the current pose animates.
+    #[must_use]
+    pub fn posed_materials(&self, scene: &Scene) -> Vec<SceneMaterial> {
+        let mut out = scene.materials.clone();
+        if let Some(pose) = self.current_pose(scene) {
+            phong_scene::pointer::animate_materials(&mut out, &pose.values);
+        }
+        out
+    }
+
+    /// The scene's cameras as the current pose has them: placed by their nodes, with the
+    /// values it animates.
+    #[must_use]
+    pub fn posed_cameras(&self, scene: &Scene) -> Vec<phong_scene::Camera> {
+        let mut cameras = scene.cameras.clone();
+        if let Some(pose) = self.current_pose(scene) {
+            phong_scene::pointer::animate_cameras(&mut cameras, &pose.values);
+            for camera in &mut cameras {
+                if let Some(world) = pose.moved_world(camera.placement) {
+                    camera.world_from_camera = *world;
+                }
+            }
+        }
+        cameras
+    }
+
+    /// Per light of `lights`, whether what plays animates it: moves its node, or sets
+    /// its values through pointers.
+    #[must_use]
+    pub fn animated_lights(&self, scene: &Scene, lights: &[SceneLight]) -> Vec<bool> {
+        let Some(pose) = self.current_pose(scene) else {
+            return vec![false; lights.len()];
+        };
+        lights
+            .iter()
+            .map(|l| {
+                pose.moved_world(l.placement).is_some()
+                    || l.file_light.is_some_and(|f| {
+                        pose.values
+                            .iter()
+                            .any(|(p, _)| matches!(p, Property::Light { light, .. } if *light == f))
+                    })
+            })
+            .collect()
+    }
+
+    /// Per material of the scene, whether what plays animates its values.
+    #[must_use]
+    pub fn animated_materials(&self, scene: &Scene) -> Vec<bool> {
+        let mut animated = vec![false; scene.materials.len()];
+        for channel in &self.current(scene).channels {
+            if let Some(Property::Material { material, .. }) = channel.target.property()
+                && let Some(a) = animated.get_mut(material)
+            {
+                *a = true;
+            }
+        }
+        animated
     }
 
     /// What the view's redraw depends on: the animation and the time.

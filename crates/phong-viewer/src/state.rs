@@ -29,6 +29,19 @@ pub struct Edits {
     pub materials: Vec<phong_core::Materials>,
     /// GL units per cd or lux the imported lights are at (`phong_scene::exposure`).
     pub exposure: f32,
+    /// Lights and materials whose edited values win over the animation's.
+    pub overrides: Overrides,
+}
+
+/// The lights and materials (indices into [`Edits::lights`] and [`Edits::materials`])
+/// whose edited values win over what the animation gives them: an edit of an animated
+/// light or material sets its entry and pauses playback; the panel's Reset clears it.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Overrides {
+    /// Overridden lights.
+    pub lights: std::collections::BTreeSet<usize>,
+    /// Overridden materials.
+    pub materials: std::collections::BTreeSet<usize>,
 }
 
 /// How the 3D view is seen.
@@ -108,6 +121,7 @@ impl ViewerState {
             plane,
             materials: scene.materials.iter().map(|m| m.phong).collect(),
             exposure: scene.exposure,
+            overrides: Overrides::default(),
         };
         Self {
             playback: crate::playback::Playback::new(&scene),
@@ -135,11 +149,13 @@ impl ViewerState {
     /// Applies `change` to the edits as one undoable step; a change that leaves the edits
     /// as they were records nothing. Returns whether anything changed.
     pub fn edit(&mut self, change: impl FnOnce(&mut Edits)) -> bool {
-        let before = self.edits.clone();
-        change(&mut self.edits);
-        if self.edits == before {
+        let mut new = self.edits.clone();
+        change(&mut new);
+        if new == self.edits {
             return false;
         }
+        self.override_animated(&mut new);
+        let before = std::mem::replace(&mut self.edits, new);
         self.record(before);
         true
     }
@@ -217,14 +233,87 @@ impl ViewerState {
         scene
     }
 
-    /// The edited lights where the animation's current pose puts them (as edited for a
-    /// scene without animations): what the view's light handles show.
+    /// The edited lights as the animation's current pose shows them, placed and with
+    /// their animated values (overridden ones as edited; all as edited for a scene
+    /// without animations): what the view's light handles and the lights panel show.
     #[must_use]
     pub fn shown_lights(&self) -> Vec<SceneLight> {
         if self.scene.animations.is_empty() {
             return self.edits.lights.clone();
         }
-        self.playback.posed_lights(&self.scene, &self.edits.lights)
+        let mut shown =
+            self.playback
+                .posed_lights(&self.scene, &self.edits.lights, self.edits.exposure);
+        for &i in &self.edits.overrides.lights {
+            if let (Some(s), Some(edited)) = (shown.get_mut(i), self.edits.lights.get(i)) {
+                s.clone_from(edited);
+            }
+        }
+        shown
+    }
+
+    /// The GL materials as the current pose shows them: animated ones mapped from their
+    /// animated values, the others (and overridden ones) as edited.
+    #[must_use]
+    pub fn shown_materials(&self) -> Vec<phong_core::Materials> {
+        let mut shown = self.edits.materials.clone();
+        if self.scene.animations.is_empty() {
+            return shown;
+        }
+        let posed = self.playback.posed_materials(&self.scene);
+        let animated = self.playback.animated_materials(&self.scene);
+        for (i, m) in shown.iter_mut().enumerate() {
+            if animated.get(i) == Some(&true) && !self.edits.overrides.materials.contains(&i) {
+                *m = posed[i].phong;
+            }
+        }
+        shown
+    }
+
+    /// `scene`, posed by the timeline, with the overridden lights and materials put back
+    /// to their edited values.
+    pub fn apply_overrides(&self, scene: &mut Scene) {
+        for &i in &self.edits.overrides.lights {
+            if let (Some(l), Some(edited)) = (scene.lights.get_mut(i), self.edits.lights.get(i)) {
+                l.clone_from(edited);
+            }
+        }
+        for &i in &self.edits.overrides.materials {
+            if let (Some(m), Some(edited)) =
+                (scene.materials.get_mut(i), self.edits.materials.get(i))
+            {
+                m.phong = *edited;
+            }
+        }
+    }
+
+    /// Marks the lights and materials that `new` changes and the timeline animates as
+    /// overridden, and pauses playback when there are any: an edit of an animated value
+    /// holds until the panel's Reset.
+    pub(crate) fn override_animated(&mut self, new: &mut Edits) {
+        if self.scene.animations.is_empty() {
+            return;
+        }
+        let mut overrode = false;
+        if new.lights.len() == self.edits.lights.len() {
+            let animated = self
+                .playback
+                .animated_lights(&self.scene, &self.edits.lights);
+            for (i, (a, b)) in new.lights.iter().zip(&self.edits.lights).enumerate() {
+                if a != b && animated[i] {
+                    overrode |= new.overrides.lights.insert(i);
+                }
+            }
+        }
+        let animated = self.playback.animated_materials(&self.scene);
+        for (i, (a, b)) in new.materials.iter().zip(&self.edits.materials).enumerate() {
+            if a != b && animated.get(i) == Some(&true) {
+                overrode |= new.overrides.materials.insert(i);
+            }
+        }
+        if overrode {
+            self.playback.playing = false;
+        }
     }
 
     /// `scene` (edited) as the view shows it: with a soloed light, the others off.
@@ -244,12 +333,15 @@ impl ViewerState {
         scene.shadow_plane = self.edits.plane;
         scene.light_model = Some(self.edits.light_model);
         scene.exposure = self.edits.exposure;
+        scene.cameras.clone_from(&self.scene.cameras);
         for ((m, original), phong) in scene
             .materials
             .iter_mut()
             .zip(&self.scene.materials)
             .zip(&self.edits.materials)
         {
+            // The source values too: a pose of another animation may have changed them.
+            m.clone_from(original);
             m.phong = *phong;
             // Edited GL values no longer come from the texture's per-texel mapping.
             m.textures.metallic_roughness = if original.phong == *phong {
@@ -273,6 +365,18 @@ impl ViewerState {
                     orbit,
                     size.0 as f32 / size.1.max(1) as f32,
                 ))
+            }
+            ViewCamera::Scene(index) if !self.scene.animations.is_empty() => {
+                // Through the camera as the animation has it now (its node and values).
+                let camera = self
+                    .playback
+                    .posed_cameras(&self.scene)
+                    .into_iter()
+                    .nth(index)
+                    .ok_or_else(|| phong_render::RenderError::Camera {
+                        reason: format!("camera {index} does not exist"),
+                    })?;
+                View::of_camera(&camera, index, size.0 as f32 / size.1.max(1) as f32)
             }
             ViewCamera::Scene(index) => View::new(
                 &self.scene,
@@ -352,6 +456,11 @@ impl ViewerState {
         if index < self.edits.lights.len() {
             self.edit(|e| {
                 e.lights.remove(index);
+                e.overrides.lights = std::mem::take(&mut e.overrides.lights)
+                    .into_iter()
+                    .filter(|&i| i != index)
+                    .map(|i| if i > index { i - 1 } else { i })
+                    .collect();
             });
             self.selected_light = None;
             self.solo = None;

@@ -374,3 +374,118 @@ fn the_timeline_plays_scrubs_and_chooses_the_animation() {
         "the time stays within the choice"
     );
 }
+
+/// An animated light (the bundled scene's circling spot: its node turns, and pointer
+/// channels set its colour and cone): the panel shows its playing values; an edit
+/// pauses playback and overrides the animation for that light, with the playing
+/// values it started from; Reset gives it back to the animation.
+#[test]
+fn editing_an_animated_light_pauses_and_overrides_until_reset() {
+    let mut state = animated_state();
+    // 4/3 s into "show": the spot's colour key is the cool (0.6, 0.8, 1.0).
+    state.playback.time_s = 4.0 / 3.0;
+    state.playback.playing = true;
+    let rest = state.edits.lights[1].clone();
+    let playing = state.shown_lights()[1].clone();
+    assert!(
+        playing.gl.diffuse.z > playing.gl.diffuse.x,
+        "cool at 4/3 s: {}",
+        playing.gl.diffuse
+    );
+    assert!(rest.gl.diffuse.x > rest.gl.diffuse.z, "warm at rest");
+    assert!(
+        (playing.gl.spot_cutoff - 20.0).abs() < 1e-3,
+        "{}",
+        playing.gl.spot_cutoff
+    );
+
+    let mut h = harness(state, lights_panel);
+    h.get_by_label("1: circling spot (spot)").click();
+    h.run();
+    h.get_by_label_contains("animated: the values shown play with the timeline");
+    let slider = h.get_by_role_and_label(Role::Slider, "spot cutoff (degrees)");
+    let rect = slider.rect();
+    let start = egui::pos2(rect.left() + rect.width() * 20.0 / 90.0, rect.center().y);
+    h.hover_at(start);
+    h.drag_at(start);
+    h.run();
+    h.hover_at(egui::pos2(
+        rect.left() + rect.width() * 10.0 / 90.0,
+        rect.center().y,
+    ));
+    h.run();
+    h.drop_at(egui::pos2(
+        rect.left() + rect.width() * 10.0 / 90.0,
+        rect.center().y,
+    ));
+    h.run();
+
+    let state = h.state();
+    assert!(
+        !state.playback.playing,
+        "an edit of an animated light pauses"
+    );
+    assert!(state.edits.overrides.lights.contains(&1));
+    let edited = &state.edits.lights[1];
+    assert!(edited.gl.spot_cutoff < 15.0, "{}", edited.gl.spot_cutoff);
+    assert_eq!(
+        edited.gl.diffuse, playing.gl.diffuse,
+        "the edit started from the playing values"
+    );
+    // Posed later, the view keeps the edited light.
+    let mut later = h.state().playback.clone();
+    later.time_s = 8.0 / 3.0;
+    let mut scene = state.edited_scene();
+    later.pose(&mut scene);
+    state.apply_overrides(&mut scene);
+    assert_eq!(&scene.lights[1], edited);
+    h.get_by_label_contains("override the animation");
+
+    h.get_by_label("Reset").click();
+    h.run();
+    let state = h.state_mut();
+    assert!(state.edits.overrides.lights.is_empty());
+    state.playback.time_s = 8.0 / 3.0;
+    // 8/3 s: the rose (1.0, 0.6, 0.7) and a 36 degree cone again.
+    let shown = &state.shown_lights()[1];
+    assert!(
+        shown.gl.diffuse.x > shown.gl.diffuse.z && shown.gl.diffuse.z > shown.gl.diffuse.y,
+        "{}",
+        shown.gl.diffuse
+    );
+    assert!(
+        (shown.gl.spot_cutoff - 36.0).abs() < 1e-3,
+        "{}",
+        shown.gl.spot_cutoff
+    );
+}
+
+/// An animated material (the bundled sphere's glow): the materials panel shows the
+/// playing emission; an edit overrides it.
+#[test]
+fn editing_an_animated_material_overrides_its_glow() {
+    let mut state = animated_state();
+    // 0.5 s: the sphere's first bounce, glowing (0.35, 0.12, 0).
+    state.playback.time_s = 0.5;
+    let shown = state.shown_materials()[0];
+    assert!(
+        (shown.front.emission.x - 0.35).abs() < 1e-6,
+        "{}",
+        shown.front.emission
+    );
+    assert_eq!(
+        state.edits.materials[0].front.emission.x, 0.0,
+        "dark at rest"
+    );
+    let mut edits = state.edits.clone();
+    edits.materials[0].front.emission = glam::Vec4::new(0.0, 0.0, 0.9, 1.0);
+    edits.materials[0].back = edits.materials[0].front;
+    state.playback.playing = true;
+    assert!(state.apply(edits, false));
+    assert!(!state.playback.playing);
+    assert!(state.edits.overrides.materials.contains(&0));
+    assert_eq!(state.shown_materials()[0].front.emission.z, 0.9);
+    // Undo takes the edit and its override back together.
+    assert!(state.undo());
+    assert!(state.edits.overrides.materials.is_empty());
+}

@@ -237,10 +237,12 @@ impl App {
         if let Some(pose_changed) = changed
             && let (Some((scene, _)), Some(gpu_scene)) = (&mut gpu.render_scene, &mut gpu.gpu_scene)
         {
+            // Posed after the edits: what the animation moves follows it, except the
+            // lights and materials an edit overrides.
+            let pose = self.state.playback.pose(scene);
+            self.state.apply_overrides(scene);
             self.state.apply_solo(scene);
-            // Posed after the edits: what the animation moves follows it (an edited
-            // light its node animates included).
-            if let Some(pose) = self.state.playback.pose(scene)
+            if let Some(pose) = pose
                 && pose_changed
                 && scene.deforms()
             {

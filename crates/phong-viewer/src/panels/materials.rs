@@ -13,20 +13,33 @@ use crate::state::ViewerState;
 /// values (editable).
 pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
     let mut edits = state.edits.clone();
-    for (i, (material, phong)) in state
-        .scene
-        .materials
-        .iter()
-        .zip(edits.materials.iter_mut())
-        .enumerate()
-    {
+    // What the timeline animates, as it plays now (the scene's own for the others).
+    let animated = state.playback.animated_materials(&state.scene);
+    let posed = if animated.contains(&true) {
+        state.playback.posed_materials(&state.scene)
+    } else {
+        state.scene.materials.clone()
+    };
+    for (i, (material, phong)) in posed.iter().zip(edits.materials.iter_mut()).enumerate() {
         let name = material
             .name
             .clone()
             .unwrap_or_else(|| format!("material {i}"));
+        let overridden = edits.overrides.materials.contains(&i);
+        let playing = animated[i] && !overridden;
         egui::CollapsingHeader::new(format!("{i}: {name}"))
             .id_salt(("material", i))
             .show(ui, |ui| {
+                if overridden {
+                    if super::override_row(ui, "the edited GL values override the animation") {
+                        edits.overrides.materials.remove(&i);
+                    }
+                } else if playing {
+                    ui.label(
+                        "animated: the values shown play with the timeline; an edit pauses it \
+                         and overrides the animation for this material",
+                    );
+                }
                 source_table(ui, i, material);
                 if let Some(errors) = &material.mapping_error {
                     errors_table(ui, i, errors);
@@ -38,7 +51,10 @@ pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
                     ));
                 }
                 ui.label("GL material (both sides)");
-                let m = &mut phong.front;
+                // An animated material shows (and an edit starts from) its playing values.
+                let mut gl = if playing { material.phong } else { *phong };
+                let before = gl;
+                let m = &mut gl.front;
                 colour_row(ui, "emission", &mut m.emission);
                 colour_row(ui, "ambient", &mut m.ambient);
                 colour_row(ui, "diffuse", &mut m.diffuse);
@@ -50,7 +66,10 @@ pub fn materials_panel(ui: &mut Ui, state: &mut ViewerState) {
                     "GL_SHININESS: the specular highlight's exponent, 0 to 128 (higher is \
                      sharper)",
                 );
-                phong.back = phong.front;
+                gl.back = gl.front;
+                if gl != before {
+                    *phong = gl;
+                }
             });
     }
     let drag = dragging(ui);

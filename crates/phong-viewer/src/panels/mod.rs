@@ -49,10 +49,11 @@ impl ViewerState {
     /// Takes edited values from a panel: refused (with a message, nothing changes) when a
     /// light or the light model is outside the model's legal ranges; otherwise recorded
     /// as an undo step, one per gesture while `dragging` continues.
-    pub fn apply(&mut self, new: Edits, dragging: bool) -> bool {
+    pub fn apply(&mut self, mut new: Edits, dragging: bool) -> bool {
         if new == self.edits {
             return false;
         }
+        self.override_animated(&mut new);
         for (i, l) in new.lights.iter().enumerate() {
             if let Err(e) = l.gl.validate() {
                 self.messages.push(format!("light {i}: {e}: refused"));
@@ -209,10 +210,42 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
     if let Some(i) = state.selected_light.filter(|&i| i < edits.lights.len()) {
         ui.separator();
         let radius = f64::from(phong_render::camera::bounding_radius(&state.scene.bounds));
-        light_editor(ui, &mut edits.lights[i], radius);
+        let animated = state
+            .playback
+            .animated_lights(&state.scene, &state.edits.lights)[i];
+        if edits.overrides.lights.contains(&i) {
+            if override_row(ui, "the edited values override the animation") {
+                edits.overrides.lights.remove(&i);
+            }
+            light_editor(ui, &mut edits.lights[i], radius);
+        } else if animated {
+            ui.label("animated: the values shown play with the timeline; an edit pauses it and overrides the animation for this light")
+                .on_hover_text(terms::ANIMATED);
+            // The values as they play, edited: an edit takes them all, at this time.
+            let shown = state.shown_lights().swap_remove(i);
+            let mut light = shown.clone();
+            light_editor(ui, &mut light, radius);
+            if light != shown {
+                edits.lights[i] = light;
+            }
+        } else {
+            light_editor(ui, &mut edits.lights[i], radius);
+        }
     }
     let drag = dragging(ui);
     state.apply(edits, drag);
+}
+
+/// The note on an overridden light or material, with its Reset button: whether Reset
+/// was clicked (the animation then drives it again).
+fn override_row(ui: &mut Ui, text: &str) -> bool {
+    ui.horizontal(|ui| {
+        ui.colored_label(ui.visuals().warn_fg_color, text);
+        ui.button("Reset")
+            .on_hover_text("follow the animation again")
+            .clicked()
+    })
+    .inner
 }
 
 fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: f64) {
