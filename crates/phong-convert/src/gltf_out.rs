@@ -11,6 +11,9 @@ use serde_json::{Value, json};
 
 use crate::{ConvertError, png};
 
+mod animated;
+pub(crate) use animated::keeps_animations;
+
 /// One binary buffer with its views and accessors.
 #[derive(Default)]
 struct Builder {
@@ -34,13 +37,26 @@ impl Builder {
         self.views.len() - 1
     }
 
+    /// Vertex attribute floats.
     fn floats<const N: usize>(&mut self, data: &[[f32; N]], kind: &str, bounds: bool) -> usize {
+        self.accessor(data, kind, bounds, Some(34962))
+    }
+
+    /// An accessor of floats in a view of its own (with `target`, if any), with its
+    /// `min` and `max` when `bounds`.
+    fn accessor<const N: usize>(
+        &mut self,
+        data: &[[f32; N]],
+        kind: &str,
+        bounds: bool,
+        target: Option<u32>,
+    ) -> usize {
         let bytes: Vec<u8> = data
             .iter()
             .flatten()
             .flat_map(|f| f.to_le_bytes())
             .collect();
-        let view = self.view(&bytes, Some(34962));
+        let view = self.view(&bytes, target);
         let mut accessor =
             json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": kind});
         if bounds && !data.is_empty() {
@@ -56,6 +72,20 @@ impl Builder {
             accessor["max"] = json!(max.to_vec());
         }
         self.accessors.push(accessor);
+        self.accessors.len() - 1
+    }
+
+    /// JOINTS_n: unsigned shorts.
+    fn joints(&mut self, data: &[[u16; 4]]) -> usize {
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|j| j.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes, Some(34962));
+        self.accessors.push(
+            json!({"bufferView": view, "componentType": 5123, "count": data.len(), "type": "VEC4"}),
+        );
         self.accessors.len() - 1
     }
 
@@ -112,6 +142,7 @@ fn light_transform(light: &phong_core::Light) -> Mat4 {
 
 fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertError> {
     let mut b = Builder::default();
+    let keeps = keeps_animations(scene);
     let mut extensions_used: Vec<&str> = Vec::new();
 
     let images: Vec<Value> = (0..scene.images.len())
@@ -233,14 +264,23 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
                     if let Some(colors) = &p.colors {
                         attributes.insert("COLOR_0".into(), json!(b.floats(colors, "VEC4", false)));
                     }
+                    if keeps && let Some(skin) = &p.skin_weights {
+                        animated::skin_attributes(&mut b, skin, &mut attributes);
+                    }
                     let mut out = json!({"attributes": attributes, "indices": b.indices(&p.indices), "mode": 4});
                     if let Some(m) = p.material {
                         out["material"] = json!(m);
+                    }
+                    if let Some(targets) = animated::morph_targets(&mut b, p).filter(|_| keeps) {
+                        out["targets"] = targets;
                     }
                     out
                 })
                 .collect();
             let mut out = json!({"primitives": primitives});
+            if keeps && !mesh.weights.is_empty() {
+                out["weights"] = json!(mesh.weights);
+            }
             if let Some(name) = &mesh.name {
                 out["name"] = json!(name);
             }
@@ -248,24 +288,42 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
         })
         .collect();
 
-    let mut nodes: Vec<Value> = Vec::new();
+    // A scene that keeps its animations is written as its hierarchy, one node a
+    // placement, with its meshes, cameras and lights on their nodes; any other is flat.
+    let hierarchy = scene.hierarchy.as_ref().filter(|_| keeps);
+    let mut nodes: Vec<Value> = hierarchy.map(animated::placement_nodes).unwrap_or_default();
     for instance in &scene.instances {
-        let mut node = json!({"mesh": instance.mesh, "matrix": matrix(&instance.world_from_local)});
+        let node = match instance.placement.filter(|_| keeps) {
+            Some(p) => {
+                let at = animated::attach(&mut nodes, p, "mesh", json!(instance.mesh));
+                if let Some(skin) = instance.skin {
+                    nodes[at]["skin"] = json!(skin);
+                }
+                at
+            }
+            None => {
+                nodes.push(
+                    json!({"mesh": instance.mesh, "matrix": matrix(&instance.world_from_local)}),
+                );
+                nodes.len() - 1
+            }
+        };
         if let Some(name) = &instance.name {
-            node["name"] = json!(name);
+            nodes[node]["name"] = json!(name);
         }
-        nodes.push(node);
     }
     let cameras: Vec<Value> = scene
         .cameras
         .iter()
         .enumerate()
         .map(|(i, c)| {
-            let mut node = json!({"camera": i, "matrix": matrix(&c.world_from_camera)});
-            if let Some(name) = &c.name {
-                node["name"] = json!(name);
-            }
-            if c.placed {
+            if let Some(p) = c.placement.filter(|_| keeps) {
+                animated::attach(&mut nodes, p, "camera", json!(i));
+            } else if c.placed {
+                let mut node = json!({"camera": i, "matrix": matrix(&c.world_from_camera)});
+                if let Some(name) = &c.name {
+                    node["name"] = json!(name);
+                }
                 nodes.push(node);
             }
             let mut out = match c.projection {
@@ -326,17 +384,36 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
                 out["name"] = json!(name);
             }
             out["extras"] = json!({"phong": {"gl": gl, "enabled": l.enabled}});
-            if l.enabled {
-                nodes.push(json!({"matrix": matrix(&light_transform(gl)), "extensions": {"KHR_lights_punctual": {"light": i}}}));
+            let extension = json!({"KHR_lights_punctual": {"light": i}});
+            match l.placement.filter(|_| keeps && l.enabled) {
+                Some(p) => {
+                    animated::attach(&mut nodes, p, "extensions", extension);
+                }
+                None if l.enabled => nodes.push(json!({"matrix": matrix(&light_transform(gl)), "extensions": extension})),
+                None => {}
             }
             out
         })
         .collect();
 
+    let scene_nodes: Vec<usize> = match hierarchy {
+        Some(h) => animated::roots(h, &nodes),
+        None => (0..nodes.len()).collect(),
+    };
+    let skins = if keeps {
+        animated::skins(&mut b, scene)
+    } else {
+        Vec::new()
+    };
+    let (animations, channels_left_out) = if keeps {
+        animated::animations(&mut b, scene)
+    } else {
+        (Vec::new(), Vec::new())
+    };
     let mut root = json!({
         "asset": {"version": "2.0", "generator": "phong"},
         "scene": 0,
-        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "scenes": [{"nodes": scene_nodes}],
         "nodes": nodes,
         "extras": {"phong": {
             "shadow_plane": scene.shadow_plane.to_array(),
@@ -346,7 +423,8 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
     if let Some(model) = &scene.light_model {
         root["extras"]["phong"]["light_model"] = json!(model);
     }
-    let not_carried = crate::not_carried(scene, crate::Format::Gltf);
+    let mut not_carried = crate::not_carried(scene, crate::Format::Gltf);
+    not_carried.extend(channels_left_out);
     if !not_carried.is_empty() {
         root["extras"]["phong"]["not_carried"] = json!(not_carried);
     }
@@ -361,6 +439,16 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
     put(&mut root, "images", images);
     put(&mut root, "samplers", samplers);
     put(&mut root, "textures", textures);
+    put(&mut root, "skins", skins);
+    if !animations.is_empty() {
+        if animations
+            .iter()
+            .any(|a| a.to_string().contains("KHR_animation_pointer"))
+        {
+            use_ext("KHR_animation_pointer", &mut extensions_used);
+        }
+        put(&mut root, "animations", animations);
+    }
     if !lights.is_empty() {
         use_ext("KHR_lights_punctual", &mut extensions_used);
         root["extensions"] = json!({"KHR_lights_punctual": {"lights": lights}});

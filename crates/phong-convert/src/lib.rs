@@ -259,13 +259,15 @@ pub fn not_carried(scene: &Scene, format: Format) -> Vec<String> {
     if format == Format::Obj {
         lines.extend(obj::not_carried(scene));
     }
-    if format != Format::Json && !scene.animations.is_empty() {
+    let keeps =
+        format == Format::Json || (format != Format::Obj && gltf_out::keeps_animations(scene));
+    if !keeps && !scene.animations.is_empty() {
         lines.push(format!(
             "{} animation(s): the rest pose is written",
             scene.animations.len()
         ));
     }
-    if format != Format::Json && scene.deforms() {
+    if !keeps && scene.deforms() {
         lines.push("skins and morph targets: baked into the rest pose's vertices".to_owned());
     }
     lines
@@ -285,13 +287,16 @@ pub fn convert(
 }
 
 /// The files that writing `scene` to `output` makes (an OBJ's `.mtl` and textures
-/// beside it), in memory: what [`convert`] writes. OBJ and glTF get the rest pose with
-/// skins and morph targets baked in; phong's JSON keeps them.
+/// beside it), in memory: what [`convert`] writes. glTF keeps the animations with the
+/// hierarchy, skins and morph targets they move, as phong's JSON does; OBJ (and glTF of
+/// a scene without animations) gets the rest pose with skins and morph targets baked in.
 pub fn output_files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
     let format = Format::of(output)?;
     let baked;
+    let keeps =
+        format == Format::Json || (format != Format::Obj && gltf_out::keeps_animations(scene));
     let scene = match scene.rest_pose() {
-        Some(rest) if format != Format::Json && scene.deforms() => {
+        Some(rest) if !keeps && scene.deforms() => {
             baked = scene.with_deformation_baked(&rest);
             &baked
         }
