@@ -258,3 +258,31 @@ fn view_draws(stderr: &str) -> (u32, u32) {
     };
     (count("preview"), count("full quality"))
 }
+
+/// `--play` starts the timeline at the load: after the run the bundled animated scene
+/// is playing, its time has moved on, and the view shows the pose of that time, not the
+/// rest pose a run without `--play` shows.
+#[test]
+fn play_starts_the_animation() {
+    let scene = repo_root().join("assets/scenes/animated.gltf");
+    let Some((still, stderr)) = view_screenshot("view-still", Some(&scene), &[]) else {
+        return;
+    };
+    assert!(stderr.contains("at 0.000 s (paused)"), "{stderr}");
+    let (played, stderr) = view_screenshot("view-play", Some(&scene), &["--play"])
+        .expect("xvfb-run was there a moment ago");
+    let time_s: f32 = stderr
+        .split("animation: all animations at ")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap_or_else(|| panic!("no animation time in {stderr}"));
+    assert!(time_s > 0.0, "{stderr}");
+    assert!(stderr.contains("(playing)"), "{stderr}");
+    // The 3D view (right of the side panel, above the timeline) differs.
+    let differing = (360..1200)
+        .flat_map(|x| (60..560).map(move |y| (x, y)))
+        .filter(|&(x, y)| still.get_pixel(x, y) != played.get_pixel(x, y))
+        .count();
+    assert!(differing > 500, "only {differing} pixels of the view moved");
+}

@@ -111,6 +111,21 @@ pub fn run(options: ViewerOptions) -> Result<(), ViewerError> {
         for summary in app.frame_stats.summaries() {
             eprintln!("  {summary}");
         }
+        if !app.state.scene.animations.is_empty() {
+            let playback = &app.state.playback;
+            eprintln!(
+                "animation: {} at {:.3} s ({})",
+                playback
+                    .animation
+                    .map_or_else(|| "all animations".to_owned(), |i| format!("animation {i}")),
+                playback.time_s,
+                if playback.playing {
+                    "playing"
+                } else {
+                    "paused"
+                }
+            );
+        }
     }
     app.result
 }
