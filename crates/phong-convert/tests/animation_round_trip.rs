@@ -15,27 +15,13 @@ use phong_scene::Scene;
 fn world_boxes(scene: &Scene, animation: usize, time_s: f32) -> Vec<(usize, [f32; 6])> {
     let mut scene = scene.clone();
     let pose = scene.pose_at(animation, time_s).expect("a hierarchy");
-    let deformed = scene.deformed(&pose);
     let mut boxes: Vec<(usize, [f32; 6])> = scene
-        .instances
-        .iter()
-        .enumerate()
-        .map(|(i, instance)| {
-            let positions: Vec<[f32; 3]> = match deformed.iter().find(|d| d.instance == i) {
-                Some(d) => d
-                    .primitives
-                    .iter()
-                    .flat_map(|p| p.positions.clone())
-                    .collect(),
-                None => scene.meshes[instance.mesh]
-                    .primitives
-                    .iter()
-                    .flat_map(|p| p.positions.clone())
-                    .collect(),
-            };
+        .drawn_positions(&pose)
+        .into_iter()
+        .zip(&scene.instances)
+        .map(|(positions, instance)| {
             let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
-            for p in positions {
-                let w = instance.world_from_local.transform_point3(Vec3::from(p));
+            for w in positions {
                 lo = lo.min(w);
                 hi = hi.max(w);
             }

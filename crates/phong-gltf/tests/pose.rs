@@ -92,22 +92,8 @@ fn assert_within(
     what: &str,
 ) {
     let slack = (bounds.max - bounds.min).length() * 1e-5;
-    let deformed = scene.deformed(pose);
-    for (i, instance) in scene.instances.iter().enumerate() {
-        let positions: Vec<[f32; 3]> = match deformed.iter().find(|d| d.instance == i) {
-            Some(d) => d
-                .primitives
-                .iter()
-                .flat_map(|p| p.positions.clone())
-                .collect(),
-            None => scene.meshes[instance.mesh]
-                .primitives
-                .iter()
-                .flat_map(|p| p.positions.clone())
-                .collect(),
-        };
-        for p in positions {
-            let w = instance.world_from_local.transform_point3(Vec3::from(p));
+    for positions in scene.drawn_positions(pose) {
+        for w in positions {
             assert!(
                 w.cmpge(bounds.min - slack).all() && w.cmple(bounds.max + slack).all(),
                 "{what}: {w} outside {bounds:?}"

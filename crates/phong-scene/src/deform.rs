@@ -98,6 +98,38 @@ impl Scene {
             .collect()
     }
 
+    /// Per instance, the world position of every vertex it draws at `pose` (which the
+    /// scene must be posed by): deformed instances' vertices as `pose` deforms them,
+    /// the others' as their meshes give them.
+    #[must_use]
+    pub fn drawn_positions(&self, pose: &Pose) -> Vec<Vec<Vec3>> {
+        let deformed = self.deformed(pose);
+        self.instances
+            .iter()
+            .enumerate()
+            .map(|(i, instance)| {
+                let local: Vec<[f32; 3]> = match deformed.iter().find(|d| d.instance == i) {
+                    Some(d) => d
+                        .primitives
+                        .iter()
+                        .flat_map(|p| p.positions.clone())
+                        .collect(),
+                    None => self
+                        .meshes
+                        .get(instance.mesh)
+                        .into_iter()
+                        .flat_map(|m| &m.primitives)
+                        .flat_map(|p| p.positions.clone())
+                        .collect(),
+                };
+                local
+                    .into_iter()
+                    .map(|p| instance.world_from_local.transform_point3(Vec3::from(p)))
+                    .collect()
+            })
+            .collect()
+    }
+
     /// The world box of every deformed instance's vertices at `pose`, each instance
     /// placed where `pose` puts it (the scene itself need not be posed).
     #[must_use]
