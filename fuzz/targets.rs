@@ -167,9 +167,26 @@ struct FuzzSampler {
     values: Vec<f32>,
     rotation: bool,
     sample_at_s: [f32; 3],
-    /// The node it animates (`None`: a material pointer) and which property.
+    /// The node it animates (`None`: a pointer) and which property.
     node: Option<(u8, u8)>,
+    /// Which of [`POINTERS`] a pointer channel animates.
+    pointer: u8,
 }
+
+/// KHR_animation_pointer targets the fuzzed channels animate: lights, materials,
+/// cameras and meshes that may or may not exist.
+const POINTERS: &[&str] = &[
+    "/materials/0/alphaCutoff",
+    "/materials/0/pbrMetallicRoughness/baseColorFactor",
+    "/materials/1/extensions/KHR_materials_emissive_strength/emissiveStrength",
+    "/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/offset",
+    "/extensions/KHR_lights_punctual/lights/0/color",
+    "/extensions/KHR_lights_punctual/lights/0/spot/outerConeAngle",
+    "/extensions/KHR_lights_punctual/lights/1/range",
+    "/cameras/0/perspective/yfov",
+    "/meshes/0/weights",
+    "/materials/0/extensions/KHR_materials_iridescence/iridescenceFactor",
+];
 
 /// One mesh of one primitive.
 #[derive(arbitrary::Arbitrary, Debug)]
@@ -262,7 +279,7 @@ impl FuzzScene {
                     },
                 },
                 None => AnimationTarget::Pointer {
-                    pointer: "/materials/0/alphaCutoff".to_owned(),
+                    pointer: POINTERS[usize::from(a.pointer) % POINTERS.len()].to_owned(),
                 },
             };
             scene.animations.push(Animation {
@@ -410,11 +427,20 @@ impl FuzzScene {
             let mut light = SceneLight::added(None, gl);
             light.enabled = l.enabled;
             light.source = l.range.map(|range| PunctualSource {
-                kind: PunctualKind::Point,
+                kind: if l.enabled {
+                    PunctualKind::Point
+                } else {
+                    PunctualKind::Spot {
+                        inner_cone_angle: l.spot_exponent,
+                        outer_cone_angle: l.spot_cutoff,
+                    }
+                },
                 color: [1.0; 3],
                 intensity: 1.0,
                 range: Some(range),
             });
+            // An imported light, which pointer channels name by its file index.
+            light.file_light = light.source.map(|_| k);
             scene.lights.push(light);
         }
         for (yfov, znear, zfar) in self.cameras {

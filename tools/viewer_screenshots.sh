@@ -43,3 +43,5 @@ VIEWER=$!
 sleep 6
 xdotool search --sync --name phong windowfocus
 xdotool mousemove 1000 600; xdotool key space; sleep 2.5; xdotool key space; shot timeline
+# The circling spot selected: its playing (animated) values and the note on editing them.
+xdotool mousemove 155 106 click 1; xdotool mousemove 1000 600; shot animated-light

@@ -181,11 +181,13 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
         }
     });
     let mut edits = state.edits.clone();
+    // The colours as they play now (as edited without animations).
+    let shown = state.shown_lights();
     for (i, light) in edits.lights.iter_mut().enumerate() {
         ui.horizontal(|ui| {
             ui.checkbox(&mut light.enabled, "on")
                 .on_hover_text("the light is on (off: it lights nothing)");
-            swatch(ui, light.gl.diffuse);
+            swatch(ui, shown.get(i).unwrap_or(light).gl.diffuse);
             let name = light.name.clone().unwrap_or_else(|| format!("light {i}"));
             let kind = format!("{:?}", light.gl.kind()).to_lowercase();
             if ui
@@ -222,10 +224,9 @@ pub fn lights_panel(ui: &mut Ui, state: &mut ViewerState) {
             ui.label("animated: the values shown play with the timeline; an edit pauses it and overrides the animation for this light")
                 .on_hover_text(terms::ANIMATED);
             // The values as they play, edited: an edit takes them all, at this time.
-            let shown = state.shown_lights().swap_remove(i);
-            let mut light = shown.clone();
+            let mut light = shown[i].clone();
             light_editor(ui, &mut light, radius);
-            if light != shown {
+            if light != shown[i] {
                 edits.lights[i] = light;
             }
         } else {
