@@ -28,21 +28,29 @@ fn harness(
         )
 }
 
+/// Drags the slider labelled `label` from `from` to `to`, each a fraction of its track.
+fn drag_slider(h: &mut Harness<'static, ViewerState>, label: &str, from: f32, to: f32) {
+    let rect = h.get_by_role_and_label(Role::Slider, label).rect();
+    let at = |fraction: f32| egui::pos2(rect.left() + rect.width() * fraction, rect.center().y);
+    h.hover_at(at(from));
+    h.drag_at(at(from));
+    h.run();
+    h.hover_at(at(to));
+    h.run();
+    h.drop_at(at(to));
+    h.run();
+}
+
 /// Selects the bundled scene's spot light and drags its cutoff slider to the left end.
 fn drag_spot_cutoff_to_zero(h: &mut Harness<'static, ViewerState>) {
     h.get_by_label("2: spot (spot)").click();
     h.run();
-    let slider = h.get_by_role_and_label(Role::Slider, "spot cutoff (degrees)");
-    let rect = slider.rect();
-    // Drag from the handle's place to the left end of the track.
-    let start = egui::pos2(rect.left() + rect.width() * 24.0 / 90.0, rect.center().y);
-    h.hover_at(start);
-    h.drag_at(start);
-    h.run();
-    h.hover_at(egui::pos2(rect.left() + 2.0, rect.center().y));
-    h.run();
-    h.drop_at(egui::pos2(rect.left() + 2.0, rect.center().y));
-    h.run();
+    // From the handle's place (24 of 90 degrees) to 2 pixels from the track's left end.
+    let width = h
+        .get_by_role_and_label(Role::Slider, "spot cutoff (degrees)")
+        .rect()
+        .width();
+    drag_slider(h, "spot cutoff (degrees)", 24.0 / 90.0, 2.0 / width);
 }
 
 #[test]
@@ -403,22 +411,7 @@ fn editing_an_animated_light_pauses_and_overrides_until_reset() {
     h.get_by_label("1: circling spot (spot)").click();
     h.run();
     h.get_by_label_contains("animated: the values shown play with the timeline");
-    let slider = h.get_by_role_and_label(Role::Slider, "spot cutoff (degrees)");
-    let rect = slider.rect();
-    let start = egui::pos2(rect.left() + rect.width() * 20.0 / 90.0, rect.center().y);
-    h.hover_at(start);
-    h.drag_at(start);
-    h.run();
-    h.hover_at(egui::pos2(
-        rect.left() + rect.width() * 10.0 / 90.0,
-        rect.center().y,
-    ));
-    h.run();
-    h.drop_at(egui::pos2(
-        rect.left() + rect.width() * 10.0 / 90.0,
-        rect.center().y,
-    ));
-    h.run();
+    drag_slider(&mut h, "spot cutoff (degrees)", 20.0 / 90.0, 10.0 / 90.0);
 
     let state = h.state();
     assert!(
