@@ -122,7 +122,7 @@ impl Playback {
     ) -> Vec<SceneLight> {
         let mut out = lights.to_vec();
         if let Some(pose) = self.current_pose(scene) {
-            phong_scene::pointer::animate_lights(&mut out, &pose.values, exposure);
+            phong_scene::animated_values::animate_lights(&mut out, &pose.values, exposure);
             for light in &mut out {
                 if let Some(world) = pose.moved_world(light.placement) {
                     phong_scene::pose::place_light(&mut light.gl, *world);
@@ -137,7 +137,7 @@ impl Playback {
     pub fn posed_materials(&self, scene: &Scene) -> Vec<SceneMaterial> {
         let mut out = scene.materials.clone();
         if let Some(pose) = self.current_pose(scene) {
-            phong_scene::pointer::animate_materials(&mut out, &pose.values);
+            phong_scene::animated_values::animate_materials(&mut out, &pose.values);
         }
         out
     }
@@ -148,7 +148,7 @@ impl Playback {
     pub fn posed_cameras(&self, scene: &Scene) -> Vec<phong_scene::Camera> {
         let mut cameras = scene.cameras.clone();
         if let Some(pose) = self.current_pose(scene) {
-            phong_scene::pointer::animate_cameras(&mut cameras, &pose.values);
+            phong_scene::animated_values::animate_cameras(&mut cameras, &pose.values);
             for camera in &mut cameras {
                 if let Some(world) = pose.moved_world(camera.placement) {
                     camera.world_from_camera = *world;
