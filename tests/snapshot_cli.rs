@@ -275,3 +275,157 @@ fn animation_times_and_sequences_pose_the_scene() {
     assert!(!dir.join("never.png").exists() && !dir.join("never-000.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `phong snapshot --out-dir` over a folder: each scene file named after itself under
+/// the folder's name, a broken file in the middle reported by name while the files
+/// after it are still written, a non-zero exit and a summary that counts both; each
+/// PNG is the one a single-file snapshot of that file writes (the renderer's kept
+/// pipelines and shadow masks do not leak from one scene into the next).
+#[test]
+fn a_batch_names_each_input_reports_a_failure_and_goes_on() {
+    if !gpu() {
+        return;
+    }
+    let dir = temp_dir("snapshot-batch");
+    let lib = dir.join("lib");
+    for (file, from) in [
+        ("a/scene.gltf", "assets/scenes/default.gltf"),
+        ("c/scene.gltf", "assets/fixtures/lights.gltf"),
+        ("c/scene.glb.txt", "assets/fixtures/lights.gltf"),
+        ("d/deep/animated.gltf", "assets/scenes/animated.gltf"),
+    ] {
+        let path = lib.join(file);
+        std::fs::create_dir_all(path.parent().expect("folder")).expect("mkdir");
+        std::fs::copy(repo_root().join(from), &path).expect("copy");
+    }
+    std::fs::create_dir_all(lib.join("b")).expect("mkdir");
+    std::fs::write(lib.join("b/broken.gltf"), b"{\"asset\": 7}").expect("write");
+    let out = dir.join("out");
+    let size = ["--width", "96", "--height", "64"];
+    let mut args = vec![
+        "snapshot",
+        lib.to_str().expect("utf-8"),
+        "--out-dir",
+        out.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(&size);
+    let run = run_phong(&args);
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr),
+    );
+    assert_eq!(run.status.code(), Some(1), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("3 of 4 inputs written (3 PNG files), 1 failed"),
+        "{stdout}"
+    );
+    assert!(
+        stderr.contains("broken.gltf: cannot load it"),
+        "the failure names its file: {stderr}"
+    );
+    for (png, scene) in [
+        ("lib/a/scene.png", "a/scene.gltf"),
+        ("lib/c/scene.png", "c/scene.gltf"),
+        ("lib/d/deep/animated.png", "d/deep/animated.gltf"),
+    ] {
+        let batch = load(&out.join(png));
+        let single_png = dir.join("single.png");
+        let single = run_phong(
+            &[
+                "snapshot",
+                lib.join(scene).to_str().expect("utf-8"),
+                "-o",
+                single_png.to_str().expect("utf-8"),
+                "--force",
+            ]
+            .into_iter()
+            .chain(size)
+            .collect::<Vec<_>>(),
+        );
+        assert_success(&single);
+        assert_eq!(
+            differing_pixels(&batch, &load(&single_png), 0),
+            0,
+            "{png} differs from a single snapshot of {scene}"
+        );
+    }
+    assert!(
+        !out.join("lib/b").exists(),
+        "nothing written for the broken file"
+    );
+
+    // Run again: the PNGs exist, so every input fails without --force and keeps its PNG.
+    let before = std::fs::read(out.join("lib/a/scene.png")).expect("read");
+    let again = run_phong(&args);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&again.stdout).contains("0 of 4 inputs written"),
+        "{}",
+        String::from_utf8_lossy(&again.stdout)
+    );
+    assert_eq!(
+        std::fs::read(out.join("lib/a/scene.png")).expect("read"),
+        before
+    );
+
+    // A turntable per input: numbered after each input's PNG.
+    let turn = dir.join("turn");
+    let run = run_phong(&[
+        "snapshot",
+        lib.join("a/scene.gltf").to_str().expect("utf-8"),
+        lib.join("c").to_str().expect("utf-8"),
+        "--out-dir",
+        turn.to_str().expect("utf-8"),
+        "--turntable",
+        "2",
+        "--width",
+        "32",
+        "--height",
+        "32",
+    ]);
+    assert_success(&run);
+    for png in [
+        "scene-000.png",
+        "scene-001.png",
+        "c/scene-000.png",
+        "c/scene-001.png",
+    ] {
+        assert!(turn.join(png).exists(), "{png} missing");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `-o` names one PNG: several inputs or a folder are refused with the way out.
+#[test]
+fn one_output_takes_one_input_file() {
+    let dir = temp_dir("snapshot-one-output");
+    let out = dir.join("x.png");
+    let out = out.to_str().expect("utf-8");
+    let scene = default_scene();
+    for (inputs, needle) in [
+        (vec![scene.as_str(), scene.as_str()], "--out-dir DIR for 2"),
+        (
+            vec![dir.to_str().expect("utf-8")],
+            "is a folder: pass --out-dir",
+        ),
+    ] {
+        let mut args = vec!["snapshot"];
+        args.extend(inputs);
+        args.extend(["-o", out]);
+        let run = run_phong(&args);
+        assert_eq!(run.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(stderr.contains(needle), "{stderr}");
+    }
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).expect("mkdir");
+    let run = run_phong(&[
+        "snapshot",
+        empty.to_str().expect("utf-8"),
+        "--out-dir",
+        dir.join("o").to_str().expect("utf-8"),
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&run.stderr).contains("no .gltf or .glb files in"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

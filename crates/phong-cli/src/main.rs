@@ -8,8 +8,10 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 
+mod batch;
 mod bench;
 mod light_edits;
+mod png_writer;
 mod snapshot;
 
 /// phong: glTF scenes lit by the OpenGL fixed-function lighting model.
@@ -268,6 +270,37 @@ fn convert(
 /// Exit status of a file that does not load or convert.
 const EXIT_LOAD_FAILED: u8 = 1;
 
+/// `phong snapshot IN -o OUT`: one input file.
+fn single_snapshot(
+    args: &snapshot::SnapshotArgs,
+    output: &Path,
+    import: &ImportArgs,
+) -> anyhow::Result<String> {
+    let [input] = args.inputs.as_slice() else {
+        anyhow::bail!(
+            "-o/--output names the PNG of one input file: give one, or --out-dir DIR for {}",
+            args.inputs.len()
+        );
+    };
+    anyhow::ensure!(
+        !input.is_dir(),
+        "{} is a folder: pass --out-dir DIR to snapshot the scene files in it",
+        input.display()
+    );
+    let device = snapshot::PendingDevice::start();
+    snapshot::refuse_known_outputs(args, output)?;
+    let loaded = load_scene(input, import)?;
+    Ok(loaded.exposure
+        + &snapshot::run(
+            args,
+            input,
+            output,
+            loaded.scene,
+            &loaded.files_read,
+            device,
+        )?)
+}
+
 fn inspect(file: &Path, json: bool, import: &ImportArgs) -> anyhow::Result<String> {
     let import = import.import(file)?;
     let report = phong_gltf::inspect::InspectReport::new(&import);
@@ -444,21 +477,29 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Snapshot { args, import } => {
-            let device = snapshot::PendingDevice::start();
-            match snapshot::refuse_known_outputs(&args)
-                .and_then(|()| load_scene(&args.file, &import))
-                .and_then(|loaded| {
-                    Ok(loaded.exposure
-                        + &snapshot::run(&args, loaded.scene, &loaded.files_read, device)?)
-                }) {
+        Command::Snapshot { args, import } => match (&args.output, &args.out_dir) {
+            (Some(output), _) => match single_snapshot(&args, output, &import) {
                 Ok(text) => print(&text),
                 Err(e) => {
                     eprintln!("phong snapshot: {}", report(&e));
                     ExitCode::from(EXIT_LOAD_FAILED)
                 }
+            },
+            (None, out_dir) => {
+                let out_dir = out_dir.clone().unwrap_or_default();
+                match batch::run(&args, import.options(), &out_dir) {
+                    Ok(summary) if summary.failed == 0 => print(&summary.line()),
+                    Ok(summary) => {
+                        print(&summary.line());
+                        ExitCode::from(EXIT_LOAD_FAILED)
+                    }
+                    Err(e) => {
+                        eprintln!("phong snapshot: {}", report(&e));
+                        ExitCode::from(EXIT_LOAD_FAILED)
+                    }
+                }
             }
-        }
+        },
         Command::Bench { args } => match bench::run(&args) {
             Ok(text) => print(&text),
             Err(e) => {

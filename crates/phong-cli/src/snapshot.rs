@@ -1,6 +1,7 @@
 //! `phong snapshot`: arguments to render settings, frames to PNG files written atomically.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::Context;
 use phong_render::{
@@ -8,14 +9,28 @@ use phong_render::{
 };
 use phong_scene::Scene;
 
+use crate::png_writer::PngWriter;
+
 /// `phong snapshot` arguments.
 #[derive(clap::Args)]
 pub struct SnapshotArgs {
-    /// The scene: .gltf, .glb or a phong scene .json.
-    pub file: PathBuf,
-    /// Output PNG (with --turntable N: OUT-000.png ... OUT-<N-1>.png).
-    #[arg(short, long)]
-    pub output: PathBuf,
+    /// The scenes: .gltf, .glb or phong scene .json files, and folders searched (with
+    /// their subfolders) for .gltf and .glb files. More than one needs --out-dir.
+    #[arg(required = true, value_name = "FILE|FOLDER")]
+    pub inputs: Vec<PathBuf>,
+    /// Output PNG of one input file (with --turntable N: OUT-000.png ... OUT-<N-1>.png).
+    #[arg(
+        short,
+        long,
+        required_unless_present = "out_dir",
+        conflicts_with = "out_dir"
+    )]
+    pub output: Option<PathBuf>,
+    /// Write one PNG per input into DIR, named after the input (docs/SNAPSHOTS.md): a
+    /// file's PNG is DIR/STEM.png, a folder's files keep their place under DIR/FOLDER/.
+    /// A file that fails is reported and the others go on.
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
     /// Width in pixels.
     #[arg(long, default_value_t = 1280)]
     pub width: u32,
@@ -129,17 +144,6 @@ fn parse_plane(text: &str) -> Result<glam::DVec4, String> {
         .map_err(|e| format!("--shadow-plane: {e}"))
 }
 
-fn png_bytes(image: &image::RgbaImage) -> anyhow::Result<Vec<u8>> {
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .context("cannot encode the PNG")?;
-    Ok(bytes)
-}
-
 /// The output names: OUT itself, or OUT-000.png ... for a turntable or sequence of
 /// `frames`.
 fn output_paths(output: &Path, frames: Option<u32>) -> Vec<PathBuf> {
@@ -210,7 +214,7 @@ struct AnimationChoice {
 
 impl AnimationChoice {
     /// Checks the flags against the scene's animations.
-    fn new(args: &SnapshotArgs, scene: &Scene) -> anyhow::Result<Self> {
+    fn new(args: &SnapshotArgs, input: &Path, scene: &Scene) -> anyhow::Result<Self> {
         let asked = args.animation.is_some() || args.time.is_some() || args.sequence.is_some();
         let mut choice = Self {
             index: None,
@@ -223,7 +227,7 @@ impl AnimationChoice {
         }
         let (index, time_s) = chosen_pose(
             scene,
-            &args.file,
+            input,
             args.animation.as_deref(),
             args.time,
             "--animation, --time and --sequence pose one",
@@ -271,7 +275,7 @@ impl PendingDevice {
     }
 
     /// Waits for the device.
-    fn wait(mut self) -> anyhow::Result<GpuContext> {
+    pub fn wait(mut self) -> anyhow::Result<GpuContext> {
         let thread = self.0.take().context("the device was already taken")?;
         let ctx = thread
             .join()
@@ -291,17 +295,21 @@ impl Drop for PendingDevice {
 
 /// Refuses outputs known before the scene is loaded that exist, unless `--force`
 /// (a sequence's frame count needs the scene): so that the scene's warnings are not
-/// printed for nothing. [`run`] checks them all again before rendering.
-pub fn refuse_known_outputs(args: &SnapshotArgs) -> anyhow::Result<()> {
+/// printed for nothing. [`prepare`] checks them all again before rendering.
+pub fn refuse_known_outputs(args: &SnapshotArgs, output: &Path) -> anyhow::Result<()> {
     if args.sequence.is_some() {
         return Ok(());
     }
-    refuse_existing_outputs(args, args.turntable)
+    refuse_existing_outputs(args, output, args.turntable)
 }
 
 /// Refuses outputs (`frames` of them, see [`output_paths`]) that exist unless `--force`.
-fn refuse_existing_outputs(args: &SnapshotArgs, frames: Option<u32>) -> anyhow::Result<()> {
-    for path in output_paths(&args.output, frames) {
+fn refuse_existing_outputs(
+    args: &SnapshotArgs,
+    output: &Path,
+    frames: Option<u32>,
+) -> anyhow::Result<()> {
+    for path in output_paths(output, frames) {
         anyhow::ensure!(
             args.force || !path.exists(),
             "{} exists: pass --force to replace it",
@@ -311,23 +319,37 @@ fn refuse_existing_outputs(args: &SnapshotArgs, frames: Option<u32>) -> anyhow::
     Ok(())
 }
 
-/// Renders the PNG file(s) `args` asks for of `scene`, on the device from `device`.
-/// No output is written over a file of `reads` (those the scene was read from).
-pub fn run(
+/// What one input renders: its settings, its pose and its output files.
+pub struct Frames {
+    settings: RenderSettings,
+    animation: AnimationChoice,
+    /// One file, or a turntable's or sequence's numbered files.
+    pub outputs: Vec<PathBuf>,
+    /// Whether the outputs are numbered frames.
+    numbered: bool,
+    /// Notes for the user (the default lights it is lit by).
+    pub notes: Vec<String>,
+}
+
+/// Checks `args` against `scene` (read from `input`, made of the files `reads`) and
+/// prepares it for rendering to `output`: the shadow plane, the default lights, the
+/// light edits; outputs that would replace an existing file (without `--force`) or a
+/// file the scene reads are refused.
+pub fn prepare(
     args: &SnapshotArgs,
-    mut scene: Scene,
+    input: &Path,
+    output: &Path,
+    scene: &mut Scene,
     reads: &[PathBuf],
-    device: PendingDevice,
-) -> anyhow::Result<String> {
-    let is_png = args
-        .output
+) -> anyhow::Result<Frames> {
+    let is_png = output
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     anyhow::ensure!(
         is_png,
         "{}: the output must be a .png file",
-        args.output.display()
+        output.display()
     );
     if let Some(n) = args.turntable {
         anyhow::ensure!(
@@ -335,15 +357,16 @@ pub fn run(
             "--turntable {n} must be within 1..={MAX_FRAMES}"
         );
     }
-    let animation = AnimationChoice::new(args, &scene)?;
+    let animation = AnimationChoice::new(args, input, scene)?;
     let frames = args.turntable.or(animation.frames);
-    for path in output_paths(&args.output, frames) {
-        phong_convert::refuse_read_file(&path, reads)?;
+    let outputs = output_paths(output, frames);
+    for path in &outputs {
+        phong_convert::refuse_read_file(path, reads)?;
     }
     if let Some(plane) = args.shadow_plane {
         scene.shadow_plane = plane;
     }
-    let mut settings = RenderSettings::for_scene(&scene);
+    let mut settings = RenderSettings::for_scene(scene);
     settings.shading = match args.shading {
         ShadingArg::Vertex => Shading::Vertex,
         ShadingArg::Fragment => Shading::Fragment,
@@ -355,13 +378,16 @@ pub fn run(
     if args.legacy_gl {
         settings.color = ColorOutput::LegacyGl;
     }
+    let mut notes = Vec::new();
     if !args.no_default_lights && scene.add_default_lights() {
-        eprintln!(
-            "note: the scene has no lights: lit by phong's default key and fill lights (--no-default-lights to switch them off)"
+        notes.push(
+            "the scene has no lights: lit by phong's default key and fill lights \
+             (--no-default-lights to switch them off)"
+                .to_owned(),
         );
     }
     if let Some(path) = &args.lights {
-        crate::light_edits::apply(path, &mut scene, &mut settings.light_model)?;
+        crate::light_edits::apply(path, scene, &mut settings.light_model)?;
     }
     if let Some(index) = args.camera {
         anyhow::ensure!(
@@ -370,31 +396,46 @@ pub fn run(
             scene.cameras.len()
         );
     }
-    let outputs = output_paths(&args.output, frames);
-    refuse_existing_outputs(args, frames)?;
+    refuse_existing_outputs(args, output, frames)?;
+    Ok(Frames {
+        settings,
+        animation,
+        outputs,
+        numbered: frames.is_some(),
+        notes,
+    })
+}
 
-    let ctx = device.wait().context("cannot set up rendering")?;
-    let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;
-    let progress = frames.map(|n| {
-        let bar = indicatif::ProgressBar::new(u64::from(n));
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    });
+/// Renders `frames` of `scene` (uploaded on `offscreen`) and hands each image to
+/// `writer` as input number `input`. `warn` hears the first frame's warnings and the
+/// pose's; `on_frame` is called after each frame. Stops at a frame the writer failed
+/// to write.
+#[allow(clippy::too_many_arguments)]
+pub fn render_frames(
+    offscreen: &mut Offscreen,
+    scene: &mut Scene,
+    args: &SnapshotArgs,
+    frames: &Frames,
+    writer: &PngWriter,
+    input: usize,
+    reads: &Arc<[PathBuf]>,
+    warn: &mut dyn FnMut(String),
+    on_frame: &mut dyn FnMut(),
+) -> anyhow::Result<()> {
     let base = args.orbit.unwrap_or_default();
-    let mut lines = String::new();
     let mut warned = false;
-    for (k, path) in outputs.iter().enumerate() {
-        if let Some(index) = animation.index {
-            let time_s = animation.time_s(k);
-            let pose = offscreen.pose(&mut scene, index, time_s);
+    for (k, path) in frames.outputs.iter().enumerate() {
+        if writer.failed(input) {
+            break;
+        }
+        if let Some(index) = frames.animation.index {
+            let time_s = frames.animation.time_s(k);
+            let pose = offscreen.pose(scene, index, time_s);
             let kept = pose.map_or(0, |p| p.kept_at_rest);
             if kept > 0 && !warned {
-                eprintln!(
-                    "warning: at {time_s} s, {kept} node(s) of the animation have no finite transform and stay at rest"
-                );
+                warn(format!(
+                    "at {time_s} s, {kept} node(s) of the animation have no finite transform and stay at rest"
+                ));
             }
         }
         let camera = match (args.camera, args.turntable) {
@@ -406,38 +447,69 @@ pub fn run(
             (None, None) => CameraChoice::Orbit(base),
         };
         let (image, report) = offscreen
-            .render(&scene, camera, &settings, args.width, args.height)
+            .render(scene, camera, &frames.settings, args.width, args.height)
             .with_context(|| format!("cannot render {}", path.display()))?;
         if !warned {
-            for warning in &report.warnings {
-                eprintln!("warning: {warning}");
+            for warning in report.warnings {
+                warn(warning);
             }
             warned = true;
         }
-        let file = phong_convert::OutputFile {
-            path: path.clone(),
-            bytes: png_bytes(&image)?,
-        };
-        phong_convert::write_all(&[file], reads, args.force)?;
-        if let Some(bar) = &progress {
-            bar.inc(1);
-        } else {
-            lines.push_str(&format!(
-                "wrote {} ({}x{}, {} on {})\n",
-                path.display(),
-                args.width,
-                args.height,
-                match settings.shading {
-                    Shading::Vertex => "per-vertex",
-                    Shading::Fragment => "per-fragment",
-                },
-                offscreen.ctx.adapter_description()
-            ));
-        }
+        writer.write(input, path.clone(), image, reads);
+        on_frame();
     }
-    if let Some(bar) = progress {
-        bar.finish_and_clear();
-        lines.push_str(&format!(
+    Ok(())
+}
+
+/// Renders the PNG file(s) `args` asks for of `scene` (read from `input`) to `output`,
+/// on the device from `device`. No output is written over a file of `reads` (those
+/// the scene was read from).
+pub fn run(
+    args: &SnapshotArgs,
+    input: &Path,
+    output: &Path,
+    mut scene: Scene,
+    reads: &[PathBuf],
+    device: PendingDevice,
+) -> anyhow::Result<String> {
+    let frames = prepare(args, input, output, &mut scene, reads)?;
+    for note in &frames.notes {
+        eprintln!("note: {note}");
+    }
+    let ctx = device.wait().context("cannot set up rendering")?;
+    let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;
+    let counted = frames.numbered;
+    let progress = indicatif::ProgressBar::new(frames.outputs.len() as u64);
+    if counted {
+        progress.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {eta} left")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+    } else {
+        progress.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let writer = PngWriter::start(args.force, Box::new(|_, _| {}));
+    let reads: Arc<[PathBuf]> = reads.into();
+    let rendered = render_frames(
+        &mut offscreen,
+        &mut scene,
+        args,
+        &frames,
+        &writer,
+        0,
+        &reads,
+        &mut |warning| progress.suspend(|| eprintln!("warning: {warning}")),
+        &mut || progress.inc(1),
+    );
+    let failures = writer.finish();
+    progress.finish_and_clear();
+    rendered?;
+    if let Some((_, error)) = failures.into_iter().next() {
+        return Err(error);
+    }
+    let outputs = &frames.outputs;
+    Ok(if counted {
+        format!(
             "wrote {} frames {} ... {}\n",
             outputs.len(),
             outputs
@@ -446,7 +518,18 @@ pub fn run(
             outputs
                 .last()
                 .map_or_else(String::new, |p| p.display().to_string())
-        ));
-    }
-    Ok(lines)
+        )
+    } else {
+        format!(
+            "wrote {} ({}x{}, {} on {})\n",
+            output.display(),
+            args.width,
+            args.height,
+            match frames.settings.shading {
+                Shading::Vertex => "per-vertex",
+                Shading::Fragment => "per-fragment",
+            },
+            offscreen.ctx.adapter_description()
+        )
+    })
 }

@@ -38,6 +38,16 @@ impl Offscreen {
         })
     }
 
+    /// Uploads `scene` in place of the one uploaded here (a batch of snapshots on one
+    /// device: pipelines are kept). The old scene's buffers and textures are dropped
+    /// before the new ones are made, so that two scenes never take memory at once.
+    pub fn set_scene(&mut self, scene: &Scene) -> Result<(), RenderError> {
+        self.gpu_scene = self.renderer.upload(&self.ctx, &Scene::empty())?;
+        self.renderer.forget_shadow_masks();
+        self.gpu_scene = self.renderer.upload(&self.ctx, scene)?;
+        self.ctx.take_errors()
+    }
+
     /// Poses `scene` (the scene uploaded here) at `time_s` of animation `animation` and
     /// uploads the vertices the pose deforms (skins and morph targets; the upload
     /// deformed them at rest). Returns the pose; `None` for a scene without a hierarchy.
