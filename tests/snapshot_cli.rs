@@ -56,8 +56,13 @@ fn snapshot_of(scene: &str, out: &Path, extra: &[&str]) -> std::process::Output 
     run_phong(&args)
 }
 
+/// The image at `path`, its format read from its content (a thumbnail's path may have
+/// no extension).
 fn load(path: &Path) -> image::RgbaImage {
-    image::open(path)
+    image::ImageReader::open(path)
+        .and_then(image::ImageReader::with_guessed_format)
+        .map_err(image::ImageError::from)
+        .and_then(image::ImageReader::decode)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .to_rgba8()
 }
@@ -428,4 +433,220 @@ fn one_output_takes_one_input_file() {
     assert_eq!(run.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&run.stderr).contains("no .gltf or .glb files in"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The command line `assets/thumbnailer/phong.thumbnailer` gives file managers, with
+/// `%s`, `%i` and `%o` filled in as they fill them and `phong` this build's binary.
+fn thumbnailer_command(size: &str, input: &str, output: &str) -> Vec<String> {
+    let entry = std::fs::read_to_string(repo_root().join("assets/thumbnailer/phong.thumbnailer"))
+        .expect("the .thumbnailer file");
+    assert!(entry.starts_with("[Thumbnailer Entry]\n"), "{entry}");
+    let field = |key: &str| {
+        entry
+            .lines()
+            .find_map(|line| line.strip_prefix(key))
+            .unwrap_or_else(|| panic!("no {key} in {entry}"))
+    };
+    assert_eq!(field("TryExec="), "phong");
+    let types: Vec<&str> = field("MimeType=").split(';').collect();
+    assert!(types.contains(&"model/gltf+json") && types.contains(&"model/gltf-binary"));
+    field("Exec=")
+        .split_whitespace()
+        .map(|word| match word {
+            "phong" => env!("CARGO_BIN_EXE_phong").to_owned(),
+            "%s" => size.to_owned(),
+            "%i" => input.to_owned(),
+            "%o" => output.to_owned(),
+            other => other.to_owned(),
+        })
+        .collect()
+}
+
+fn run_command(words: &[String]) -> std::process::Output {
+    let args: Vec<&str> = words[1..].iter().map(String::as_str).collect();
+    phong_test_support::run(&words[0], &args)
+}
+
+/// The freedesktop thumbnailer contract as the shipped entry runs it: a square PNG of
+/// the asked size (the output path need not end in .png), nothing on standard output,
+/// exit 0; the model framed without the ground unless asked; an existing output
+/// replaced; an unreadable or broken input exits 1 and writes nothing; a bad size is a
+/// usage error (2); the scene file itself is never written over.
+#[test]
+fn the_thumbnailer_keeps_the_freedesktop_contract() {
+    if !gpu() {
+        return;
+    }
+    let dir = temp_dir("thumbnail");
+    let out = dir.join("thumb-output");
+    let out_text = out.to_str().expect("utf-8");
+    std::fs::write(&out, b"stale").expect("write");
+    let run = run_command(&thumbnailer_command("96", &default_scene(), out_text));
+    assert_success(&run);
+    assert!(
+        run.stdout.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&run.stdout)
+    );
+    let plain = load(&out);
+    assert_eq!(plain.dimensions(), (96, 96));
+    let mut colours: Vec<[u8; 4]> = plain.pixels().map(|p| p.0).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(
+        colours.len() > 200,
+        "{} colours: a blank thumbnail?",
+        colours.len()
+    );
+    // Without the ground, the bottom corners show the background, as the top ones do.
+    let corner = |image: &image::RgbaImage, x: u32, y: u32| image.get_pixel(x, y).0;
+    assert_eq!(corner(&plain, 0, 95), corner(&plain, 0, 0));
+    let grounded = dir.join("grounded.png");
+    let mut words = thumbnailer_command("96", &default_scene(), grounded.to_str().expect("utf-8"));
+    words.push("--ground".to_owned());
+    assert_success(&run_command(&words));
+    let grounded = load(&grounded);
+    assert_ne!(
+        corner(&grounded, 0, 95),
+        corner(&grounded, 0, 0),
+        "the ground is drawn"
+    );
+
+    let broken = dir.join("broken.glb");
+    std::fs::write(&broken, b"glTF\x02\0\0\0junk").expect("write");
+    for input in [dir.join("missing.gltf"), broken, dir.clone()] {
+        let never = dir.join("never.png");
+        let run = run_command(&thumbnailer_command(
+            "64",
+            input.to_str().expect("utf-8"),
+            never.to_str().expect("utf-8"),
+        ));
+        assert_eq!(run.status.code(), Some(1), "{}", input.display());
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            stderr.starts_with("phong thumbnail: cannot load"),
+            "{stderr}"
+        );
+        assert!(!never.exists());
+    }
+    let run = run_command(&thumbnailer_command("0", &default_scene(), out_text));
+    assert_eq!(run.status.code(), Some(2));
+
+    let scene = dir.join("scene.gltf");
+    std::fs::copy(default_scene(), &scene).expect("copy");
+    let scene_text = scene.to_str().expect("utf-8");
+    let run = run_command(&thumbnailer_command("64", scene_text, scene_text));
+    assert_eq!(run.status.code(), Some(1));
+    assert_eq!(
+        std::fs::read(&scene).expect("read"),
+        std::fs::read(default_scene()).expect("read"),
+        "the scene is intact"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Whether GNU parallel is installed; without it the sharding test skips with a
+/// message, except under CI (which installs it).
+fn gnu_parallel() -> bool {
+    let found = std::process::Command::new("parallel")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !found {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs GNU parallel (apt-get install parallel)"
+        );
+        eprintln!("skipping: GNU parallel is not installed");
+    }
+    found
+}
+
+/// The documented way to shard a library (`assets/examples/shard-with-parallel.sh`, GNU
+/// parallel over its top-level folders) writes the PNGs one run writes, by the same
+/// names, so that shards run on different machines merge.
+#[test]
+fn shards_run_by_gnu_parallel_name_their_pngs_as_one_run() {
+    if !gpu() || !gnu_parallel() {
+        return;
+    }
+    let dir = temp_dir("snapshot-shards");
+    let lib = dir.join("lib");
+    for (file, from) in [
+        ("a/scene.gltf", "assets/scenes/default.gltf"),
+        ("b/deep/lights.gltf", "assets/fixtures/lights.gltf"),
+        ("b/deep/lights.json", "assets/examples/defaults.json"),
+        ("top.gltf", "assets/fixtures/mr_metal.gltf"),
+    ] {
+        let path = lib.join(file);
+        std::fs::create_dir_all(path.parent().expect("folder")).expect("mkdir");
+        std::fs::copy(repo_root().join(from), &path).expect("copy");
+    }
+    std::fs::create_dir_all(lib.join("textures")).expect("a folder without scenes");
+    let size = ["--width", "32", "--height", "32"];
+    let one = dir.join("one");
+    let mut args = vec![
+        "snapshot",
+        lib.to_str().expect("utf-8"),
+        "--out-dir",
+        one.to_str().expect("utf-8"),
+    ];
+    args.extend_from_slice(&size);
+    assert_success(&run_phong(&args));
+    let sharded = dir.join("sharded");
+    let script = repo_root().join("assets/examples/shard-with-parallel.sh");
+    let run = std::process::Command::new("sh")
+        .arg(&script)
+        .arg(&lib)
+        .arg(&sharded)
+        .args(size)
+        .env("PHONG", env!("CARGO_BIN_EXE_phong"))
+        .output()
+        .expect("run sh");
+    assert_success(&run);
+    let listing = |root: &Path| {
+        let mut files: Vec<String> = walk(root)
+            .iter()
+            .map(|p| {
+                p.strip_prefix(root)
+                    .expect("under root")
+                    .display()
+                    .to_string()
+            })
+            .collect();
+        files.sort();
+        files
+    };
+    let names = listing(&one);
+    assert_eq!(
+        names,
+        [
+            "lib/a/scene.png",
+            "lib/b/deep/lights.gltf.png",
+            "lib/top.png"
+        ]
+    );
+    assert_eq!(listing(&sharded), names);
+    for name in &names {
+        assert_eq!(
+            differing_pixels(&load(&one.join(name)), &load(&sharded.join(name)), 0),
+            0,
+            "{name}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The files under `root`, recursively.
+fn walk(root: &Path) -> Vec<std::path::PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(root).expect("read_dir").flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            files.extend(walk(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files
 }

@@ -13,6 +13,7 @@ mod bench;
 mod light_edits;
 mod png_writer;
 mod snapshot;
+mod thumbnail;
 
 /// phong: glTF scenes lit by the OpenGL fixed-function lighting model.
 #[derive(Parser)]
@@ -82,6 +83,17 @@ enum Command {
     Snapshot {
         #[command(flatten)]
         args: snapshot::SnapshotArgs,
+        #[command(flatten)]
+        import: ImportArgs,
+    },
+    /// Write a square thumbnail PNG of a scene, the model framed, as the freedesktop
+    /// thumbnailer contract asks (assets/phong.thumbnailer installs it for file
+    /// managers).
+    ///
+    /// Prints nothing on success; exits 0 when OUT was written, 1 with one error when not.
+    Thumbnail {
+        #[command(flatten)]
+        args: thumbnail::ThumbnailArgs,
         #[command(flatten)]
         import: ImportArgs,
     },
@@ -301,6 +313,21 @@ fn single_snapshot(
         )?)
 }
 
+/// `phong thumbnail`: a snapshot of its own settings, quiet on success.
+fn write_thumbnail(args: &thumbnail::ThumbnailArgs, import: &ImportArgs) -> anyhow::Result<()> {
+    let device = snapshot::PendingDevice::start();
+    let loaded = load_scene(&args.input, import)?;
+    snapshot::run(
+        &args.snapshot(),
+        &args.input,
+        &args.output,
+        loaded.scene,
+        &loaded.files_read,
+        device,
+    )?;
+    Ok(())
+}
+
 fn inspect(file: &Path, json: bool, import: &ImportArgs) -> anyhow::Result<String> {
     let import = import.import(file)?;
     let report = phong_gltf::inspect::InspectReport::new(&import);
@@ -436,6 +463,7 @@ fn main() -> ExitCode {
         command,
         Command::View { .. }
             | Command::Snapshot { .. }
+            | Command::Thumbnail { .. }
             | Command::Bench { .. }
             | Command::Convert { .. }
     ) {
@@ -498,6 +526,13 @@ fn main() -> ExitCode {
                         ExitCode::from(EXIT_LOAD_FAILED)
                     }
                 }
+            }
+        },
+        Command::Thumbnail { args, import } => match write_thumbnail(&args, &import) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("phong thumbnail: {}", report(&e));
+                ExitCode::from(EXIT_LOAD_FAILED)
             }
         },
         Command::Bench { args } => match bench::run(&args) {

@@ -293,10 +293,20 @@ impl Drop for PendingDevice {
     }
 }
 
-/// Refuses outputs known before the scene is loaded that exist, unless `--force`
-/// (a sequence's frame count needs the scene): so that the scene's warnings are not
-/// printed for nothing. [`prepare`] checks them all again before rendering.
+/// Refuses an output that is not a .png file, and outputs known before the scene is
+/// loaded that exist, unless `--force` (a sequence's frame count needs the scene): so
+/// that the scene's warnings are not printed for nothing. [`prepare`] checks them all
+/// again before rendering.
 pub fn refuse_known_outputs(args: &SnapshotArgs, output: &Path) -> anyhow::Result<()> {
+    let is_png = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    anyhow::ensure!(
+        is_png,
+        "{}: the output must be a .png file",
+        output.display()
+    );
     if args.sequence.is_some() {
         return Ok(());
     }
@@ -342,15 +352,6 @@ pub fn prepare(
     scene: &mut Scene,
     reads: &[PathBuf],
 ) -> anyhow::Result<Frames> {
-    let is_png = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    anyhow::ensure!(
-        is_png,
-        "{}: the output must be a .png file",
-        output.display()
-    );
     if let Some(n) = args.turntable {
         anyhow::ensure!(
             (1..=MAX_FRAMES).contains(&n),
