@@ -8,6 +8,7 @@
 //! [`Scene::to_json`] and [`Scene::from_json`] are its documented JSON form (serde, the
 //! field names below), which `phong convert` writes and the viewer saves.
 
+pub mod animated_bounds;
 pub mod animated_values;
 pub mod animation;
 pub mod deform;

@@ -43,7 +43,7 @@ pub struct SavedEdits {
     pub exposure: Option<f32>,
     /// Lights and materials whose edits win over the animation.
     #[serde(default)]
-    pub overrides: crate::state::Overrides,
+    pub overrides: crate::overrides::Overrides,
 }
 
 /// The `format` of a saved edits file.
@@ -117,7 +117,7 @@ impl SavedEdits {
                 .exposure
                 .filter(|e| e.is_finite() && *e > 0.0)
                 .unwrap_or(scene.exposure),
-            overrides: crate::state::Overrides {
+            overrides: crate::overrides::Overrides {
                 lights: self
                     .overrides
                     .lights

@@ -25,6 +25,7 @@ pub mod help;
 pub mod layout;
 pub mod notices;
 pub mod overlay;
+pub mod overrides;
 pub mod panels;
 pub mod playback;
 pub mod settings;
