@@ -76,10 +76,11 @@ enum Command {
         #[command(flatten)]
         import: ImportArgs,
     },
-    /// Render the scene to PNG with no display, lit by the OpenGL model, with planar
-    /// projected shadows, on whatever GPU adapter wgpu finds (lavapipe on the CPU).
+    /// Render scenes to PNG with no display, lit by the OpenGL model, with planar
+    /// projected shadows, on whatever GPU adapter wgpu finds (lavapipe on the CPU): one
+    /// file with -o, or many files and folders with --out-dir.
     ///
-    /// Never overwrites the scene; refuses existing outputs unless --force.
+    /// Never overwrites a scene; refuses existing outputs unless --force.
     Snapshot {
         #[command(flatten)]
         args: snapshot::SnapshotArgs,
@@ -87,8 +88,8 @@ enum Command {
         import: ImportArgs,
     },
     /// Write a square thumbnail PNG of a scene, the model framed, as the freedesktop
-    /// thumbnailer contract asks (assets/phong.thumbnailer installs it for file
-    /// managers).
+    /// thumbnailer contract asks (assets/thumbnailer/phong.thumbnailer installs it for
+    /// file managers).
     ///
     /// Prints nothing on success; exits 0 when OUT was written, 1 with one error when not.
     Thumbnail {

@@ -39,11 +39,13 @@ impl Offscreen {
     }
 
     /// Uploads `scene` in place of the one uploaded here (a batch of snapshots on one
-    /// device: pipelines are kept). The old scene's buffers and textures are dropped
-    /// before the new ones are made, so that two scenes never take memory at once.
+    /// device: the pipelines the last scene drew with are kept, the older ones dropped,
+    /// see [`Renderer::keep_pipelines_in_use`]). The old scene's buffers and textures are
+    /// dropped before the new ones are made, so that two scenes never take memory at once.
     pub fn set_scene(&mut self, scene: &Scene) -> Result<(), RenderError> {
         self.gpu_scene = self.renderer.upload(&self.ctx, &Scene::empty())?;
         self.renderer.forget_shadow_masks();
+        self.renderer.keep_pipelines_in_use();
         self.gpu_scene = self.renderer.upload(&self.ctx, scene)?;
         self.ctx.take_errors()
     }

@@ -73,7 +73,6 @@ impl Scene {
     }
 }
 
-
 /// The most times [`Scene::animated_bounds`] poses an animation at.
 pub const MAX_BOUNDS_SAMPLES: usize = 512;
 
