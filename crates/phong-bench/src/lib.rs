@@ -92,7 +92,12 @@ pub struct RunOptions {
 pub fn step_count(sizes: &Sizes, real_models: usize, gpu: bool) -> u64 {
     let cpu = 3 + real_models;
     let gpu_steps = if gpu {
-        sizes.sphere_levels.len() * 2 * sizes.resolutions.len() + 3 * 2 + real_models * 2 + 6 + 2
+        sizes.sphere_levels.len() * 2 * sizes.resolutions.len()
+            + 3 * 2
+            + real_models * 2
+            + 6
+            + 2
+            + real_models
     } else {
         0
     };
@@ -170,6 +175,7 @@ pub fn run(options: &RunOptions, progress: &mut dyn Progress) -> Result<Report, 
         let (specialisation, culling) = gpu::pipeline_section(ctx, sizes, &real, progress)?;
         sections.push(specialisation);
         sections.push(culling);
+        sections.push(gpu::antialiasing_section(ctx, sizes, &real, progress)?);
     }
     sections.push(falloff::section(
         ctx.as_ref(),

@@ -99,8 +99,9 @@ enum Command {
         import: ImportArgs,
     },
     /// Measure time against error for the choices phong makes or offers (CPU and GPU
-    /// lighting, shading modes, pipelines, culling, falloff, material mappings) and the
-    /// numerical stability studies; write ACCURACY.md, a CSV and SVG plots.
+    /// lighting, shading modes, pipelines, culling, anti-aliasing, falloff, material
+    /// mappings) and the numerical stability studies; write ACCURACY.md, a CSV and SVG
+    /// plots.
     ///
     /// Refuses an existing report unless --force; writes atomically.
     Bench {

@@ -24,9 +24,11 @@ use crate::stats::{ErrorAccumulator, ErrorSummary};
 use crate::timing::measure;
 use crate::{BenchError, Progress, Sizes};
 
+mod antialiasing;
 mod pipelines;
 mod shading;
 
+pub use antialiasing::antialiasing_section;
 pub use pipelines::pipeline_section;
 pub use shading::shading_section;
 
