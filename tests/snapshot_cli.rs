@@ -281,6 +281,18 @@ fn animation_times_and_sequences_pose_the_scene() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A model library `dir/lib` of `files`: (its path in the library, the repository file
+/// copied there).
+fn library(dir: &Path, files: &[(&str, &str)]) -> std::path::PathBuf {
+    let lib = dir.join("lib");
+    for (file, from) in files {
+        let path = lib.join(file);
+        std::fs::create_dir_all(path.parent().expect("folder")).expect("mkdir");
+        std::fs::copy(repo_root().join(from), &path).expect("copy");
+    }
+    lib
+}
+
 /// `phong snapshot --out-dir` over a folder: each scene file named after itself under
 /// the folder's name, a broken file in the middle reported by name while the files
 /// after it are still written, a non-zero exit and a summary that counts both; each
@@ -292,17 +304,15 @@ fn a_batch_names_each_input_reports_a_failure_and_goes_on() {
         return;
     }
     let dir = temp_dir("snapshot-batch");
-    let lib = dir.join("lib");
-    for (file, from) in [
-        ("a/scene.gltf", "assets/scenes/default.gltf"),
-        ("c/scene.gltf", "assets/fixtures/lights.gltf"),
-        ("c/scene.glb.txt", "assets/fixtures/lights.gltf"),
-        ("d/deep/animated.gltf", "assets/scenes/animated.gltf"),
-    ] {
-        let path = lib.join(file);
-        std::fs::create_dir_all(path.parent().expect("folder")).expect("mkdir");
-        std::fs::copy(repo_root().join(from), &path).expect("copy");
-    }
+    let lib = library(
+        &dir,
+        &[
+            ("a/scene.gltf", "assets/scenes/default.gltf"),
+            ("c/scene.gltf", "assets/fixtures/lights.gltf"),
+            ("c/scene.glb.txt", "assets/fixtures/lights.gltf"),
+            ("d/deep/animated.gltf", "assets/scenes/animated.gltf"),
+        ],
+    );
     std::fs::create_dir_all(lib.join("b")).expect("mkdir");
     std::fs::write(lib.join("b/broken.gltf"), b"{\"asset\": 7}").expect("write");
     let out = dir.join("out");
@@ -571,17 +581,15 @@ fn shards_run_by_gnu_parallel_name_their_pngs_as_one_run() {
         return;
     }
     let dir = temp_dir("snapshot-shards");
-    let lib = dir.join("lib");
-    for (file, from) in [
-        ("a/scene.gltf", "assets/scenes/default.gltf"),
-        ("b/deep/lights.gltf", "assets/fixtures/lights.gltf"),
-        ("b/deep/lights.json", "assets/examples/defaults.json"),
-        ("top.gltf", "assets/fixtures/mr_metal.gltf"),
-    ] {
-        let path = lib.join(file);
-        std::fs::create_dir_all(path.parent().expect("folder")).expect("mkdir");
-        std::fs::copy(repo_root().join(from), &path).expect("copy");
-    }
+    let lib = library(
+        &dir,
+        &[
+            ("a/scene.gltf", "assets/scenes/default.gltf"),
+            ("b/deep/lights.gltf", "assets/fixtures/lights.gltf"),
+            ("b/deep/lights.json", "assets/examples/defaults.json"),
+            ("top.gltf", "assets/fixtures/mr_metal.gltf"),
+        ],
+    );
     std::fs::create_dir_all(lib.join("textures")).expect("a folder without scenes");
     let size = ["--width", "32", "--height", "32"];
     let one = dir.join("one");

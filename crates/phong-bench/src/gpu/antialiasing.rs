@@ -10,10 +10,10 @@
 //! silhouette, a shadow, a texture's discontinuity) crosses, where anti-aliasing
 //! matters; elsewhere every choice gives the same colour up to shading-rate differences.
 
-use phong_render::{GpuContext, Offscreen, RenderSettings, View};
+use phong_render::{GpuContext, RenderSettings};
 use phong_scene::Scene;
 
-use super::timed_render;
+use super::{real_model_view, timed_render};
 use crate::report::{ErrorUnit, Row, Section};
 use crate::stats::ErrorAccumulator;
 use crate::{BenchError, Progress, Sizes};
@@ -141,15 +141,7 @@ pub fn antialiasing_section(
     let mut findings = String::from("Measured in this run:\n\n");
     for (name, scene) in real {
         progress.step(&format!("Anti-aliasing: {name}"));
-        let mut scene = scene.clone();
-        scene.add_default_lights();
-        let view = View::new(
-            &scene,
-            phong_render::CameraChoice::Orbit(phong_render::Orbit::default()),
-            size.0,
-            size.1,
-        )?;
-        let mut off = Offscreen::with_context(ctx.clone(), &scene)?;
+        let (scene, view, mut off) = real_model_view(ctx, scene, size)?;
         let plain = RenderSettings::for_scene(&scene);
         let (big, _) = off.render_view(
             &scene,
@@ -165,10 +157,7 @@ pub fn antialiasing_section(
         let case = format!("{name}, {}x{}", size.0, size.1);
         let mut measured = Vec::new();
         for (variant, msaa) in CHOICES {
-            let settings = RenderSettings {
-                msaa,
-                ..plain
-            };
+            let settings = RenderSettings { msaa, ..plain };
             let (time, image) =
                 timed_render(&mut off, &scene, &view, &settings, size, sizes.gpu_runs)?;
             let error = aa_error(&image, &reference);

@@ -218,6 +218,25 @@ pub fn timed_render(
     Ok((timing, image))
 }
 
+/// A real model as the snapshot defaults draw it: with the default key and fill lights
+/// where it has none, seen by the default orbit at `size`, uploaded.
+pub fn real_model_view(
+    ctx: &GpuContext,
+    scene: &Scene,
+    size: (u32, u32),
+) -> Result<(Scene, View, Offscreen), BenchError> {
+    let mut scene = scene.clone();
+    scene.add_default_lights();
+    let view = View::new(
+        &scene,
+        phong_render::CameraChoice::Orbit(phong_render::Orbit::default()),
+        size.0,
+        size.1,
+    )?;
+    let off = Offscreen::with_context(ctx.clone(), &scene)?;
+    Ok((scene, view, off))
+}
+
 /// One measurement of a sphere-grid rendering against its reference.
 pub struct GridMeasurement {
     /// Frame times.

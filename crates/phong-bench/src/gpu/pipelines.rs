@@ -2,10 +2,10 @@
 //! thresholds, on sphere grids with many lights.
 
 use phong_render::workload::{LightKind, sphere_grid};
-use phong_render::{GpuContext, Offscreen, RenderSettings, Shading, View};
+use phong_render::{GpuContext, RenderSettings, Shading};
 use phong_scene::Scene;
 
-use super::{GridStudy, study_settings, timed_render};
+use super::{GridStudy, real_model_view, study_settings, timed_render};
 use crate::report::{ErrorUnit, Row, Section};
 use crate::stats::ErrorAccumulator;
 use crate::{BenchError, Progress, Sizes};
@@ -49,15 +49,7 @@ pub fn pipeline_section(
         }
     }
     for (name, scene) in real {
-        let mut scene = scene.clone();
-        scene.add_default_lights();
-        let view = View::new(
-            &scene,
-            phong_render::CameraChoice::Orbit(phong_render::Orbit::default()),
-            size.0,
-            size.1,
-        )?;
-        let mut off = Offscreen::with_context(ctx.clone(), &scene)?;
+        let (scene, view, mut off) = real_model_view(ctx, scene, size)?;
         let mut images = Vec::new();
         for specialize in [true, false] {
             let variant = if specialize { "specialised" } else { "generic" };
