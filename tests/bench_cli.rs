@@ -40,7 +40,7 @@ fn quick_report_has_every_section_its_csv_and_plots_and_keeps_an_old_report() {
         "## GPU shading: per vertex against per fragment",
         "## GPU: specialised against generic pipelines",
         "## GPU: light culling thresholds",
-        "## Anti-aliasing: 4x MSAA against none",
+        "## Anti-aliasing: 4x MSAA, FXAA and none",
     ];
     for heading in gpu_headings.iter().filter(|_| gpu).chain(&[
         "## CPU lighting",

@@ -658,3 +658,27 @@ fn walk(root: &Path) -> Vec<std::path::PathBuf> {
     }
     files
 }
+
+/// `--fxaa` changes the aliased frame only along edges: some pixels, few of them (the
+/// flat interiors keep their colour), and it refuses `--no-msaa` beside it.
+#[test]
+fn fxaa_smooths_the_edges_of_an_aliased_frame() {
+    if !gpu() {
+        return;
+    }
+    let dir = temp_dir("snapshot-fxaa");
+    let (aliased, smoothed) = (dir.join("aliased.png"), dir.join("fxaa.png"));
+    assert_success(&snapshot(&aliased, &["--no-msaa"]));
+    assert_success(&snapshot(&smoothed, &["--fxaa"]));
+    let (aliased, smoothed) = (load(&aliased), load(&smoothed));
+    let changed = differing_pixels(&aliased, &smoothed, 2);
+    let pixels = (aliased.width() * aliased.height()) as usize;
+    assert!(changed > 20, "FXAA changed {changed} pixels");
+    assert!(
+        changed < pixels / 5,
+        "FXAA changed {changed} of {pixels} pixels"
+    );
+    let both = snapshot(&dir.join("never.png"), &["--fxaa", "--no-msaa"]);
+    assert_eq!(both.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -87,6 +87,10 @@ pub struct SnapshotArgs {
     /// No multisampling.
     #[arg(long)]
     pub no_msaa: bool,
+    /// FXAA instead of multisampling: a post-process pass, cheaper on CPU adapters
+    /// (docs/ACCURACY.md measures both against a supersampled reference).
+    #[arg(long, conflicts_with = "no_msaa")]
+    pub fxaa: bool,
     /// Render a scene without lights unlit (only the global ambient) instead of with
     /// phong's default key and fill lights.
     #[arg(long)]
@@ -375,7 +379,8 @@ pub fn prepare(
     settings.shadows = !args.no_shadows;
     settings.show_ground = !args.no_ground;
     settings.specialize = !args.generic;
-    settings.msaa = !args.no_msaa;
+    settings.msaa = !args.no_msaa && !args.fxaa;
+    settings.fxaa = args.fxaa;
     if args.legacy_gl {
         settings.color = ColorOutput::LegacyGl;
     }

@@ -50,6 +50,7 @@ impl ThumbnailArgs {
             legacy_gl: false,
             generic: false,
             no_msaa: false,
+            fxaa: false,
             no_default_lights: false,
             force: true,
         }

@@ -15,6 +15,7 @@
 pub mod camera;
 pub mod context;
 pub mod error;
+pub mod fxaa;
 pub mod gpu_types;
 pub mod lod;
 pub mod plan;

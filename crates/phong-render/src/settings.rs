@@ -75,6 +75,9 @@ pub struct RenderSettings {
     pub specialize: bool,
     /// 4x multisampling where the adapter supports it.
     pub msaa: bool,
+    /// FXAA after the frame ([`crate::fxaa`]): offscreen frames only (snapshots,
+    /// benchmarks); the viewer does not draw it.
+    pub fxaa: bool,
     /// Uniform or storage buffers for the lights (the same pixels either way).
     pub light_buffers: LightBuffers,
     /// Draw the simplified geometry the scene was given for previews
@@ -100,6 +103,7 @@ impl Default for RenderSettings {
             color: ColorOutput::Srgb,
             specialize: true,
             msaa: true,
+            fxaa: false,
             light_buffers: LightBuffers::Auto,
             preview_geometry: false,
             background: Vec4::new(0.05, 0.05, 0.06, 1.0),

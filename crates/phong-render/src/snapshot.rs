@@ -5,6 +5,7 @@ use phong_scene::Scene;
 use crate::camera::{CameraChoice, View};
 use crate::context::GpuContext;
 use crate::error::RenderError;
+use crate::fxaa::Fxaa;
 use crate::renderer::{COLOR_FORMAT, FrameReport, Renderer};
 use crate::settings::RenderSettings;
 use crate::upload::GpuScene;
@@ -17,6 +18,8 @@ pub struct Offscreen {
     pub renderer: Renderer,
     /// The uploaded scene.
     pub gpu_scene: GpuScene,
+    /// The FXAA pass, made when a frame first asks for it.
+    fxaa: Option<Fxaa>,
 }
 
 impl Offscreen {
@@ -35,6 +38,7 @@ impl Offscreen {
             ctx,
             renderer,
             gpu_scene,
+            fxaa: None,
         })
     }
 
@@ -136,7 +140,7 @@ impl Offscreen {
         width: u32,
         height: u32,
     ) -> Result<(wgpu::Texture, FrameReport), RenderError> {
-        render_to_texture(
+        let (texture, report) = render_to_texture(
             &self.ctx,
             &mut self.renderer,
             &self.gpu_scene,
@@ -144,7 +148,12 @@ impl Offscreen {
             view,
             settings,
             (width, height),
-        )
+        )?;
+        if !settings.fxaa {
+            return Ok((texture, report));
+        }
+        let fxaa = self.fxaa.get_or_insert_with(|| Fxaa::new(&self.ctx));
+        Ok((fxaa.apply(&self.ctx, &texture), report))
     }
 }
 
@@ -183,7 +192,10 @@ pub fn render_to_texture(
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        // Sampled by FXAA where it is asked for.
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING,
         view_formats: &[],
     });
     let target = texture.create_view(&wgpu::TextureViewDescriptor::default());

@@ -48,3 +48,8 @@ fn shadow_shader_validates_and_matches_the_rust_structs() {
         size_of::<GpuShadowPass>()
     );
 }
+
+#[test]
+fn fxaa_shader_validates() {
+    module(phong_render::fxaa::fxaa_shader_source(), "fxaa.wgsl");
+}

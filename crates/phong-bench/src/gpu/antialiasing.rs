@@ -1,4 +1,4 @@
-//! Anti-aliasing as a trade-off: each choice phong offers (4x MSAA, none) timed, and
+//! Anti-aliasing as a trade-off: each choice phong offers (4x MSAA, FXAA, none) timed, and
 //! its error measured against a 16x-supersampled reference of the same view.
 //!
 //! The reference is the same scene and view rendered without multisampling at 4x the
@@ -124,10 +124,14 @@ pub fn aa_error(image: &image::RgbaImage, reference: &Reference) -> AaError {
     }
 }
 
-/// The choices measured: name and whether it multisamples.
-const CHOICES: [(&str, bool); 2] = [("4x MSAA", true), ("none", false)];
+/// The choices measured: name, whether it multisamples, whether it runs FXAA.
+const CHOICES: [(&str, bool, bool); 3] = [
+    ("4x MSAA", true, false),
+    ("FXAA", false, true),
+    ("none", false, false),
+];
 
-/// 4x MSAA against none on the bundled scene and the real models, at the snapshot
+/// 4x MSAA, FXAA and none on the bundled scene and the real models, at the snapshot
 /// defaults (per fragment, shadows, ground, the default key and fill lights where a
 /// model has no lights): frame time, and error against the 16x reference.
 pub fn antialiasing_section(
@@ -156,8 +160,12 @@ pub fn antialiasing_section(
         let reference = Reference::from_supersampled(&big, REFERENCE_FACTOR);
         let case = format!("{name}, {}x{}", size.0, size.1);
         let mut measured = Vec::new();
-        for (variant, msaa) in CHOICES {
-            let settings = RenderSettings { msaa, ..plain };
+        for (variant, msaa, fxaa) in CHOICES {
+            let settings = RenderSettings {
+                msaa,
+                fxaa,
+                ..plain
+            };
             let (time, image) =
                 timed_render(&mut off, &scene, &view, &settings, size, sizes.gpu_runs)?;
             let error = aa_error(&image, &reference);
@@ -174,24 +182,27 @@ pub fn antialiasing_section(
             measured.push((time, error));
             rows.push(row);
         }
-        if let [(msaa_time, msaa), (none_time, none)] = measured[..] {
+        if let [(msaa_time, msaa), (fxaa_time, fxaa), (none_time, none)] = measured[..] {
             findings.push_str(&format!(
-                "- {case}: no anti-aliasing takes {:.2}x the time of 4x MSAA; its mean error \
-                 over edge pixels is {:.1}/255 against 4x MSAA's {:.1}/255.\n",
+                "- {case}: FXAA takes {:.2}x and no anti-aliasing {:.2}x the time of 4x \
+                 MSAA; the mean error over edge pixels is {:.1}/255 with 4x MSAA, {:.1}/255 \
+                 with FXAA, {:.1}/255 with none.\n",
+                fxaa_time.median_s / msaa_time.median_s,
                 none_time.median_s / msaa_time.median_s,
-                none.edge_mean * 255.0,
-                msaa.edge_mean * 255.0
+                msaa.edge_mean * 255.0,
+                fxaa.edge_mean * 255.0,
+                none.edge_mean * 255.0
             ));
         }
     }
     findings.push_str(
-        "\nphong keeps 4x MSAA as the default on every adapter kind until a post-process \
-         choice (FXAA or SMAA) is measured beside it; `--no-msaa` is the cheaper choice \
-         with the error above.\n",
+        "\nThe default stays 4x MSAA on every adapter kind, the most accurate choice; \
+         `--fxaa` is the cheaper one where multisampling is costly (CPU adapters), with \
+         the errors above, and `--no-msaa` the cheapest.\n",
     );
     Ok(Section {
         id: "antialiasing",
-        title: "Anti-aliasing: 4x MSAA against none".to_owned(),
+        title: "Anti-aliasing: 4x MSAA, FXAA and none".to_owned(),
         text: format!(
             "Each choice renders the same view; the reference is that view rendered without \
              multisampling at {REFERENCE_FACTOR}x the width and height and box-filtered: 16 \
