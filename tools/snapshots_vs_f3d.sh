@@ -50,6 +50,7 @@ for name in FlightHelmet 2CylinderEngine; do
         read -r b _ < <(seconds env DISPLAY=:78 f3d --dry-run --fxaa --output="$M/b.png" --resolution=1920,1080 "$f")
         read -r c _ < <(seconds "$P" snapshot "$f" -o "$M/c.png" --force --width 1920 --height 1080 --no-msaa)
         read -r d _ < <(seconds env DISPLAY=:78 f3d --dry-run --output="$M/d.png" --resolution=1920,1080 "$f")
-        echo "$name 1920x1080: 4x MSAA $a s against f3d --fxaa $b s ($(echo "scale=2; $a / $b" | bc)); --no-msaa $c s against f3d $d s ($(echo "scale=2; $c / $d" | bc))"
+        read -r e _ < <(seconds "$P" snapshot "$f" -o "$M/e.png" --force --width 1920 --height 1080 --fxaa)
+        echo "$name 1920x1080: 4x MSAA $a s against f3d --fxaa $b s ($(echo "scale=2; $a / $b" | bc)); --fxaa $e s ($(echo "scale=2; $e / $b" | bc)); --no-msaa $c s against f3d $d s ($(echo "scale=2; $c / $d" | bc))"
     done
 done
