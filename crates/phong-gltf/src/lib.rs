@@ -28,13 +28,15 @@
 //! validated document), `source` (buffers and images), `nodes` (the hierarchy:
 //! instances, cameras and where lights are), `material`, `mesh` (through `accessor`;
 //! morph targets and skin weights too), `bounds`, [`light`], `animation`, `skin`,
-//! `tangents` (MikkTSpace, for normal textures), and last the exposure. Only the image decode runs on several threads (a texture takes
+//! `tangents` (MikkTSpace, for normal textures), `extras` (what phong's own export
+//! saved, read back), and last the exposure. Only the image decode runs on several threads (a texture takes
 //! milliseconds); everything else is sequential.
 
 mod accessor;
 mod animation;
 mod bounds;
 mod error;
+mod extras;
 pub mod inspect;
 mod light;
 mod material;
@@ -48,7 +50,6 @@ pub use source::decode_texture;
 
 use std::path::Path;
 
-use glam::DVec4;
 use phong_scene::exposure::{Exposure, ExposureUsed};
 use phong_scene::mapping::MaterialFit;
 use phong_scene::{Bounds, Mesh, Scene, SceneLimits};
@@ -297,7 +298,7 @@ fn import_document(
     }
     // The lights are made at the exposure the file was saved at (1 for other files), so
     // that GL values phong saved and fresh ones agree; the chosen one is applied last.
-    let saved_exposure = saved_exposure(document, &mut report.warnings);
+    let saved_exposure = extras::saved_exposure(document, &mut report.warnings);
     scene.exposure = saved_exposure.unwrap_or(1.0);
     for (i, (source, placement)) in sources.into_iter().zip(light_placement).enumerate() {
         let (light, fit) = light::scene_light(
@@ -368,12 +369,13 @@ fn import_document(
             scene.bounds.add(more.max);
         }
     }
-    scene.shadow_plane = saved_shadow_plane(document, &mut report.warnings)
+    scene.shadow_plane = extras::saved_shadow_plane(document, &mut report.warnings)
         .unwrap_or_else(|| scene.bounds.ground_plane());
-    scene.light_model = saved_light_model(document, &mut report.warnings);
+    scene.light_model = extras::saved_light_model(document, &mut report.warnings);
     // What an earlier conversion could not carry is still missing from this file.
     scene.not_imported =
-        phong_extra::<Vec<String>>(&document.as_json().extras, "not_carried").unwrap_or_default();
+        extras::phong_extra::<Vec<String>>(&document.as_json().extras, "not_carried")
+            .unwrap_or_default();
     scene.not_imported.extend(not_imported);
     report.exposure =
         phong_scene::exposure::expose(&mut scene, options.exposure, saved_exposure.is_some());
@@ -425,24 +427,6 @@ fn unused_images(scene: &Scene) -> Vec<String> {
         .collect()
 }
 
-/// The exposure phong saved in the root's extras (`extras.phong.exposure`), when it is
-/// one ([`phong_scene::exposure::is_exposure`]); one that is there but is not gets a
-/// warning and is ignored.
-fn saved_exposure(document: &gltf::Document, warnings: &mut Vec<String>) -> Option<f32> {
-    let saved = phong_extra::<serde_json::Value>(&document.as_json().extras, "exposure")?;
-    let exposure = saved
-        .as_f64()
-        .map(|e| e as f32)
-        .filter(|e| phong_scene::exposure::is_exposure(*e));
-    if exposure.is_none() {
-        let (low, high) = phong_scene::exposure::EXPOSURE_RANGE;
-        warnings.push(format!(
-            "extras.phong.exposure: {saved} is not an exposure (a number from {low:e} to {high:e}); it is ignored"
-        ));
-    }
-    exposure
-}
-
 /// One warning per extension the file uses that phong does not implement, naming the
 /// materials that carry it (`extensionsUsed`, and any material extension not listed
 /// there).
@@ -482,45 +466,6 @@ fn ignored_extensions(document: &gltf::Document) -> Vec<String> {
             ),
         })
         .collect()
-}
-
-/// The light model phong saved in the root's extras (`extras.phong.light_model`), when
-/// it is legal; one that is there but is not gets a warning and is ignored.
-fn saved_light_model(
-    document: &gltf::Document,
-    warnings: &mut Vec<String>,
-) -> Option<phong_core::LightModel> {
-    let extras = &document.as_json().extras;
-    let saved = phong_extra::<serde_json::Value>(extras, "light_model")?;
-    let model = serde_json::from_value::<phong_core::LightModel>(saved)
-        .map_err(|e| e.to_string())
-        .and_then(|m| m.validate().map(|()| m).map_err(|e| e.to_string()));
-    match model {
-        Ok(model) => Some(model),
-        Err(e) => {
-            warnings.push(format!("extras.phong.light_model ignored: {e}"));
-            None
-        }
-    }
-}
-
-/// The shadow plane phong saved in the root's extras (`extras.phong.shadow_plane`, as
-/// `phong convert` and the viewer write it), when it is a usable plane: finite, with a
-/// non-zero normal. Otherwise `None` (with a warning for one that is there but unusable),
-/// and the scene's ground plane is used.
-fn saved_shadow_plane(document: &gltf::Document, warnings: &mut Vec<String>) -> Option<DVec4> {
-    let extras = &document.as_json().extras;
-    let saved = phong_extra::<serde_json::Value>(extras, "shadow_plane")?;
-    let plane = serde_json::from_value::<[f64; 4]>(saved.clone())
-        .ok()
-        .map(DVec4::from_array)
-        .filter(|p| phong_core::Plane::new(*p).is_ok());
-    if plane.is_none() {
-        warnings.push(format!(
-            "extras.phong.shadow_plane: {saved} is not a plane [A, B, C, D] with a non-zero normal; the ground plane is used"
-        ));
-    }
-    plane
 }
 
 /// A mesh that could not be read, and why (an error only if the scene draws it).
@@ -568,15 +513,6 @@ fn convert_meshes(
         }
     }
     (meshes, bounds, unreadable)
-}
-
-/// `extras.phong.<key>` of an element, as written by phong's glTF export.
-pub(crate) fn phong_extra<T: serde::de::DeserializeOwned>(
-    extras: &gltf::json::Extras,
-    key: &str,
-) -> Option<T> {
-    let value: serde_json::Value = serde_json::from_str(extras.as_ref()?.get()).ok()?;
-    serde_json::from_value(value.get("phong")?.get(key)?.clone()).ok()
 }
 
 #[cfg(test)]

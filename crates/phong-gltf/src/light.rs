@@ -23,7 +23,7 @@ pub(crate) fn sources(document: &gltf::Document) -> Vec<FileLight> {
                 .map(|l| FileLight {
                     name: l.name().map(str::to_owned),
                     source: punctual_source(&l),
-                    saved: crate::phong_extra(l.extras(), "gl"),
+                    saved: crate::extras::phong_extra(l.extras(), "gl"),
                 })
                 .collect()
         })

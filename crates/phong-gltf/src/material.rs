@@ -245,7 +245,8 @@ pub(crate) fn convert(
     let mapped = map_source(&source, metallic_roughness_mean, fit);
     // GL values saved by phong (possibly edited) win over the mapping, when legal.
     let mut phong = mapped.phong;
-    if let Some(saved) = crate::phong_extra::<phong_core::Material>(material.extras(), "gl") {
+    if let Some(saved) = crate::extras::phong_extra::<phong_core::Material>(material.extras(), "gl")
+    {
         match saved.validate() {
             Ok(()) => phong = saved,
             Err(e) => factors
