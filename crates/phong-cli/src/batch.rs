@@ -4,6 +4,7 @@
 //! another ([`PngWriter`]); a file that fails is reported and the others go on.
 
 use std::collections::HashMap;
+use std::ffi::{OsStr, OsString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::sync_channel;
@@ -39,25 +40,43 @@ fn extension_in(path: &Path, extensions: &[&str]) -> bool {
         .is_some_and(|e| extensions.iter().any(|x| e.eq_ignore_ascii_case(x)))
 }
 
+/// Scene files per stem in each folder read so far: what [`png_name`] asks of a
+/// folder, read once however many of its files a batch names.
+#[derive(Default)]
+struct StemCounts(HashMap<PathBuf, HashMap<OsString, usize>>);
+
+impl StemCounts {
+    /// How many scene files of `stem` the folder `folder` holds.
+    fn count(&mut self, folder: &Path, stem: &OsStr) -> usize {
+        let stems = self.0.entry(folder.to_path_buf()).or_insert_with(|| {
+            let mut stems = HashMap::new();
+            for entry in std::fs::read_dir(folder).into_iter().flatten().flatten() {
+                let path = entry.path();
+                if let Some(stem) = path
+                    .file_stem()
+                    .filter(|_| extension_in(&path, &SCENE_EXTENSIONS))
+                {
+                    *stems.entry(stem.to_os_string()).or_insert(0) += 1;
+                }
+            }
+            stems
+        });
+        stems.get(stem).copied().unwrap_or(0)
+    }
+}
+
 /// The PNG's file name for `file`: `STEM.png`, or `NAME.png` (`x.glb.png`) where its
 /// folder holds another scene file of the same stem. It depends on the file and its
 /// folder only, never on the rest of the batch, so that shards of a library run on
 /// different machines name their PNGs as one run would.
-fn png_name(file: &Path) -> PathBuf {
+fn png_name(file: &Path, stems: &mut StemCounts) -> PathBuf {
     let stem = file.file_stem().unwrap_or(file.as_os_str());
     let folder = match file.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let shares_stem = std::fs::read_dir(folder).is_ok_and(|entries| {
-        entries.flatten().any(|entry| {
-            let other = entry.path();
-            other.file_name() != file.file_name()
-                && other.file_stem() == Some(stem)
-                && extension_in(&other, &SCENE_EXTENSIONS)
-        })
-    });
-    let mut name = if shares_stem {
+    let itself = usize::from(file.exists() && extension_in(file, &SCENE_EXTENSIONS));
+    let mut name = if stems.count(folder, stem) > itself {
         file.file_name().unwrap_or(stem).to_os_string()
     } else {
         stem.to_os_string()
@@ -74,11 +93,12 @@ fn png_name(file: &Path) -> PathBuf {
 pub fn jobs(inputs: &[PathBuf], out_dir: &Path) -> (Vec<Job>, Vec<anyhow::Error>) {
     let mut jobs = Vec::new();
     let mut problems = Vec::new();
+    let mut stems = StemCounts::default();
     for input in inputs {
         if !input.is_dir() {
             jobs.push(Job {
                 input: input.clone(),
-                output: out_dir.join(png_name(input)),
+                output: out_dir.join(png_name(input, &mut stems)),
             });
             continue;
         }
@@ -109,7 +129,10 @@ pub fn jobs(inputs: &[PathBuf], out_dir: &Path) -> (Vec<Job>, Vec<anyhow::Error>
             let place = relative.parent().unwrap_or(Path::new(""));
             jobs.push(Job {
                 input: path.to_path_buf(),
-                output: out_dir.join(&folder_name).join(place).join(png_name(path)),
+                output: out_dir
+                    .join(&folder_name)
+                    .join(place)
+                    .join(png_name(path, &mut stems)),
             });
         }
     }
@@ -139,7 +162,7 @@ pub struct Summary {
     pub inputs: usize,
     /// Inputs that failed.
     pub failed: usize,
-    /// PNG files handed to the writer.
+    /// PNG files written, of the inputs that did not fail.
     pub frames: usize,
     /// Wall time.
     pub elapsed: Duration,
@@ -231,13 +254,13 @@ pub fn run(
             Box::new(move |index, error| fail(&outputs[index].input, error)),
         )
     };
-    let mut frames_written = 0;
+    let mut frames_of = vec![0; jobs.len()];
     let mut render_failed = Vec::new();
     for (index, import) in receiver {
         let job = &jobs[index];
         let rendered = render_job(&mut offscreen, args, job, index, import, &writer, &progress);
         match rendered {
-            Ok(frames) => frames_written += frames,
+            Ok(frames) => frames_of[index] = frames,
             Err(error) => {
                 fail(&job.input, &error);
                 render_failed.push(index);
@@ -252,10 +275,15 @@ pub fn run(
     failed_inputs.extend(write_failures.iter().map(|(index, _)| *index));
     failed_inputs.sort_unstable();
     failed_inputs.dedup();
+    for &index in &failed_inputs {
+        if let Some(frames) = frames_of.get_mut(index) {
+            *frames = 0;
+        }
+    }
     Ok(Summary {
         inputs: jobs.len() + problems.len(),
         failed: failed_inputs.len() + problems.len(),
-        frames: frames_written,
+        frames: frames_of.iter().sum(),
         elapsed: start.elapsed(),
     })
 }

@@ -1,6 +1,5 @@
 //! PNG encoding and atomic writing on a thread of its own, so that a turntable's or a
-//! batch's next frame renders while the last one is encoded (PNG encoding of a 1280 x
-//! 720 frame costs about as much as rendering it on lavapipe).
+//! batch's next frame renders while the last one is encoded.
 
 use std::path::PathBuf;
 use std::sync::mpsc::{SyncSender, sync_channel};

@@ -75,8 +75,9 @@ pub struct RenderSettings {
     pub specialize: bool,
     /// 4x multisampling where the adapter supports it.
     pub msaa: bool,
-    /// FXAA after the frame ([`crate::fxaa`]): offscreen frames only (snapshots,
-    /// benchmarks); the viewer does not draw it.
+    /// FXAA after the frame ([`crate::fxaa`]), on frames rendered to a texture
+    /// ([`crate::snapshot::render_to_texture`]: snapshots, benchmarks, the viewer's
+    /// exports); the viewer's live view does not offer it.
     pub fxaa: bool,
     /// Uniform or storage buffers for the lights (the same pixels either way).
     pub light_buffers: LightBuffers,

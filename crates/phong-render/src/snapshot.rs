@@ -5,7 +5,6 @@ use phong_scene::Scene;
 use crate::camera::{CameraChoice, View};
 use crate::context::GpuContext;
 use crate::error::RenderError;
-use crate::fxaa::Fxaa;
 use crate::renderer::{COLOR_FORMAT, FrameReport, Renderer};
 use crate::settings::RenderSettings;
 use crate::upload::GpuScene;
@@ -18,8 +17,6 @@ pub struct Offscreen {
     pub renderer: Renderer,
     /// The uploaded scene.
     pub gpu_scene: GpuScene,
-    /// The FXAA pass, made when a frame first asks for it.
-    fxaa: Option<Fxaa>,
 }
 
 impl Offscreen {
@@ -38,7 +35,6 @@ impl Offscreen {
             ctx,
             renderer,
             gpu_scene,
-            fxaa: None,
         })
     }
 
@@ -140,7 +136,7 @@ impl Offscreen {
         width: u32,
         height: u32,
     ) -> Result<(wgpu::Texture, FrameReport), RenderError> {
-        let (texture, report) = render_to_texture(
+        render_to_texture(
             &self.ctx,
             &mut self.renderer,
             &self.gpu_scene,
@@ -148,18 +144,13 @@ impl Offscreen {
             view,
             settings,
             (width, height),
-        )?;
-        if !settings.fxaa {
-            return Ok((texture, report));
-        }
-        let fxaa = self.fxaa.get_or_insert_with(|| Fxaa::new(&self.ctx));
-        Ok((fxaa.apply(&self.ctx, &texture), report))
+        )
     }
 }
 
 /// Renders `scene` into a new [`COLOR_FORMAT`] texture of `size` pixels (readable with
 /// [`read_back`]): the offscreen path of `phong snapshot` and of the viewer's snapshots
-/// at a chosen size.
+/// at a chosen size, with FXAA after it where `settings` ask for it.
 pub fn render_to_texture(
     ctx: &GpuContext,
     renderer: &mut Renderer,
@@ -202,6 +193,9 @@ pub fn render_to_texture(
     let report = renderer.render(
         ctx, scene, gpu_scene, view, settings, &target, width, height,
     )?;
+    if settings.fxaa {
+        return Ok((renderer.fxaa(ctx).apply(ctx, &texture), report));
+    }
     Ok((texture, report))
 }
 

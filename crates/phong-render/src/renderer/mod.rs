@@ -82,6 +82,8 @@ pub struct Renderer {
     mask_clear_pipelines: [Option<wgpu::RenderPipeline>; 4],
     targets: Option<Targets>,
     light_bindings: LightBindings,
+    /// The FXAA pass, made when a frame first asks for it.
+    fxaa: Option<crate::fxaa::Fxaa>,
 }
 
 impl Renderer {
@@ -158,7 +160,13 @@ impl Renderer {
             mask_clear_pipelines: [None, None, None, None],
             light_bindings: LightBindings::new(device, capacity),
             targets: None,
+            fxaa: None,
         }
+    }
+
+    /// The FXAA pass of this device (made on first use).
+    pub fn fxaa(&mut self, ctx: &GpuContext) -> &crate::fxaa::Fxaa {
+        self.fxaa.get_or_insert_with(|| crate::fxaa::Fxaa::new(ctx))
     }
 
     /// Uploads a scene for this renderer.

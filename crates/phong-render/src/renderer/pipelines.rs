@@ -97,9 +97,9 @@ impl Renderer {
 
     /// Drops the mesh pipelines not drawn with since the last call: a batch of
     /// snapshots calls it between scenes, so that the pipelines of files long past do
-    /// not add up (each is some 1.5 MB of generated code on lavapipe; 43 files of
-    /// varied features made about 70 MB of them) while consecutive files alike (one
-    /// exporter's) still share theirs.
+    /// not add up (on lavapipe, keeping every pipeline of the 43 files of
+    /// `../shared/gltf/real` raised the batch's peak memory by some 50 MB, to 367 MB)
+    /// while consecutive files alike (one exporter's) still share theirs.
     pub fn keep_pipelines_in_use(&mut self) {
         let used = std::mem::take(&mut self.mesh_pipelines_used);
         self.mesh_pipelines.retain(|key, _| used.contains(key));
