@@ -24,16 +24,29 @@ pub struct GpuContext {
 
 impl GpuContext {
     /// Finds an adapter without a window (any kind: a real GPU, or Mesa's lavapipe on the
-    /// CPU) and creates a device on it.
+    /// CPU) and creates a device on it. The primary backends (Vulkan, Metal, DX12) are
+    /// tried first and OpenGL only where they find no adapter: starting OpenGL as well
+    /// costs every snapshot some 17 ms (70 against 53 ms of instance, adapter and device
+    /// on lavapipe, docs/PERFORMANCE.md). `WGPU_BACKEND` chooses the backends instead.
     pub fn headless() -> Result<Self, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-            power_preference: wgpu::PowerPreference::HighPerformance,
-            force_fallback_adapter: false,
-            compatible_surface: None,
-            apply_limit_buckets: false,
-        }))
+        let request = |backends| {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+                backends,
+                ..wgpu::InstanceDescriptor::new_without_display_handle_from_env()
+            });
+            pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                apply_limit_buckets: false,
+            }))
+        };
+        let adapter = match wgpu::Backends::from_env() {
+            Some(backends) => request(backends),
+            // Every backend where the primary ones found nothing: OpenGL's adapter, or an
+            // error that names them all.
+            None => request(wgpu::Backends::PRIMARY).or_else(|_| request(wgpu::Backends::all())),
+        }
         .map_err(RenderError::NoAdapter)?;
         Self::from_adapter(&adapter)
     }
