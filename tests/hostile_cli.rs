@@ -315,6 +315,8 @@ fn an_oversized_snapshot_names_the_memory_limit() {
         "16384",
         "--height",
         "16384",
+        "--aa",
+        "msaa",
     ]);
     let err = stderr(&out);
     if err.contains("adapter") && std::env::var_os("CI").is_none() {
@@ -326,7 +328,7 @@ fn an_oversized_snapshot_names_the_memory_limit() {
         1,
         &[
             "MiB of render targets, over phong's limit of 1024 MiB",
-            "--no-msaa",
+            "--aa fxaa",
         ],
     );
     let _ = std::fs::remove_dir_all(&dir);

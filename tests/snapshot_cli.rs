@@ -659,8 +659,9 @@ fn walk(root: &Path) -> Vec<std::path::PathBuf> {
     files
 }
 
-/// `--fxaa` changes the aliased frame only along edges: some pixels, few of them (the
-/// flat interiors keep their colour), and it refuses `--no-msaa` beside it.
+/// `--aa fxaa` changes the aliased frame only along edges: some pixels, few of them (the
+/// flat interiors keep their colour); the default (`auto`) is FXAA on a CPU adapter and
+/// 4x MSAA on a GPU, pixel for pixel, and the report says which it drew.
 #[test]
 fn fxaa_smooths_the_edges_of_an_aliased_frame() {
     if !gpu() {
@@ -668,8 +669,20 @@ fn fxaa_smooths_the_edges_of_an_aliased_frame() {
     }
     let dir = temp_dir("snapshot-fxaa");
     let (aliased, smoothed) = (dir.join("aliased.png"), dir.join("fxaa.png"));
-    assert_success(&snapshot(&aliased, &["--no-msaa"]));
-    assert_success(&snapshot(&smoothed, &["--fxaa"]));
+    assert_success(&snapshot(&aliased, &["--aa", "none"]));
+    assert_success(&snapshot(&smoothed, &["--antialiasing", "fxaa"]));
+    let (auto, msaa) = (dir.join("auto.png"), dir.join("msaa.png"));
+    let said = snapshot(&auto, &[]);
+    assert_success(&said);
+    assert_success(&snapshot(&msaa, &["--aa", "msaa"]));
+    let said = String::from_utf8_lossy(&said.stdout).into_owned();
+    let on_cpu = said.contains("Cpu)");
+    let (auto, expected) = (load(&auto), load(if on_cpu { &smoothed } else { &msaa }));
+    assert_eq!(differing_pixels(&auto, &expected, 0), 0, "{said}");
+    assert!(
+        said.contains(if on_cpu { "FXAA on" } else { "4x MSAA on" }),
+        "{said}"
+    );
     let (aliased, smoothed) = (load(&aliased), load(&smoothed));
     let changed = differing_pixels(&aliased, &smoothed, 2);
     let pixels = (aliased.width() * aliased.height()) as usize;
@@ -678,7 +691,7 @@ fn fxaa_smooths_the_edges_of_an_aliased_frame() {
         changed < pixels / 5,
         "FXAA changed {changed} of {pixels} pixels"
     );
-    let both = snapshot(&dir.join("never.png"), &["--fxaa", "--no-msaa"]);
-    assert_eq!(both.status.code(), Some(2));
+    let unknown = snapshot(&dir.join("never.png"), &["--aa", "ssaa"]);
+    assert_eq!(unknown.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }

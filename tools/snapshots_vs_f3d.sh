@@ -46,14 +46,15 @@ for run in 1 2; do
     done
     echo "thumbnails at 256: phong $pt s ($pf failed), f3d $ft s ($ff failed)"
 done
+echo "--aa auto here: $("$P" snapshot "${FILES[0]}" -o "$M/probe.png" --width 16 --height 16)"
 for name in FlightHelmet 2CylinderEngine; do
     f=$(find "$REAL/$name" -maxdepth 1 -name '*.gl[tb]*' | head -1)
     for run in 1 2 3; do
         read -r a _ < <(seconds "$P" snapshot "$f" -o "$M/a.png" --force --width 1920 --height 1080)
         read -r b _ < <(seconds env DISPLAY=:78 f3d --dry-run --fxaa --output="$M/b.png" --resolution=1920,1080 "$f")
-        read -r c _ < <(seconds "$P" snapshot "$f" -o "$M/c.png" --force --width 1920 --height 1080 --no-msaa)
+        read -r c _ < <(seconds "$P" snapshot "$f" -o "$M/c.png" --force --width 1920 --height 1080 --aa none)
         read -r d _ < <(seconds env DISPLAY=:78 f3d --dry-run --output="$M/d.png" --resolution=1920,1080 "$f")
-        read -r e _ < <(seconds "$P" snapshot "$f" -o "$M/e.png" --force --width 1920 --height 1080 --fxaa)
-        echo "$name 1920x1080: 4x MSAA $a s against f3d --fxaa $b s ($(echo "scale=2; $a / $b" | bc)); --fxaa $e s ($(echo "scale=2; $e / $b" | bc)); --no-msaa $c s against f3d $d s ($(echo "scale=2; $c / $d" | bc))"
+        read -r e _ < <(seconds "$P" snapshot "$f" -o "$M/e.png" --force --width 1920 --height 1080 --aa msaa)
+        echo "$name 1920x1080: default (--aa auto) $a s against f3d --fxaa $b s ($(echo "scale=2; $a / $b" | bc)); --aa msaa $e s ($(echo "scale=2; $e / $b" | bc)); --aa none $c s against f3d $d s ($(echo "scale=2; $c / $d" | bc))"
     done
 done

@@ -229,7 +229,7 @@ pub fn run(
             .collect::<Vec<_>>()
             .join(", ")
     );
-    let ctx = device.wait().context("cannot set up rendering")?;
+    let (ctx, _) = device.wait().context("cannot set up rendering")?;
     let mut offscreen =
         Offscreen::with_context(ctx, &Scene::empty()).context("cannot set up rendering")?;
 
@@ -329,6 +329,7 @@ fn render_job(
         &reads,
         &mut |warning| say("warning", &warning),
         &mut || {},
+        &mut crate::snapshot::Timings::default(),
     )?;
     Ok(frames.outputs.len())
 }

@@ -244,9 +244,12 @@ fn single_snapshot(
         "{} is a folder: pass --out-dir DIR to snapshot the scene files in it",
         input.display()
     );
+    let started = std::time::Instant::now();
     let device = snapshot::PendingDevice::start();
     snapshot::refuse_known_outputs(args, output)?;
     let loaded = load_scene(input, import)?;
+    let mut timings = snapshot::Timings::new(args.timings, started);
+    timings.record("read and import the scene", started.elapsed());
     Ok(loaded.exposure
         + &snapshot::run(
             args,
@@ -255,6 +258,7 @@ fn single_snapshot(
             loaded.scene,
             &loaded.files_read,
             device,
+            timings,
         )?)
 }
 
@@ -269,6 +273,7 @@ fn write_thumbnail(args: &thumbnail::ThumbnailArgs, import: &ImportArgs) -> anyh
         loaded.scene,
         &loaded.files_read,
         device,
+        snapshot::Timings::default(),
     )?;
     Ok(())
 }

@@ -2,10 +2,13 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use phong_render::{
-    CameraChoice, ColorOutput, GpuContext, Offscreen, Orbit, RenderError, RenderSettings, Shading,
+    AntiAliasing, CameraChoice, ColorOutput, GpuContext, Offscreen, Orbit, RenderError,
+    RenderSettings, Shading,
 };
 use phong_scene::Scene;
 
@@ -84,13 +87,10 @@ pub struct SnapshotArgs {
     /// One generic pipeline instead of pipelines specialised to the scene (same pixels).
     #[arg(long)]
     pub generic: bool,
-    /// No multisampling.
-    #[arg(long)]
-    pub no_msaa: bool,
-    /// FXAA instead of multisampling: a post-process pass, cheaper on CPU adapters
-    /// (docs/ACCURACY.md measures both against a supersampled reference).
-    #[arg(long, conflicts_with = "no_msaa")]
-    pub fxaa: bool,
+    /// Anti-aliasing: `auto` is FXAA on a CPU adapter (lavapipe) and 4x MSAA on a GPU
+    /// (docs/ACCURACY.md measures each against a supersampled reference).
+    #[arg(long, visible_alias = "aa", value_enum, default_value_t = AntiAliasingArg::Auto)]
+    pub antialiasing: AntiAliasingArg,
     /// Render a scene without lights unlit (only the global ambient) instead of with
     /// phong's default key and fill lights.
     #[arg(long)]
@@ -98,6 +98,35 @@ pub struct SnapshotArgs {
     /// Replace existing output files.
     #[arg(long)]
     pub force: bool,
+    /// Print where the time went (device, load, upload, pipelines, frames, PNG) to
+    /// stderr (one input file).
+    #[arg(long, conflicts_with = "out_dir")]
+    pub timings: bool,
+}
+
+/// `--antialiasing`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum AntiAliasingArg {
+    /// FXAA on a CPU adapter, 4x MSAA on a GPU.
+    Auto,
+    /// 4x multisampling.
+    Msaa,
+    /// FXAA, a post-process pass.
+    Fxaa,
+    /// One sample a pixel.
+    None,
+}
+
+impl AntiAliasingArg {
+    /// The renderer's setting.
+    pub fn setting(self) -> AntiAliasing {
+        match self {
+            Self::Auto => AntiAliasing::Auto,
+            Self::Msaa => AntiAliasing::Msaa4,
+            Self::Fxaa => AntiAliasing::Fxaa,
+            Self::None => AntiAliasing::None,
+        }
+    }
 }
 
 /// `--shading`.
@@ -266,25 +295,68 @@ impl AnimationChoice {
     }
 }
 
-/// A device being set up on its own thread (on lavapipe some 50 ms of CPU work: the
+/// Where a snapshot's time went (`--timings`): phases in the order they ended.
+#[derive(Default)]
+pub struct Timings {
+    /// `None` when not asked for.
+    phases: Option<Vec<(String, Duration)>>,
+    /// When the command started.
+    started: Option<Instant>,
+}
+
+impl Timings {
+    /// Records phases when `asked`, of a command that started at `started`.
+    pub fn new(asked: bool, started: Instant) -> Self {
+        Self {
+            phases: asked.then(Vec::new),
+            started: Some(started),
+        }
+    }
+
+    /// Records that `what` took `took`.
+    pub fn record(&mut self, what: impl Into<String>, took: Duration) {
+        if let Some(phases) = &mut self.phases {
+            phases.push((what.into(), took));
+        }
+    }
+
+    /// Prints the phases to stderr, one a line, in milliseconds.
+    fn print(&self) {
+        let Some(phases) = &self.phases else { return };
+        for (what, took) in phases {
+            eprintln!("timing: {:>8.1} ms  {what}", took.as_secs_f64() * 1e3);
+        }
+        if let Some(started) = self.started {
+            eprintln!(
+                "timing: {:>8.1} ms  in all, from the command's start",
+                started.elapsed().as_secs_f64() * 1e3
+            );
+        }
+    }
+}
+
+/// A device being set up on its own thread (on lavapipe some 40 ms of CPU work: the
 /// Vulkan loader, the driver and LLVM), so that it overlaps reading the scene. Dropped
 /// unused (the scene failed to load), it waits for the thread, so that the process never
 /// exits while the driver is still starting.
-pub struct PendingDevice(Option<std::thread::JoinHandle<Result<GpuContext, RenderError>>>);
+pub struct PendingDevice(Option<JoinHandle<(Result<GpuContext, RenderError>, Duration)>>);
 
 impl PendingDevice {
     /// Starts setting up the headless device.
     pub fn start() -> Self {
-        Self(Some(std::thread::spawn(GpuContext::headless)))
+        Self(Some(std::thread::spawn(|| {
+            let started = Instant::now();
+            (GpuContext::headless(), started.elapsed())
+        })))
     }
 
-    /// Waits for the device.
-    pub fn wait(mut self) -> anyhow::Result<GpuContext> {
+    /// Waits for the device; also returns how long its setup took on its thread.
+    pub fn wait(mut self) -> anyhow::Result<(GpuContext, Duration)> {
         let thread = self.0.take().context("the device was already taken")?;
-        let ctx = thread
+        let (ctx, took) = thread
             .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))?;
-        Ok(ctx)
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        Ok((ctx?, took))
     }
 }
 
@@ -379,8 +451,7 @@ pub fn prepare(
     settings.shadows = !args.no_shadows;
     settings.show_ground = !args.no_ground;
     settings.specialize = !args.generic;
-    settings.msaa = !args.no_msaa && !args.fxaa;
-    settings.fxaa = args.fxaa;
+    settings.antialiasing = args.antialiasing.setting();
     if args.legacy_gl {
         settings.color = ColorOutput::LegacyGl;
     }
@@ -427,6 +498,7 @@ pub fn render_frames(
     reads: &Arc<[PathBuf]>,
     warn: &mut dyn FnMut(String),
     on_frame: &mut dyn FnMut(),
+    timings: &mut Timings,
 ) -> anyhow::Result<()> {
     let base = args.orbit.unwrap_or_default();
     let mut warned = false;
@@ -452,9 +524,22 @@ pub fn render_frames(
             }),
             (None, None) => CameraChoice::Orbit(base),
         };
+        let started = Instant::now();
         let (image, report) = offscreen
             .render(scene, camera, &frames.settings, args.width, args.height)
             .with_context(|| format!("cannot render {}", path.display()))?;
+        if k == 0 {
+            timings.record(
+                format!(
+                    "first frame and its read-back (of which {:.1} ms made {} pipelines)",
+                    report.pipeline_build_time.as_secs_f64() * 1e3,
+                    report.pipelines_built
+                ),
+                started.elapsed(),
+            );
+        } else if k == 1 {
+            timings.record("second frame and its read-back", started.elapsed());
+        }
         if !warned {
             for warning in report.warnings {
                 warn(warning);
@@ -469,7 +554,9 @@ pub fn render_frames(
 
 /// Renders the PNG file(s) `args` asks for of `scene` (read from `input`) to `output`,
 /// on the device from `device`. No output is written over a file of `reads` (those
-/// the scene was read from).
+/// the scene was read from). `timings` has the phases before it (`--timings` prints
+/// them all at the end).
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     args: &SnapshotArgs,
     input: &Path,
@@ -477,13 +564,25 @@ pub fn run(
     mut scene: Scene,
     reads: &[PathBuf],
     device: PendingDevice,
+    mut timings: Timings,
 ) -> anyhow::Result<String> {
     let frames = prepare(args, input, output, &mut scene, reads)?;
     for note in &frames.notes {
         eprintln!("note: {note}");
     }
-    let ctx = device.wait().context("cannot set up rendering")?;
+    let waiting = Instant::now();
+    let (ctx, setup) = device.wait().context("cannot set up rendering")?;
+    timings.record(
+        format!(
+            "then waited for the device (instance, adapter and device: {:.1} ms on their \
+             own thread, beside the load)",
+            setup.as_secs_f64() * 1e3
+        ),
+        waiting.elapsed(),
+    );
+    let uploading = Instant::now();
     let mut offscreen = Offscreen::with_context(ctx, &scene).context("cannot set up rendering")?;
+    timings.record("shader modules and the scene's upload", uploading.elapsed());
     let counted = frames.numbered;
     let progress = indicatif::ProgressBar::new(frames.outputs.len() as u64);
     if counted {
@@ -506,9 +605,16 @@ pub fn run(
         &reads,
         &mut |warning| progress.suspend(|| eprintln!("warning: {warning}")),
         &mut || progress.inc(1),
+        &mut timings,
     );
+    let finishing = Instant::now();
     let failures = writer.finish();
+    timings.record(
+        "then waited for the PNG writer (encoding beside the frames)",
+        finishing.elapsed(),
+    );
     progress.finish_and_clear();
+    timings.print();
     rendered?;
     if let Some((_, error)) = failures.into_iter().next() {
         return Err(error);
@@ -527,7 +633,7 @@ pub fn run(
         )
     } else {
         format!(
-            "wrote {} ({}x{}, {} on {})\n",
+            "wrote {} ({}x{}, {}, {} on {})\n",
             output.display(),
             args.width,
             args.height,
@@ -535,6 +641,7 @@ pub fn run(
                 Shading::Vertex => "per-vertex",
                 Shading::Fragment => "per-fragment",
             },
+            frames.settings.antialiasing.resolve(&offscreen.ctx).name(),
             offscreen.ctx.adapter_description()
         )
     })

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use crate::snapshot::{ShadingArg, SnapshotArgs};
+use crate::snapshot::{AntiAliasingArg, ShadingArg, SnapshotArgs};
 
 /// The largest thumbnail side (freedesktop's largest size is 1024, "xx-large").
 const MAX_SIZE: u32 = 4096;
@@ -49,10 +49,10 @@ impl ThumbnailArgs {
             sequence: None,
             legacy_gl: false,
             generic: false,
-            no_msaa: false,
-            fxaa: false,
+            antialiasing: AntiAliasingArg::Auto,
             no_default_lights: false,
             force: true,
+            timings: false,
         }
     }
 }

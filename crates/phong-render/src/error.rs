@@ -45,7 +45,7 @@ pub enum RenderError {
         mib: u64,
         /// [`crate::renderer::MAX_TARGET_BYTES`] in MiB.
         limit_mib: u64,
-        /// `", or --no-msaa"` where multisampling is on.
+        /// `", or --aa fxaa"` where multisampling is on.
         msaa_hint: &'static str,
     },
     /// A camera that cannot be used.

@@ -90,6 +90,15 @@ impl Fxaa {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
+        let target = output.create_view(&wgpu::TextureViewDescriptor::default());
+        self.draw(ctx, source, &target);
+        output
+    }
+
+    /// Draws `source` (a [`COLOR_FORMAT`] texture made with `TEXTURE_BINDING`) through
+    /// FXAA into `target`, a view of a [`COLOR_FORMAT`] texture of its size.
+    pub fn draw(&self, ctx: &GpuContext, source: &wgpu::Texture, target: &wgpu::TextureView) {
+        let device = &ctx.device;
         let source_view = source.create_view(&wgpu::TextureViewDescriptor::default());
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("phong fxaa"),
@@ -105,7 +114,6 @@ impl Fxaa {
                 },
             ],
         });
-        let target = output.create_view(&wgpu::TextureViewDescriptor::default());
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("phong fxaa"),
         });
@@ -113,7 +121,7 @@ impl Fxaa {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("phong fxaa"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target,
+                    view: target,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
@@ -131,6 +139,5 @@ impl Fxaa {
             pass.draw(0..3, 0..1);
         }
         ctx.queue.submit([encoder.finish()]);
-        output
     }
 }

@@ -4,6 +4,8 @@ use glam::Vec4;
 use phong_core::{LightModel, Material};
 use phong_scene::Scene;
 
+use crate::context::GpuContext;
+
 /// Where the lighting equation is evaluated.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Shading {
@@ -40,6 +42,74 @@ pub enum LightBuffers {
     Storage,
 }
 
+/// How edges are anti-aliased.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AntiAliasing {
+    /// The adapter kind's choice ([`AntiAliasing::default_for`]).
+    #[default]
+    Auto,
+    /// 4x multisampling (none where the adapter cannot multisample).
+    Msaa4,
+    /// FXAA after the frame ([`crate::fxaa`]): a post-process pass over the frame's
+    /// texture, a quarter of the fragment work of 4x MSAA.
+    Fxaa,
+    /// None: one sample a pixel.
+    None,
+}
+
+impl AntiAliasing {
+    /// The largest mean error over edge pixels, against a 16x-supersampled reference,
+    /// that the CPU adapters' default (FXAA) may have (16/255, one sixteenth of full
+    /// scale): `phong bench` checks it on the bundled scene and the real models, and a
+    /// test on the bundled scene (docs/ACCURACY.md, "Anti-aliasing").
+    pub const CPU_DEFAULT_EDGE_ERROR_BOUND: f64 = 16.0 / 255.0;
+
+    /// What [`AntiAliasing::Auto`] is on an adapter of this kind: FXAA on a CPU adapter
+    /// (lavapipe, llvmpipe, WARP), where 4x multisampling quadruples the fragment work
+    /// that the CPU does (FXAA took 0.56-0.94x of 4x MSAA's frame time in
+    /// docs/ACCURACY.md) within [`AntiAliasing::CPU_DEFAULT_EDGE_ERROR_BOUND`]; 4x MSAA,
+    /// the most accurate, on any GPU.
+    #[must_use]
+    pub fn default_for(device_type: wgpu::DeviceType) -> Self {
+        match device_type {
+            wgpu::DeviceType::Cpu => Self::Fxaa,
+            _ => Self::Msaa4,
+        }
+    }
+
+    /// The choice this makes on `ctx`'s adapter: never `Auto`, and `None` for `Msaa4`
+    /// where the adapter cannot multisample.
+    #[must_use]
+    pub fn resolve(self, ctx: &GpuContext) -> Self {
+        match self {
+            Self::Auto => Self::default_for(ctx.adapter_info.device_type).resolve(ctx),
+            Self::Msaa4 if !ctx.msaa_supported => Self::None,
+            other => other,
+        }
+    }
+
+    /// Samples a pixel of the frame's targets on `ctx`'s adapter.
+    #[must_use]
+    pub fn samples(self, ctx: &GpuContext) -> u32 {
+        if self.resolve(ctx) == Self::Msaa4 {
+            4
+        } else {
+            1
+        }
+    }
+
+    /// Its name in reports and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Msaa4 => "4x MSAA",
+            Self::Fxaa => "FXAA",
+            Self::None => "none",
+        }
+    }
+}
+
 /// The material of the ground drawn on the shadow plane.
 pub const GROUND_MATERIAL: Material = Material {
     emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
@@ -73,12 +143,10 @@ pub struct RenderSettings {
     /// Specialise pipelines to what the scene uses (`false`: one generic pipeline, for
     /// comparison; the pixels are the same).
     pub specialize: bool,
-    /// 4x multisampling where the adapter supports it.
-    pub msaa: bool,
-    /// FXAA after the frame ([`crate::fxaa`]), on frames rendered to a texture
-    /// ([`crate::snapshot::render_to_texture`]: snapshots, benchmarks, the viewer's
-    /// exports); the viewer's live view does not offer it.
-    pub fxaa: bool,
+    /// Anti-aliasing. FXAA is drawn by whoever owns the frame's texture
+    /// ([`crate::snapshot::render_to_texture`], the viewer); [`crate::Renderer::render`]
+    /// itself draws it as one sample a pixel.
+    pub antialiasing: AntiAliasing,
     /// Uniform or storage buffers for the lights (the same pixels either way).
     pub light_buffers: LightBuffers,
     /// Draw the simplified geometry the scene was given for previews
@@ -103,8 +171,7 @@ impl Default for RenderSettings {
             ground_scale: 2.0,
             color: ColorOutput::Srgb,
             specialize: true,
-            msaa: true,
-            fxaa: false,
+            antialiasing: AntiAliasing::Auto,
             light_buffers: LightBuffers::Auto,
             preview_geometry: false,
             background: Vec4::new(0.05, 0.05, 0.06, 1.0),

@@ -6,7 +6,7 @@ use crate::camera::{CameraChoice, View};
 use crate::context::GpuContext;
 use crate::error::RenderError;
 use crate::renderer::{COLOR_FORMAT, FrameReport, Renderer};
-use crate::settings::RenderSettings;
+use crate::settings::{AntiAliasing, RenderSettings};
 use crate::upload::GpuScene;
 
 /// A renderer with its device and one uploaded scene, drawing offscreen.
@@ -166,11 +166,7 @@ pub fn render_to_texture(
     }
     // The masks are not known before the plan; the rest is checked before the output
     // texture is made, the whole again by the renderer.
-    let samples = if settings.msaa && ctx.msaa_supported {
-        4
-    } else {
-        1
-    };
+    let samples = settings.antialiasing.samples(ctx);
     crate::renderer::check_target_bytes(width, height, samples, 0)?;
     let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
         label: Some("phong snapshot"),
@@ -193,7 +189,7 @@ pub fn render_to_texture(
     let report = renderer.render(
         ctx, scene, gpu_scene, view, settings, &target, width, height,
     )?;
-    if settings.fxaa {
+    if settings.antialiasing.resolve(ctx) == AntiAliasing::Fxaa {
         return Ok((renderer.fxaa(ctx).apply(ctx, &texture), report));
     }
     Ok((texture, report))

@@ -15,7 +15,7 @@
 
 mod gpu_support;
 
-use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings};
+use phong_render::{AntiAliasing, CameraChoice, Offscreen, Orbit, RenderSettings};
 use phong_test_support::{repo_root, shared_dir};
 
 const WIDTH: u32 = 160;
@@ -45,7 +45,11 @@ fn check(model: &str, golden: &str, default_lights: bool, exposure: f32) {
         assert!(scene.add_default_lights(), "{model} has lights of its own");
     }
     let mut offscreen = Offscreen::with_context(ctx, &scene).expect("upload");
-    let settings = RenderSettings::for_scene(&scene);
+    // 4x MSAA whatever the adapter kind's default, so that the images do not depend on it.
+    let settings = RenderSettings {
+        antialiasing: AntiAliasing::Msaa4,
+        ..RenderSettings::for_scene(&scene)
+    };
     let (image, _) = offscreen
         .render(
             &scene,

@@ -10,12 +10,13 @@
 //! silhouette, a shadow, a texture's discontinuity) crosses, where anti-aliasing
 //! matters; elsewhere every choice gives the same colour up to shading-rate differences.
 
-use phong_render::{GpuContext, RenderSettings};
+use phong_render::{AntiAliasing, GpuContext, Offscreen, RenderSettings, View};
 use phong_scene::Scene;
 
 use super::{real_model_view, timed_render};
 use crate::report::{ErrorUnit, Row, Section};
 use crate::stats::ErrorAccumulator;
+use crate::timing::Timing;
 use crate::{BenchError, Progress, Sizes};
 
 /// Samples per pixel side of the reference (16 a pixel).
@@ -124,16 +125,61 @@ pub fn aa_error(image: &image::RgbaImage, reference: &Reference) -> AaError {
     }
 }
 
-/// The choices measured: name, whether it multisamples, whether it runs FXAA.
-const CHOICES: [(&str, bool, bool); 3] = [
-    ("4x MSAA", true, false),
-    ("FXAA", false, true),
-    ("none", false, false),
-];
+/// The choices measured, in the report's order.
+const CHOICES: [AntiAliasing; 3] = [AntiAliasing::Msaa4, AntiAliasing::Fxaa, AntiAliasing::None];
+
+/// One choice on one view: its frame time and its error against the 16x reference.
+pub struct AaMeasurement {
+    /// The choice.
+    pub choice: AntiAliasing,
+    /// Frame times.
+    pub time: Timing,
+    /// Error against the reference.
+    pub error: AaError,
+}
+
+/// Each of [`CHOICES`] on `scene` (uploaded on `off`) seen through `view` at `size` at the
+/// snapshot defaults, timed over `runs` frames and measured against its 16x reference.
+pub fn measure_choices(
+    off: &mut Offscreen,
+    scene: &Scene,
+    view: &View,
+    size: (u32, u32),
+    runs: usize,
+) -> Result<Vec<AaMeasurement>, BenchError> {
+    let plain = RenderSettings::for_scene(scene);
+    let (big, _) = off.render_view(
+        scene,
+        view,
+        &RenderSettings {
+            antialiasing: AntiAliasing::None,
+            ..plain
+        },
+        size.0 * REFERENCE_FACTOR,
+        size.1 * REFERENCE_FACTOR,
+    )?;
+    let reference = Reference::from_supersampled(&big, REFERENCE_FACTOR);
+    CHOICES
+        .iter()
+        .map(|&choice| {
+            let settings = RenderSettings {
+                antialiasing: choice,
+                ..plain
+            };
+            let (time, image) = timed_render(off, scene, view, &settings, size, runs)?;
+            Ok(AaMeasurement {
+                choice,
+                time,
+                error: aa_error(&image, &reference),
+            })
+        })
+        .collect()
+}
 
 /// 4x MSAA, FXAA and none on the bundled scene and the real models, at the snapshot
 /// defaults (per fragment, shadows, ground, the default key and fill lights where a
-/// model has no lights): frame time, and error against the 16x reference.
+/// model has no lights): frame time, and error against the 16x reference; and whether
+/// the CPU adapters' default keeps its bound on each.
 pub fn antialiasing_section(
     ctx: &GpuContext,
     sizes: &Sizes,
@@ -143,63 +189,56 @@ pub fn antialiasing_section(
     let size = sizes.frame;
     let mut rows = Vec::new();
     let mut findings = String::from("Measured in this run:\n\n");
+    let mut worst_fxaa_edge = 0.0_f64;
     for (name, scene) in real {
         progress.step(&format!("Anti-aliasing: {name}"));
         let (scene, view, mut off) = real_model_view(ctx, scene, size)?;
-        let plain = RenderSettings::for_scene(&scene);
-        let (big, _) = off.render_view(
-            &scene,
-            &view,
-            &RenderSettings {
-                msaa: false,
-                ..plain
-            },
-            size.0 * REFERENCE_FACTOR,
-            size.1 * REFERENCE_FACTOR,
-        )?;
-        let reference = Reference::from_supersampled(&big, REFERENCE_FACTOR);
         let case = format!("{name}, {}x{}", size.0, size.1);
-        let mut measured = Vec::new();
-        for (variant, msaa, fxaa) in CHOICES {
-            let settings = RenderSettings {
-                msaa,
-                fxaa,
-                ..plain
-            };
-            let (time, image) =
-                timed_render(&mut off, &scene, &view, &settings, size, sizes.gpu_runs)?;
-            let error = aa_error(&image, &reference);
-            let mut row = Row::new(case.clone(), variant);
-            row.time = Some(time);
-            row.error = Some(error.all.summary());
+        let measured = measure_choices(&mut off, &scene, &view, size, sizes.gpu_runs)?;
+        for m in &measured {
+            let mut row = Row::new(case.clone(), m.choice.name());
+            row.time = Some(m.time);
+            row.error = Some(m.error.all.summary());
             row.note = format!(
                 "mean {:.2}/255; edge pixels ({:.1}%): mean {:.1}/255, max {:.0}/255",
-                error.mean * 255.0,
-                error.edge_fraction * 100.0,
-                error.edge_mean * 255.0,
-                error.edge_max * 255.0
+                m.error.mean * 255.0,
+                m.error.edge_fraction * 100.0,
+                m.error.edge_mean * 255.0,
+                m.error.edge_max * 255.0
             );
-            measured.push((time, error));
             rows.push(row);
         }
-        if let [(msaa_time, msaa), (fxaa_time, fxaa), (none_time, none)] = measured[..] {
+        if let [msaa, fxaa, none] = &measured[..] {
+            worst_fxaa_edge = worst_fxaa_edge.max(fxaa.error.edge_mean);
             findings.push_str(&format!(
                 "- {case}: FXAA takes {:.2}x and no anti-aliasing {:.2}x the time of 4x \
                  MSAA; the mean error over edge pixels is {:.1}/255 with 4x MSAA, {:.1}/255 \
                  with FXAA, {:.1}/255 with none.\n",
-                fxaa_time.median_s / msaa_time.median_s,
-                none_time.median_s / msaa_time.median_s,
-                msaa.edge_mean * 255.0,
-                fxaa.edge_mean * 255.0,
-                none.edge_mean * 255.0
+                fxaa.time.median_s / msaa.time.median_s,
+                none.time.median_s / msaa.time.median_s,
+                msaa.error.edge_mean * 255.0,
+                fxaa.error.edge_mean * 255.0,
+                none.error.edge_mean * 255.0
             ));
         }
     }
-    findings.push_str(
-        "\nThe default stays 4x MSAA on every adapter kind, the most accurate choice; \
-         `--fxaa` is the cheaper one where multisampling is costly (CPU adapters), with \
-         the errors above, and `--no-msaa` the cheapest.\n",
-    );
+    let bound = AntiAliasing::CPU_DEFAULT_EDGE_ERROR_BOUND;
+    findings.push_str(&format!(
+        "\nThe default (`--aa auto`) is FXAA on a CPU adapter, where multisampling \
+         quadruples the fragment work the CPU does, as long as FXAA's mean error over edge \
+         pixels stays within {:.0}/255; 4x MSAA, the most accurate choice, on a GPU. \
+         This run's adapter is {}: `auto` draws {}. FXAA's largest mean edge error \
+         here is {:.1}/255: {}.\n",
+        bound * 255.0,
+        ctx.adapter_description(),
+        AntiAliasing::Auto.resolve(ctx).name(),
+        worst_fxaa_edge * 255.0,
+        if worst_fxaa_edge <= bound {
+            "within the bound, so the CPU default holds"
+        } else {
+            "PAST THE BOUND: the CPU default should be 4x MSAA"
+        }
+    ));
     Ok(Section {
         id: "antialiasing",
         title: "Anti-aliasing: 4x MSAA, FXAA and none".to_owned(),

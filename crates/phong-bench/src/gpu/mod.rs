@@ -15,7 +15,7 @@ use glam::{DVec3, Vec3, Vec4};
 use phong_core::{Light, LightModel, Lighting};
 use phong_render::renderer::expected_srgb8;
 use phong_render::workload::{LightKind, sphere_grid};
-use phong_render::{GpuContext, Offscreen, RenderSettings, Shading, View};
+use phong_render::{AntiAliasing, GpuContext, Offscreen, RenderSettings, Shading, View};
 use phong_scene::Scene;
 use rayon::prelude::*;
 
@@ -24,7 +24,7 @@ use crate::stats::{ErrorAccumulator, ErrorSummary};
 use crate::timing::measure;
 use crate::{BenchError, Progress, Sizes};
 
-mod antialiasing;
+pub mod antialiasing;
 mod pipelines;
 mod shading;
 
@@ -176,7 +176,7 @@ pub fn study_settings(shading: Shading) -> RenderSettings {
         shading,
         shadows: false,
         show_ground: false,
-        msaa: false,
+        antialiasing: AntiAliasing::None,
         background: Vec4::ZERO,
         ..RenderSettings::default()
     }

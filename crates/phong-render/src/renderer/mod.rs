@@ -57,6 +57,11 @@ pub struct FrameReport {
     pub culled_light_draws: usize,
     /// Pipeline features used.
     pub specialization: Option<Specialization>,
+    /// Pipelines this frame had to make (the first frame of a scene makes them; later
+    /// ones reuse them), and the time that took.
+    pub pipelines_built: usize,
+    /// See `pipelines_built`.
+    pub pipeline_build_time: std::time::Duration,
     /// Whether the lights were read from uniform buffers (else storage buffers).
     pub uniform_lights: bool,
     /// Things the user should know (a light in the shadow plane, ...).
@@ -200,11 +205,7 @@ impl Renderer {
             });
         }
         let plan = plan_frame(scene, &gpu.summary, view, settings)?;
-        let samples = if settings.msaa && ctx.msaa_supported {
-            4
-        } else {
-            1
-        };
+        let samples = settings.antialiasing.samples(ctx);
         let mask_layers = (plan.shadows.len() as u32).div_ceil(4);
         check_target_bytes(width, height, samples, mask_layers)?;
         self.ensure_targets(ctx, width, height, samples, mask_layers);
@@ -290,7 +291,9 @@ impl Renderer {
         // Only the mask channels in use (pipeline creation is costly on CPU drivers).
         let channels = plan.shadows.len().min(4) as u32;
         let all_keys: Vec<MeshPipelineKey> = draw_keys.iter().copied().chain(ground_key).collect();
-        self.prepare_pipelines(ctx, &all_keys, channels);
+        let building = std::time::Instant::now();
+        let pipelines_built = self.prepare_pipelines(ctx, &all_keys, channels);
+        let pipeline_build_time = building.elapsed();
         let draw_pipelines: Vec<wgpu::RenderPipeline> = draw_keys
             .iter()
             .map(|&key| self.mesh_pipeline(ctx, key))
@@ -397,6 +400,8 @@ impl Renderer {
             shadows_redrawn,
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
+            pipelines_built,
+            pipeline_build_time,
             uniform_lights,
             warnings: plan.warnings,
         })

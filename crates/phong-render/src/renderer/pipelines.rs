@@ -47,15 +47,15 @@ const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
 ];
 
 impl Renderer {
-    /// Creates the pipelines of `keys` and shadow `channels` that do not exist yet, on
-    /// up to four threads (each costs tens of milliseconds on CPU drivers, where shader
-    /// code generation happens at pipeline creation).
+    /// Creates the pipelines of `keys` and shadow `channels` that do not exist yet, each
+    /// on a thread of its own (each costs tens of milliseconds on CPU drivers, where
+    /// shader code generation happens at pipeline creation); returns how many it made.
     pub(super) fn prepare_pipelines(
         &mut self,
         ctx: &GpuContext,
         keys: &[MeshPipelineKey],
         channels: u32,
-    ) {
+    ) -> usize {
         let mut missing: Vec<MeshPipelineKey> = keys
             .iter()
             .filter(|k| !self.mesh_pipelines.contains_key(k))
@@ -87,12 +87,14 @@ impl Renderer {
                     .collect::<Vec<_>>(),
             )
         });
+        let built = meshes.len() + shadows.len();
         for (key, pipeline) in meshes {
             self.mesh_pipelines.insert(key, pipeline);
         }
         for (channel, pipeline) in shadows {
             self.shadow_pipelines.insert((channel, 1), pipeline);
         }
+        built
     }
 
     /// Drops the mesh pipelines not drawn with since the last call: a batch of

@@ -36,7 +36,7 @@ pub(crate) fn check_target_bytes(
             mask_layers,
             mib: bytes.div_ceil(1 << 20),
             limit_mib: MAX_TARGET_BYTES >> 20,
-            msaa_hint: if samples > 1 { ", or --no-msaa" } else { "" },
+            msaa_hint: if samples > 1 { ", or --aa fxaa" } else { "" },
         });
     }
     Ok(())
@@ -169,7 +169,7 @@ mod tests {
             .to_string();
         assert!(
             error.contains("needs 10240 MiB of render targets, over phong's limit of 1024 MiB")
-                && error.ends_with("or --no-msaa"),
+                && error.ends_with("or --aa fxaa"),
             "{error}"
         );
         check_target_bytes(1920, 1080, 4, 2).expect("within the limit");

@@ -9,6 +9,9 @@ pub(super) struct ViewTarget {
     /// What the UI adds to its painter to show the texture.
     pub(super) paint: egui::PaintCallback,
     pub(super) size: (u32, u32),
+    /// Where a frame that FXAA smooths into `texture` is drawn first (made when first
+    /// needed: FXAA is the CPU adapters' anti-aliasing).
+    pub(super) unsmoothed: Option<wgpu::Texture>,
 }
 
 /// What the render scene reflects: the edits, the soloed light and the pose.
@@ -25,6 +28,31 @@ pub(super) struct Gpu {
     /// What the view texture shows, and how well: it is redrawn only when this changes
     /// or a preview is due for its full-quality redraw.
     pub(super) drawn: Option<(ViewKey, Quality)>,
+}
+
+/// A texture of the view's `size` that the renderer draws into and FXAA and egui read.
+fn view_texture(
+    ctx: &GpuContext,
+    label: &str,
+    size: (u32, u32),
+    view_formats: &[wgpu::TextureFormat],
+) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: phong_render::COLOR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::TEXTURE_BINDING
+            | wgpu::TextureUsages::COPY_SRC,
+        view_formats,
+    })
 }
 
 impl App {
@@ -175,22 +203,7 @@ impl App {
                 return;
             };
             let extra_format = blit.extra_view_format();
-            let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("phong view"),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: phong_render::COLOR_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: extra_format.as_slice(),
-            });
+            let texture = view_texture(&gpu.ctx, "phong view", size, extra_format.as_slice());
             let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
             let paint = blit.callback(&gpu.ctx.device, &texture);
             gpu.target = Some(ViewTarget {
@@ -198,6 +211,7 @@ impl App {
                 view,
                 paint,
                 size,
+                unsmoothed: None,
             });
         }
         if gpu.gpu_scene.is_none() {
@@ -250,7 +264,7 @@ impl App {
             }
         }
         let (Some(target), Some(gpu_scene), Some((scene, _))) =
-            (&gpu.target, &gpu.gpu_scene, &gpu.render_scene)
+            (&mut gpu.target, &gpu.gpu_scene, &gpu.render_scene)
         else {
             return;
         };
@@ -266,21 +280,33 @@ impl App {
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
         let mut settings = self.state.render_settings();
         if quality == Quality::Preview {
-            settings.msaa = false;
+            settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
         }
+        let fxaa = settings.antialiasing.resolve(&gpu.ctx) == AntiAliasing::Fxaa;
+        let unsmoothed = fxaa.then(|| {
+            target
+                .unsmoothed
+                .get_or_insert_with(|| view_texture(&gpu.ctx, "phong view before FXAA", size, &[]))
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        });
         match gpu.renderer.render(
             &gpu.ctx,
             scene,
             gpu_scene,
             &view,
             &settings,
-            &target.view,
+            unsmoothed.as_ref().unwrap_or(&target.view),
             size.0,
             size.1,
         ) {
             Ok(report) => self.state.frame_warnings = report.warnings,
             Err(e) => self.state.report_error(format!("cannot render: {e}")),
+        }
+        if let Some(source) = target.unsmoothed.as_ref().filter(|_| fxaa) {
+            gpu.renderer
+                .fxaa(&gpu.ctx)
+                .draw(&gpu.ctx, source, &target.view);
         }
         if let Err(e) = gpu.ctx.take_errors() {
             self.state.report_error(e.to_string());
