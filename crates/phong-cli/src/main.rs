@@ -153,6 +153,10 @@ enum Command {
         /// resolution).
         #[arg(long)]
         no_previews: bool,
+        /// Anti-aliasing of the view at rest and of its snapshots: `auto` is FXAA on a
+        /// CPU adapter (lavapipe) and 4x MSAA on a GPU.
+        #[arg(long, visible_alias = "aa", value_enum, default_value_t = snapshot::AntiAliasingArg::Auto)]
+        antialiasing: snapshot::AntiAliasingArg,
         #[command(flatten)]
         import: ImportArgs,
     },
@@ -401,6 +405,7 @@ fn main() -> ExitCode {
         move_light_each_frame: None,
         no_previews: false,
         play: false,
+        antialiasing: snapshot::AntiAliasingArg::Auto,
         import: ImportArgs {
             exposure: phong_scene::exposure::Exposure::Auto,
             gltf_falloff: false,
@@ -432,6 +437,7 @@ fn main() -> ExitCode {
             move_light_each_frame,
             no_previews,
             play,
+            antialiasing,
             import,
         } => {
             let options = phong_viewer::app::ViewerOptions {
@@ -445,6 +451,7 @@ fn main() -> ExitCode {
                 move_light_each_frame,
                 no_previews,
                 play,
+                antialiasing: antialiasing.setting(),
                 import: import.options(),
             };
             match phong_viewer::app::run(options) {

@@ -278,7 +278,10 @@ impl App {
         };
         gpu.drawn = Some((key, quality));
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
-        let mut settings = self.state.render_settings();
+        let mut settings = RenderSettings {
+            antialiasing: self.options.antialiasing,
+            ..self.state.render_settings()
+        };
         if quality == Quality::Preview {
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
@@ -337,7 +340,10 @@ impl App {
                                 gpu_scene,
                                 scene,
                                 &view,
-                                &self.state.render_settings(),
+                                &RenderSettings {
+                                    antialiasing: self.options.antialiasing,
+                                    ..self.state.render_settings()
+                                },
                                 size,
                             )
                         })

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use phong_render::lod::{PreviewLod, preview_lod};
 use phong_render::upload::GpuScene;
-use phong_render::{AntiAliasing, GpuContext, Renderer};
+use phong_render::{AntiAliasing, GpuContext, RenderSettings, Renderer};
 use phong_scene::Scene;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
@@ -89,6 +89,8 @@ pub struct ViewerOptions {
     pub no_previews: bool,
     /// Start playing the scene's animations once it is loaded.
     pub play: bool,
+    /// The anti-aliasing of full-quality frames and snapshots (previews have none).
+    pub antialiasing: AntiAliasing,
     /// How files are imported (`--exposure`, `--gltf-falloff`).
     pub import: phong_gltf::ImportOptions,
 }
