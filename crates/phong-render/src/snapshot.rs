@@ -39,13 +39,14 @@ impl Offscreen {
     }
 
     /// Uploads `scene` in place of the one uploaded here (a batch of snapshots on one
-    /// device: the pipelines the last scene drew with are kept, the older ones dropped,
-    /// see [`Renderer::keep_pipelines_in_use`]). The old scene's buffers and textures are
+    /// device: the new scene's first frame keeps the pipelines it shares with the last
+    /// one and drops the others, see [`Renderer::drop_unused_pipelines_at_next_frame`]).
+    /// The old scene's buffers and textures are
     /// dropped before the new ones are made, so that two scenes never take memory at once.
     pub fn set_scene(&mut self, scene: &Scene) -> Result<(), RenderError> {
         self.gpu_scene = self.renderer.upload(&self.ctx, &Scene::empty())?;
         self.renderer.forget_shadow_masks();
-        self.renderer.keep_pipelines_in_use();
+        self.renderer.drop_unused_pipelines_at_next_frame();
         self.gpu_scene = self.renderer.upload(&self.ctx, scene)?;
         self.ctx.take_errors()
     }

@@ -79,8 +79,9 @@ pub struct Renderer {
     mesh_pipeline_layout: wgpu::PipelineLayout,
     shadow_pipeline_layout: wgpu::PipelineLayout,
     mesh_pipelines: HashMap<MeshPipelineKey, wgpu::RenderPipeline>,
-    /// The mesh pipelines drawn with since [`Renderer::keep_pipelines_in_use`].
-    mesh_pipelines_used: std::collections::HashSet<MeshPipelineKey>,
+    /// Whether the next frame drops the mesh pipelines it does not draw with
+    /// ([`Renderer::drop_unused_pipelines_at_next_frame`]).
+    prune_pipelines: bool,
     shadow_pipelines: HashMap<(u32, u32), wgpu::RenderPipeline>,
     /// Per mask channel, the pipeline that clears only that channel (made when first
     /// needed: a layer where some channels are kept and others redrawn).
@@ -160,7 +161,7 @@ impl Renderer {
             mesh_pipeline_layout,
             shadow_pipeline_layout,
             mesh_pipelines: HashMap::new(),
-            mesh_pipelines_used: std::collections::HashSet::new(),
+            prune_pipelines: false,
             shadow_pipelines: HashMap::new(),
             mask_clear_pipelines: [None, None, None, None],
             light_bindings: LightBindings::new(device, capacity),

@@ -56,6 +56,9 @@ impl Renderer {
         keys: &[MeshPipelineKey],
         channels: u32,
     ) -> usize {
+        if std::mem::take(&mut self.prune_pipelines) {
+            self.mesh_pipelines.retain(|key, _| keys.contains(key));
+        }
         let mut missing: Vec<MeshPipelineKey> = keys
             .iter()
             .filter(|k| !self.mesh_pipelines.contains_key(k))
@@ -97,14 +100,14 @@ impl Renderer {
         built
     }
 
-    /// Drops the mesh pipelines not drawn with since the last call: a batch of
-    /// snapshots calls it between scenes, so that the pipelines of files long past do
-    /// not add up (on lavapipe, keeping every pipeline of the 43 files of
-    /// `../shared/gltf/real` raised the batch's peak memory by some 50 MB, to 367 MB)
-    /// while consecutive files alike (one exporter's) still share theirs.
-    pub fn keep_pipelines_in_use(&mut self) {
-        let used = std::mem::take(&mut self.mesh_pipelines_used);
-        self.mesh_pipelines.retain(|key, _| used.contains(key));
+    /// Makes the next frame drop, before it builds any, the mesh pipelines it does not
+    /// draw with: a batch of snapshots calls it between scenes, so that the pipelines of
+    /// the files before do not add up (on lavapipe, keeping every pipeline of the 43
+    /// files of `../shared/gltf/real` raised the batch's peak memory by some 50 MB) nor
+    /// sit beside the next file's, while consecutive files alike (one exporter's) still
+    /// share theirs.
+    pub fn drop_unused_pipelines_at_next_frame(&mut self) {
+        self.prune_pipelines = true;
     }
 
     pub(super) fn mesh_pipeline(
@@ -112,7 +115,6 @@ impl Renderer {
         ctx: &GpuContext,
         key: MeshPipelineKey,
     ) -> wgpu::RenderPipeline {
-        self.mesh_pipelines_used.insert(key);
         if let Some(p) = self.mesh_pipelines.get(&key) {
             return p.clone();
         }
