@@ -27,9 +27,6 @@ for run in 1 2; do
     done
     echo "f3d once per file at 512x512: $total s, $failed failed"
 done
-rm -rf "$M/batch"
-MALLOC_ARENA_MAX=2 /usr/bin/time -f "phong batch, MALLOC_ARENA_MAX=2: %e s wall, %M KB peak RSS" \
-    "$P" snapshot "$REAL" --out-dir "$M/batch" --width 512 --height 512 2>&1 >/dev/null | tail -1
 largest=0; which=
 for f in "${FILES[@]}"; do
     kb=$(/usr/bin/time -f "%M" "$P" snapshot "$f" -o "$M/s.png" --force --width 512 --height 512 2>&1 >/dev/null | tail -1)

@@ -371,6 +371,32 @@ fn quiet_headless_vulkan() {
     }
 }
 
+/// glibc's malloc, set for a process that decodes and frees large images and buffers
+/// one scene after another (a batch of snapshots): two arenas instead of up to 8 per
+/// core (each thread that allocates, phong's and the driver's, gets one and keeps what
+/// it frees there), and blocks of 1 MiB or more always mapped, so that freeing them
+/// returns them to the system (glibc otherwise raises that threshold to the largest
+/// block freed, up to 32 MiB, and keeps such blocks on its heap). Each unless the user
+/// set the variable that sets it (`MALLOC_ARENA_MAX`, `MALLOC_MMAP_THRESHOLD_`). On a
+/// batch of `../shared/gltf/real` this took the peak from 1.33x to under 1.2x that of
+/// its largest file alone (docs/PERFORMANCE.md, "Snapshots at scale").
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+fn tune_malloc() {
+    const MMAP_THRESHOLD_BYTES: libc::c_int = 1 << 20;
+    // SAFETY: mallopt only sets allocator parameters; it is called first in `main`,
+    // before any thread of phong's exists.
+    if std::env::var_os("MALLOC_ARENA_MAX").is_none() {
+        unsafe { libc::mallopt(libc::M_ARENA_MAX, 2) };
+    }
+    if std::env::var_os("MALLOC_MMAP_THRESHOLD_").is_none() {
+        unsafe { libc::mallopt(libc::M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES) };
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn tune_malloc() {}
+
 /// Exit status after SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells report it).
 const EXIT_INTERRUPTED: i32 = 130;
 
@@ -392,6 +418,7 @@ fn clean_up_on_signals() {
 
 fn main() -> ExitCode {
     quiet_headless_vulkan();
+    tune_malloc();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::View {
         file: None,
