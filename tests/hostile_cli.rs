@@ -211,6 +211,68 @@ fn huge_factors_give_finite_outputs_that_read_back() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Files that load with warnings (a primitive without vertices, a TEXCOORD set past 1, a
+/// texture transform of 1e38) convert to glTF, GLB and scene JSON that phong reads back,
+/// and the transform no longer overflows the shader: the textured triangle has no black
+/// pixel.
+#[test]
+fn odd_but_loadable_files_convert_to_files_that_read_back() {
+    let dir = temp_dir("hostile-odd");
+    let model = textured_model(&dir, "tex.png");
+    let gltf = std::fs::read_to_string(&model).expect("read");
+    let empty = dir.join("empty.gltf");
+    std::fs::write(&empty, gltf.replace(r#""count": 3"#, r#""count": 0"#)).expect("write");
+    let transformed = dir.join("transformed.gltf");
+    std::fs::write(
+        &transformed,
+        gltf.replace(
+            r#""baseColorTexture": {"index": 0}"#,
+            r#""baseColorTexture": {"index": 0, "texCoord": 99, "extensions":
+                {"KHR_texture_transform": {"offset": [3e38, 3e38], "scale": [1e38, -1e38]}}}"#,
+        )
+        .replace(
+            r#""asset": {"version": "2.0"},"#,
+            r#""asset": {"version": "2.0"}, "extensionsUsed": ["KHR_texture_transform"],"#,
+        ),
+    )
+    .expect("write");
+    for (input, warning) in [
+        (&empty, "POSITION has no elements, skipped"),
+        (&transformed, "transform"),
+    ] {
+        for name in ["out.glb", "out.gltf", "out.json"] {
+            let output = dir.join(name);
+            let out = phong(&["convert", text(input), text(&output), "--force"]);
+            assert_success(&out);
+            assert!(stderr(&out).contains(warning), "{}", stderr(&out));
+            assert_success(&phong(&["inspect", text(&output)]));
+        }
+    }
+    let png = dir.join("transformed.png");
+    let out = phong(&[
+        "snapshot",
+        text(&transformed),
+        "-o",
+        text(&png),
+        "--width",
+        "96",
+        "--height",
+        "64",
+        "--no-ground",
+        "--orbit",
+        "0,0,0.6",
+    ]);
+    if stderr(&out).contains("adapter") && std::env::var_os("CI").is_none() {
+        eprintln!("skipping the snapshot: {}", stderr(&out));
+        return;
+    }
+    assert_success(&out);
+    let image = image::open(&png).expect("png").to_rgb8();
+    let black = image.pixels().filter(|p| p.0 == [0, 0, 0]).count();
+    assert_eq!(black, 0, "{black} black pixels");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A FIFO named as a buffer is refused at once (opening one would wait for a writer).
 #[cfg(unix)]
 #[test]

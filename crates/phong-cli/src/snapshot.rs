@@ -274,10 +274,20 @@ impl AnimationChoice {
             );
             let duration_s = scene.animations[index].duration_s();
             let frames = (f64::from(duration_s) * f64::from(fps)).floor() + 1.0;
+            // Past a billion, in exponent form (a hostile file's duration has 39 digits).
+            let short = |x: f64| {
+                if x < 1e9 {
+                    format!("{x}")
+                } else {
+                    format!("{x:.3e}")
+                }
+            };
             anyhow::ensure!(
                 frames <= f64::from(MAX_FRAMES),
-                "--sequence {fps}: {frames} frames over the animation's {duration_s} s, past \
-                 the limit of {MAX_FRAMES}"
+                "--sequence {fps}: {} frames over the animation's {} s, past the limit of \
+                 {MAX_FRAMES}",
+                short(frames),
+                short(f64::from(duration_s))
             );
             choice.fps = fps;
             choice.frames = Some(frames as u32);

@@ -157,6 +157,62 @@ impl Factors<'_> {
     }
 }
 
+/// The largest texture transform offset and scale, and texture coordinate, phong uses:
+/// a texture repeated a million times is beyond anything drawable, and larger values
+/// (a coordinate times a scale) overflow single precision in the shader: a black
+/// triangle.
+pub(crate) const MAX_TEXTURE_TRANSFORM: f32 = 1e6;
+
+/// Keeps a texture reference within what the renderer reads, with a warning per change:
+/// `TEXCOORD_0` or `_1` (phong reads those two; a higher set reads `_1`), transform
+/// offset and scale within [`MAX_TEXTURE_TRANSFORM`], rotation within one turn.
+fn bound_texture_ref(
+    material: usize,
+    slot: &str,
+    texture: &mut TextureRef,
+    warnings: &mut Vec<String>,
+) {
+    if texture.tex_coord > 1 {
+        warnings.push(format!(
+            "material {material}: the {slot} texture reads TEXCOORD_{}; phong reads \
+             TEXCOORD_0 and TEXCOORD_1, and uses TEXCOORD_1",
+            texture.tex_coord
+        ));
+        texture.tex_coord = 1;
+    }
+    let Some(transform) = &mut texture.transform else {
+        return;
+    };
+    let bound = |v: f32, default: f32| {
+        if v.is_finite() {
+            v.clamp(-MAX_TEXTURE_TRANSFORM, MAX_TEXTURE_TRANSFORM)
+        } else {
+            default
+        }
+    };
+    let rotation = transform.rotation;
+    let kept = TextureTransform {
+        offset: transform.offset.map(|v| bound(v, 0.0)),
+        scale: transform.scale.map(|v| bound(v, 1.0)),
+        rotation: if !rotation.is_finite() {
+            0.0
+        } else if rotation.abs() > MAX_TEXTURE_TRANSFORM {
+            rotation % std::f32::consts::TAU
+        } else {
+            rotation
+        },
+    };
+    if kept != *transform {
+        warnings.push(format!(
+            "material {material}: the {slot} texture's transform (offset {:?}, scale {:?}, \
+             rotation {rotation} rad) is kept within {MAX_TEXTURE_TRANSFORM:e}: offset {:?}, \
+             scale {:?}, rotation {} rad",
+            transform.offset, transform.scale, kept.offset, kept.scale, kept.rotation
+        ));
+    }
+    *transform = kept;
+}
+
 /// Converts one material, its GL terms fitted as `fit` says.
 pub(crate) fn convert(
     material: &gltf::Material<'_>,
@@ -265,6 +321,11 @@ pub(crate) fn convert(
         },
         gltf::material::AlphaMode::Blend => AlphaMode::Blend,
     };
+    for (slot, texture) in textures.slots_mut() {
+        if let Some(texture) = texture {
+            bound_texture_ref(index, slot, texture, factors.warnings);
+        }
+    }
     SceneMaterial {
         name: material.name().map(str::to_owned),
         source,

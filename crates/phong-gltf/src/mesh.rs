@@ -128,7 +128,7 @@ pub(crate) fn convert_mesh(
 }
 
 /// One primitive as a triangle list with unit normals; `None` (with a warning) for a
-/// primitive phong does not light (points, lines) or one without positions.
+/// primitive phong does not light (points, lines) or one without positions or with none.
 fn convert_primitive(
     mesh: usize,
     index: usize,
@@ -164,6 +164,14 @@ fn convert_primitive(
     budget.admit(&position_accessor, 3)?;
     let positions = accessor::read_floats::<3>(&position_accessor, buffers, max)?;
     let n = positions.len();
+    if n == 0 {
+        // glTF asks for a count of at least 1; such a primitive draws nothing, and the
+        // glTF phong writes has no empty buffer to place it in.
+        warnings.push(format!(
+            "mesh {mesh} primitive {index}: POSITION has no elements, skipped"
+        ));
+        return Ok(None);
+    }
     let same_length = |name: &str, len: usize| {
         if len == n {
             Ok(())
@@ -199,8 +207,20 @@ fn convert_primitive(
             break;
         };
         budget.admit(&a, 2)?;
-        let v = accessor::read_floats::<2>(&a, buffers, max)?;
+        let mut v = accessor::read_floats::<2>(&a, buffers, max)?;
         same_length(&format!("TEXCOORD_{set}"), v.len())?;
+        let limit = crate::material::MAX_TEXTURE_TRANSFORM;
+        if v.iter().flatten().any(|c| c.abs() > limit) {
+            // With a transform's scale and offset (as large), the coordinates stay
+            // finite in the shader.
+            warnings.push(format!(
+                "mesh {mesh} primitive {index}: TEXCOORD_{set} has coordinates past \
+                 ±{limit:e}; they are clamped there"
+            ));
+            v.iter_mut()
+                .flatten()
+                .for_each(|c| *c = c.clamp(-limit, limit));
+        }
         tex_coords.push(v);
     }
     let colors = match primitive.get(&Semantic::Colors(0)) {

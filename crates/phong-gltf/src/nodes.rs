@@ -91,6 +91,8 @@ struct Expansion {
     instances: u64,
     /// Triangles those instances draw.
     triangles: u64,
+    /// Draws those instances make: a draw per primitive of each instance's mesh.
+    draws: u64,
 }
 
 impl Expansion {
@@ -99,21 +101,36 @@ impl Expansion {
             visits: self.visits.saturating_add(other.visits),
             instances: self.instances.saturating_add(other.instances),
             triangles: self.triangles.saturating_add(other.triangles),
+            draws: self.draws.saturating_add(other.draws),
         }
     }
 }
 
-/// Refuses a hierarchy whose expansion would pass `limits.scene` before anything is
-/// expanded: the instances, the triangles they draw, and the node visits (at most the
-/// node count plus the instance limit, so that shared nodes without meshes cannot make
-/// the walk itself take forever). Each node's subtree is counted once (memoised), so
-/// this costs one pass over the nodes and their children.
+/// Refuses meshes and a hierarchy whose expansion would pass `limits.scene` before
+/// anything is decoded or expanded: the primitives of all meshes, the instances, the
+/// triangles and draws they make, and the node visits (at most the node count plus the
+/// instance limit, so that shared nodes without meshes cannot make the walk itself take
+/// forever). Each node's subtree is counted once (memoised), so this costs one pass
+/// over the nodes and their children.
 fn check_expansion(
     document: &gltf::Document,
     roots: &[gltf::Node<'_>],
     limits: &Limits,
 ) -> Result<(), ImportError> {
-    let mesh_triangles: Vec<u64> = document.meshes().map(|m| estimated_triangles(&m)).collect();
+    let scene = &limits.scene;
+    let primitives: usize = document.meshes().map(|m| m.primitives().len()).sum();
+    if primitives > scene.max_primitives {
+        return Err(ImportError::Limit {
+            what: "the primitive count of the meshes".to_owned(),
+            value: primitives as u64,
+            limit: scene.max_primitives as u64,
+        });
+    }
+    // Per mesh, its triangles and primitives.
+    let mesh_triangles: Vec<(u64, u64)> = document
+        .meshes()
+        .map(|m| (estimated_triangles(&m), m.primitives().len() as u64))
+        .collect();
     let mut memo: Vec<Option<Expansion>> = vec![None; document.nodes().len()];
     let mut on_path = vec![false; memo.len()];
     let mut total = Expansion::default();
@@ -127,7 +144,6 @@ fn check_expansion(
             limits,
         ));
     }
-    let scene = &limits.scene;
     let visit_limit = (document.nodes().len() as u64).saturating_add(scene.max_instances as u64);
     let over = |what: &str, value: u64, limit: u64| ImportError::Limit {
         what: format!("the {what} of the node hierarchy (shared nodes count once per path)"),
@@ -148,6 +164,13 @@ fn check_expansion(
             scene.max_drawn_triangles,
         ));
     }
+    if total.draws > scene.max_draws {
+        return Err(over(
+            "draws (a draw per primitive of each instance)",
+            total.draws,
+            scene.max_draws,
+        ));
+    }
     if total.visits > visit_limit {
         return Err(over("node visits", total.visits, visit_limit));
     }
@@ -158,7 +181,7 @@ fn check_expansion(
 /// than the limit stops the count there (the walk then reports it by name).
 fn expansion(
     node: &gltf::Node<'_>,
-    mesh_triangles: &[u64],
+    mesh_triangles: &[(u64, u64)],
     memo: &mut [Option<Expansion>],
     on_path: &mut [bool],
     depth: usize,
@@ -179,7 +202,7 @@ fn expansion(
     };
     if let Some(mesh) = node.mesh() {
         own.instances = 1;
-        own.triangles = mesh_triangles.get(mesh.index()).copied().unwrap_or(0);
+        (own.triangles, own.draws) = mesh_triangles.get(mesh.index()).copied().unwrap_or((0, 0));
     }
     for child in node.children() {
         own = own.add(expansion(

@@ -422,3 +422,127 @@ fn flat_nodes_past_the_instance_limit_are_refused() {
         "{err}"
     );
 }
+
+/// `triangle`'s mesh with `primitives` copies of its primitive, placed by `nodes` nodes.
+fn many_primitives(primitives: usize, nodes: usize) -> String {
+    let primitive = r#"{"attributes": {"POSITION": 0}}"#;
+    let list = vec![primitive; primitives].join(",");
+    let node_list = vec![r#"{"mesh": 0}"#; nodes].join(",");
+    let roots: Vec<String> = (0..nodes).map(|k| k.to_string()).collect();
+    triangle(3, 36, "")
+        .replace(
+            r#"{"primitives": [{"attributes": {"POSITION": 0}}]}"#,
+            &format!(r#"{{"primitives": [{list}]}}"#),
+        )
+        .replace(
+            r#""scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],"#,
+            &format!(
+                r#""scenes": [{{"nodes": [{}]}}], "nodes": [{node_list}],"#,
+                roots.join(",")
+            ),
+        )
+}
+
+/// Each primitive costs buffers on the device and a draw per instance (one mesh of
+/// 200,000 one-triangle primitives took 2.6 GB to snapshot): past the primitive limit
+/// the file is refused before any is decoded, and so is a hierarchy whose instances
+/// would make more draws than the draw limit.
+#[test]
+fn primitives_and_draws_past_their_limits_are_refused_before_decoding() {
+    let limits = phong_scene::SceneLimits::DEFAULT;
+    let over = limits.max_primitives + 1;
+    let err = import(&many_primitives(over, 1), Limits::default()).expect_err("refused");
+    assert!(
+        err.to_string().contains(&format!(
+            "primitive count of the meshes is {over}, over the limit of {}",
+            limits.max_primitives
+        )),
+        "{err}"
+    );
+    // 64 primitives instanced 2,049 times: 131,136 draws, one past 2^17 by 64.
+    let instances = (limits.max_draws / 64 + 1) as usize;
+    let err = import(&many_primitives(64, instances), Limits::default()).expect_err("refused");
+    assert!(
+        err.to_string()
+            .contains(&format!("over the limit of {}", limits.max_draws))
+            && err.to_string().contains("draws"),
+        "{err}"
+    );
+    // Within both limits the same shapes load.
+    let import = import(&many_primitives(64, 16), Limits::default()).expect("loads");
+    assert_eq!(import.scene.meshes[0].primitives.len(), 64);
+}
+
+/// A primitive whose POSITION has no elements (glTF asks for at least one) draws
+/// nothing: it is skipped with a warning, so that what phong writes of the file has no
+/// empty buffer and reads back.
+#[test]
+fn an_empty_primitive_is_skipped_with_a_warning() {
+    let import = import(&triangle(0, 36, ""), Limits::default()).expect("loads");
+    assert!(import.scene.meshes[0].primitives.is_empty());
+    assert!(
+        import
+            .report
+            .warnings
+            .iter()
+            .any(|w| w.contains("mesh 0 primitive 0: POSITION has no elements, skipped")),
+        "{:?}",
+        import.report.warnings
+    );
+}
+
+/// A texture reference past what the renderer reads is brought within it with a
+/// warning: a TEXCOORD set past 1 reads set 1, and a transform whose offset or scale
+/// would overflow single precision in the shader (a black triangle) is clamped.
+#[test]
+fn texture_references_are_kept_within_what_the_renderer_reads() {
+    let png = base64::engine::general_purpose::STANDARD.encode(png_claiming(1, 1));
+    let textured = |texture_info: &str| {
+        triangle(3, 36, &format!(
+            r#", "images": [{{"uri": "data:image/png;base64,{png}"}}], "textures": [{{"source": 0}}],
+               "materials": [{{"pbrMetallicRoughness": {{"baseColorTexture": {texture_info}}}}}],
+               "extensionsUsed": ["KHR_texture_transform"]"#
+        ))
+        .replace(r#""attributes": {"POSITION": 0}"#, r#""attributes": {"POSITION": 0}, "material": 0"#)
+    };
+    let import_one = |info: &str| {
+        let import = import(&textured(info), Limits::default()).expect("loads");
+        let texture = import.scene.materials[0]
+            .textures
+            .base_color
+            .expect("a base colour texture");
+        (texture, import.report.warnings)
+    };
+    let (texture, warnings) = import_one(r#"{"index": 0, "texCoord": 99}"#);
+    assert_eq!(texture.tex_coord, 1);
+    assert!(
+        warnings.iter().any(|w| w.contains("reads TEXCOORD_99")),
+        "{warnings:?}"
+    );
+    let (texture, warnings) = import_one(
+        r#"{"index": 0, "extensions": {"KHR_texture_transform":
+            {"offset": [3e38, -3e38], "scale": [1e38, 2], "rotation": 1e30}}}"#,
+    );
+    let transform = texture.transform.expect("a transform");
+    let max = 1e6;
+    assert_eq!(transform.offset, [max, -max]);
+    assert_eq!(transform.scale, [max, 2.0]);
+    assert!(transform.rotation.abs() <= std::f32::consts::TAU);
+    assert!(
+        warnings.iter().any(|w| w.contains("transform")),
+        "{warnings:?}"
+    );
+    // An ordinary transform is kept as it is, without a word.
+    let (texture, warnings) = import_one(
+        r#"{"index": 0, "extensions": {"KHR_texture_transform":
+            {"offset": [0.5, 0.25], "scale": [4, 4], "rotation": 7.0}}}"#,
+    );
+    let transform = texture.transform.expect("a transform");
+    assert_eq!(transform.offset, [0.5, 0.25]);
+    assert_eq!(transform.rotation, 7.0);
+    assert!(
+        !warnings.iter().any(|w| w.contains("texture")),
+        "{warnings:?}"
+    );
+}

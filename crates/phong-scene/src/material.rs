@@ -179,6 +179,31 @@ impl Default for MaterialTextures {
     }
 }
 
+impl MaterialTextures {
+    /// Each texture slot with its name in the scene JSON.
+    #[must_use]
+    pub fn slots(&self) -> [(&'static str, Option<TextureRef>); 5] {
+        [
+            ("base_color", self.base_color),
+            ("emissive", self.emissive),
+            ("metallic_roughness", self.metallic_roughness),
+            ("normal", self.normal),
+            ("occlusion", self.occlusion),
+        ]
+    }
+
+    /// [`MaterialTextures::slots`], to change.
+    pub fn slots_mut(&mut self) -> [(&'static str, &mut Option<TextureRef>); 5] {
+        [
+            ("base_color", &mut self.base_color),
+            ("emissive", &mut self.emissive),
+            ("metallic_roughness", &mut self.metallic_roughness),
+            ("normal", &mut self.normal),
+            ("occlusion", &mut self.occlusion),
+        ]
+    }
+}
+
 /// The default of a factor a file may leave out.
 fn one() -> f32 {
     1.0

@@ -290,6 +290,49 @@ fn counts_over_the_limits_are_refused() {
         .expect_err("5 instances")
         .to_string();
     assert_eq!(message, "instances: 5 is over the limit of 4");
+
+    // A draw per primitive of each instance's mesh; primitives over all meshes.
+    let primitive = scene.meshes[0].primitives[0].clone();
+    scene.meshes[0].primitives = vec![primitive; 3];
+    let limits = SceneLimits {
+        max_draws: 14,
+        ..SceneLimits::DEFAULT
+    };
+    let message = scene.validate(&limits).expect_err("15 draws").to_string();
+    assert_eq!(
+        message,
+        "instances[4]: the instances so far make 15 draws (a draw per primitive), over the \
+         limit of 14"
+    );
+    let limits = SceneLimits {
+        max_primitives: 2,
+        ..SceneLimits::DEFAULT
+    };
+    let message = scene
+        .validate(&limits)
+        .expect_err("3 primitives")
+        .to_string();
+    assert_eq!(message, "meshes[*].primitives: 3 is over the limit of 2");
+}
+
+/// A primitive without vertices is refused (the importer skips such glTF primitives),
+/// so that nothing phong writes has an empty buffer.
+#[test]
+fn a_primitive_without_vertices_is_refused() {
+    let mut scene = legal();
+    let primitive = &mut scene.meshes[0].primitives[0];
+    primitive.positions.clear();
+    primitive.normals.clear();
+    primitive.tex_coords.clear();
+    primitive.indices.clear();
+    let message = scene
+        .validate(&SceneLimits::DEFAULT)
+        .expect_err("empty")
+        .to_string();
+    assert_eq!(
+        message,
+        "meshes[0].primitives[0].positions: is empty: a primitive has at least one vertex"
+    );
 }
 
 #[test]

@@ -51,14 +51,7 @@ pub(super) fn check_material(path: &str, material: &SceneMaterial, images: usize
 }
 
 fn check_textures(path: &str, textures: &MaterialTextures, images: usize) -> Checked {
-    let slots = [
-        ("base_color", textures.base_color),
-        ("emissive", textures.emissive),
-        ("metallic_roughness", textures.metallic_roughness),
-        ("normal", textures.normal),
-        ("occlusion", textures.occlusion),
-    ];
-    for (slot, texture) in slots {
+    for (slot, texture) in textures.slots() {
         if let Some(texture) = texture {
             check_texture(&format!("{path}.{slot}"), &texture, images)?;
         }

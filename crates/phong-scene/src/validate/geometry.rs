@@ -47,6 +47,12 @@ pub(super) fn check_deformation(scene: &Scene) -> Checked {
 
 pub(super) fn check_primitive(path: &str, primitive: &Primitive, materials: usize) -> Checked {
     let vertices = primitive.positions.len();
+    if vertices == 0 {
+        return Err(SceneError::new(
+            format!("{path}.positions"),
+            "is empty: a primitive has at least one vertex",
+        ));
+    }
     check_attribute(&format!("{path}.positions"), &primitive.positions, vertices)?;
     check_attribute(&format!("{path}.normals"), &primitive.normals, vertices)?;
     for (set, coords) in primitive.tex_coords.iter().enumerate() {

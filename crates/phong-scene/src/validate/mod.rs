@@ -17,25 +17,34 @@ use appearance::{check_camera, check_image, check_light, check_material};
 use geometry::{check_deformation, check_instance, check_primitive, check_world_extent};
 
 /// Counts a scene may hold. Each bounds memory or time linearly: a light costs every
-/// fragment; an instance costs its triangles and a draw (about 5 KB of draw records and
-/// recorded commands with shadows on lavapipe, measured: a snapshot of 200,000
-/// one-triangle instances peaked at 989 MB and 12 s), so 2^17 instances stay within
-/// 1 GiB.
+/// fragment; an instance costs its triangles and a draw per primitive of its mesh
+/// (about 5 KB of draw records and recorded commands with shadows on lavapipe,
+/// measured: a snapshot of 200,000 one-triangle instances peaked at 989 MB and 12 s),
+/// so 2^17 instances or draws stay within 1 GiB; a primitive costs its own buffers on
+/// the device besides (50,000 one-triangle primitives drawn once each peaked at 836 MB),
+/// so 2^15 of them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SceneLimits {
     /// Most lights (enabled or not).
     pub max_lights: usize,
     /// Most instances (meshes placed by nodes).
     pub max_instances: usize,
+    /// Most primitives, over all meshes.
+    pub max_primitives: usize,
+    /// Most draws: every instance counting its mesh's primitives.
+    pub max_draws: u64,
     /// Most triangles drawn, every instance counting its mesh's.
     pub max_drawn_triangles: u64,
 }
 
 impl SceneLimits {
-    /// phong's defaults: 4,096 lights, 2^17 instances, 2^28 drawn triangles.
+    /// phong's defaults: 4,096 lights, 2^17 instances, 2^15 primitives, 2^17 draws,
+    /// 2^28 drawn triangles.
     pub const DEFAULT: Self = Self {
         max_lights: 4096,
         max_instances: 1 << 17,
+        max_primitives: 1 << 15,
+        max_draws: 1 << 17,
         max_drawn_triangles: 1 << 28,
     };
 }
@@ -86,6 +95,8 @@ impl Scene {
     pub fn validate(&self, limits: &SceneLimits) -> Checked {
         check_count("lights", self.lights.len(), limits.max_lights)?;
         check_count("instances", self.instances.len(), limits.max_instances)?;
+        let primitives: usize = self.meshes.iter().map(|m| m.primitives.len()).sum();
+        check_count("meshes[*].primitives", primitives, limits.max_primitives)?;
         for (m, mesh) in self.meshes.iter().enumerate() {
             for (p, primitive) in mesh.primitives.iter().enumerate() {
                 check_primitive(
@@ -107,20 +118,25 @@ impl Scene {
                     .fold(0.0f64, |e, &c| e.max(f64::from(c.abs())))
             })
             .collect();
-        let mut drawn: u64 = 0;
+        let (mut drawn, mut draws): (u64, u64) = (0, 0);
         for (i, instance) in self.instances.iter().enumerate() {
             check_instance(&format!("instances[{i}]"), instance, self.meshes.len())?;
             check_world_extent(&format!("instances[{i}]"), instance, extents[instance.mesh])?;
-            let triangles = self.meshes[instance.mesh].triangle_count() as u64;
-            drawn = drawn.saturating_add(triangles);
-            if drawn > limits.max_drawn_triangles {
-                return Err(SceneError::new(
-                    format!("instances[{i}]"),
-                    format!(
-                        "the instances so far draw {drawn} triangles, over the limit of {}",
-                        limits.max_drawn_triangles
-                    ),
-                ));
+            let mesh = &self.meshes[instance.mesh];
+            drawn = drawn.saturating_add(mesh.triangle_count() as u64);
+            draws = draws.saturating_add(mesh.primitives.len() as u64);
+            for (count, what, limit) in [
+                (drawn, "triangles", limits.max_drawn_triangles),
+                (draws, "draws (a draw per primitive)", limits.max_draws),
+            ] {
+                if count > limit {
+                    return Err(SceneError::new(
+                        format!("instances[{i}]"),
+                        format!(
+                            "the instances so far make {count} {what}, over the limit of {limit}"
+                        ),
+                    ));
+                }
             }
         }
         for (k, material) in self.materials.iter().enumerate() {
