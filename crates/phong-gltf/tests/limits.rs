@@ -27,6 +27,15 @@ fn triangle(count: u64, byte_length: u64, extra: &str) -> String {
     )
 }
 
+/// `json` (a [`triangle`]) with scene 0's roots and the nodes replaced.
+fn with_nodes(json: &str, roots: &str, nodes: &str) -> String {
+    json.replace(
+        r#""scenes": [{"nodes": [0]}],
+            "nodes": [{"mesh": 0}],"#,
+        &format!(r#""scenes": [{{"nodes": [{roots}]}}], "nodes": [{nodes}],"#),
+    )
+}
+
 fn import(json: &str, limits: Limits) -> Result<phong_gltf::Import, ImportError> {
     import_slice(
         json.as_bytes(),
@@ -256,14 +265,7 @@ fn doubling_dag(levels: usize, meshes: bool) -> String {
             });
         }
     }
-    triangle(3, 36, "").replace(
-        r#""scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],"#,
-        &format!(
-            r#""scenes": [{{"nodes": [0, 1]}}], "nodes": [{}],"#,
-            nodes.join(",")
-        ),
-    )
+    with_nodes(&triangle(3, 36, ""), "0, 1", &nodes.join(","))
 }
 
 /// Shared nodes are counted once per path before anything is expanded: 2^60 instances
@@ -407,14 +409,7 @@ fn flat_nodes_past_the_instance_limit_are_refused() {
     let limit = phong_scene::SceneLimits::DEFAULT.max_instances;
     let nodes = vec![r#"{"mesh": 0}"#; limit + 1].join(",");
     let roots: Vec<String> = (0..=limit).map(|k| k.to_string()).collect();
-    let json = triangle(3, 36, "").replace(
-        r#""scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],"#,
-        &format!(
-            r#""scenes": [{{"nodes": [{}]}}], "nodes": [{nodes}],"#,
-            roots.join(",")
-        ),
-    );
+    let json = with_nodes(&triangle(3, 36, ""), &roots.join(","), &nodes);
     let err = import(&json, Limits::default()).expect_err("refused");
     assert!(
         err.to_string()
@@ -429,19 +424,11 @@ fn many_primitives(primitives: usize, nodes: usize) -> String {
     let list = vec![primitive; primitives].join(",");
     let node_list = vec![r#"{"mesh": 0}"#; nodes].join(",");
     let roots: Vec<String> = (0..nodes).map(|k| k.to_string()).collect();
-    triangle(3, 36, "")
-        .replace(
-            r#"{"primitives": [{"attributes": {"POSITION": 0}}]}"#,
-            &format!(r#"{{"primitives": [{list}]}}"#),
-        )
-        .replace(
-            r#""scenes": [{"nodes": [0]}],
-            "nodes": [{"mesh": 0}],"#,
-            &format!(
-                r#""scenes": [{{"nodes": [{}]}}], "nodes": [{node_list}],"#,
-                roots.join(",")
-            ),
-        )
+    let json = triangle(3, 36, "").replace(
+        r#"{"primitives": [{"attributes": {"POSITION": 0}}]}"#,
+        &format!(r#"{{"primitives": [{list}]}}"#),
+    );
+    with_nodes(&json, &roots.join(","), &node_list)
 }
 
 /// Each primitive costs buffers on the device and a draw per instance (one mesh of
