@@ -51,7 +51,7 @@ pub enum AntiAliasing {
     /// 4x multisampling (none where the adapter cannot multisample).
     Msaa4,
     /// FXAA after the frame ([`crate::fxaa`]): a post-process pass over the frame's
-    /// texture, a quarter of the fragment work of 4x MSAA.
+    /// texture, drawn with one sample a pixel.
     Fxaa,
     /// None: one sample a pixel.
     None,
@@ -65,10 +65,10 @@ impl AntiAliasing {
     pub const CPU_DEFAULT_EDGE_ERROR_BOUND: f64 = 16.0 / 255.0;
 
     /// What [`AntiAliasing::Auto`] is on an adapter of this kind: FXAA on a CPU adapter
-    /// (lavapipe, llvmpipe, WARP), where 4x multisampling quadruples the fragment work
-    /// that the CPU does (FXAA took 0.56-0.94x of 4x MSAA's frame time in
-    /// docs/ACCURACY.md) within [`AntiAliasing::CPU_DEFAULT_EDGE_ERROR_BOUND`]; 4x MSAA,
-    /// the most accurate, on any GPU.
+    /// (lavapipe, llvmpipe, WARP), where multisampling costs most (docs/ACCURACY.md
+    /// times both on the real models), within
+    /// [`AntiAliasing::CPU_DEFAULT_EDGE_ERROR_BOUND`]; 4x MSAA, the most accurate, on
+    /// any GPU.
     #[must_use]
     pub fn default_for(device_type: wgpu::DeviceType) -> Self {
         match device_type {

@@ -225,7 +225,7 @@ pub fn antialiasing_section(
     let bound = AntiAliasing::CPU_DEFAULT_EDGE_ERROR_BOUND;
     findings.push_str(&format!(
         "\nThe default (`--aa auto`) is FXAA on a CPU adapter, where multisampling \
-         quadruples the fragment work the CPU does, as long as FXAA's mean error over edge \
+         costs most (the times above), as long as FXAA's mean error over edge \
          pixels stays within {:.0}/255; 4x MSAA, the most accurate choice, on a GPU. \
          This run's adapter is {}: `auto` draws {}. FXAA's largest mean edge error \
          here is {:.1}/255: {}.\n",

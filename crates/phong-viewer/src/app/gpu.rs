@@ -55,6 +55,14 @@ fn view_texture(
     })
 }
 
+/// The view's settings at full quality: the edits' and `--aa`'s.
+fn full_quality(state: &ViewerState, options: &ViewerOptions) -> RenderSettings {
+    RenderSettings {
+        antialiasing: options.antialiasing,
+        ..state.render_settings()
+    }
+}
+
 impl App {
     /// Creates egui's painter for `window` and phong's renderer on its device (the scene
     /// is uploaded on the next frame), with a callback that flags the device's loss.
@@ -278,10 +286,7 @@ impl App {
         };
         gpu.drawn = Some((key, quality));
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
-        let mut settings = RenderSettings {
-            antialiasing: self.options.antialiasing,
-            ..self.state.render_settings()
-        };
+        let mut settings = full_quality(&self.state, &self.options);
         if quality == Quality::Preview {
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
@@ -340,10 +345,7 @@ impl App {
                                 gpu_scene,
                                 scene,
                                 &view,
-                                &RenderSettings {
-                                    antialiasing: self.options.antialiasing,
-                                    ..self.state.render_settings()
-                                },
+                                &full_quality(&self.state, &self.options),
                                 size,
                             )
                         })
