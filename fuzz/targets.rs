@@ -126,12 +126,18 @@ fn use_scene(scene: &phong_scene::Scene) {
         assert!(!baked.deforms());
     }
     for name in ["fuzz.obj", "fuzz.gltf", "fuzz.glb"] {
-        let _ = phong_convert::output_files(scene, std::path::Path::new(name));
+        // The OBJ is made as it is written: into memory here.
+        if let Ok(files) = phong_convert::output_files(scene, std::path::Path::new(name)) {
+            for file in &files {
+                let _ = file.to_bytes();
+            }
+        }
     }
     // What phong writes it reads back: the scene JSON of a valid scene is one.
     let written = phong_convert::output_files(scene, std::path::Path::new("fuzz.json"))
         .expect("a valid scene converts to JSON");
-    let text = std::str::from_utf8(&written[0].bytes).expect("UTF-8");
+    let bytes = written[0].to_bytes().expect("in memory");
+    let text = std::str::from_utf8(&bytes).expect("UTF-8");
     let back = phong_scene::Scene::from_json(text).expect("the written JSON reads back");
     back.validate(&phong_scene::SceneLimits::DEFAULT)
         .expect("the written JSON is a valid scene");

@@ -208,3 +208,89 @@ fn hostile_files_end_cleanly_within_1_gib_and_a_minute() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A 200-triangle grid placed by `instances` nodes side by side.
+fn instanced_grid(instances: usize) -> String {
+    const SIDE: u16 = 11;
+    let mut positions = Vec::new();
+    for j in 0..SIDE {
+        for i in 0..SIDE {
+            positions.extend([f32::from(i) / 10.0, f32::from(j) / 10.0, 0.0]);
+        }
+    }
+    let mut indices: Vec<u16> = Vec::new();
+    for j in 0..SIDE - 1 {
+        for i in 0..SIDE - 1 {
+            let a = j * SIDE + i;
+            indices.extend([a, a + 1, a + SIDE, a + 1, a + SIDE + 1, a + SIDE]);
+        }
+    }
+    let mut bytes: Vec<u8> = positions.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let position_bytes = bytes.len();
+    bytes.extend(indices.iter().flat_map(|i| i.to_le_bytes()));
+    let nodes: Vec<String> = (0..instances)
+        .map(|k| {
+            format!(
+                r#"{{"mesh": 0, "translation": [{}, {}, 0]}}"#,
+                (k % 200) as f32 * 1.2,
+                (k / 200) as f32 * 1.2
+            )
+        })
+        .collect();
+    let roots: Vec<String> = (0..instances).map(|k| k.to_string()).collect();
+    format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [{}]}}],
+            "nodes": [{}], "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0}}, "indices": 1}}]}}],
+            "accessors": [
+                {{"bufferView": 0, "componentType": 5126, "count": {}, "type": "VEC3",
+                  "min": [0, 0, 0], "max": [1, 1, 0]}},
+                {{"bufferView": 1, "componentType": 5123, "count": {}, "type": "SCALAR"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": {position_bytes}}},
+                {{"buffer": 0, "byteOffset": {position_bytes}, "byteLength": {}}}],
+            "buffers": [{{"byteLength": {}, "uri": "{}"}}]}}"#,
+        roots.join(","),
+        nodes.join(","),
+        positions.len() / 3,
+        indices.len(),
+        bytes.len() - position_bytes,
+        bytes.len(),
+        data_uri("application/octet-stream", &bytes)
+    )
+}
+
+/// `phong convert` to OBJ writes each instance's geometry as it goes: 10,000 instances
+/// of a 200-triangle grid make an OBJ of about 264 MB, written by a process limited to
+/// 150 MB of address space (the OBJ was built whole in memory before).
+#[test]
+fn an_obj_larger_than_the_address_space_is_streamed() {
+    const OBJ_ADDRESS_SPACE_KIB: u64 = 150_000;
+    let dir = temp_dir("memory-bound-obj");
+    let gltf = dir.join("grid.gltf");
+    std::fs::write(&gltf, instanced_grid(10_000)).expect("write");
+    let obj = dir.join("grid.obj");
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v {OBJ_ADDRESS_SPACE_KIB} && exec \"$0\" convert \"$1\" \"$2\""
+        ))
+        .arg(env!("CARGO_BIN_EXE_phong"))
+        .arg(&gltf)
+        .arg(&obj)
+        .output()
+        .expect("run phong under ulimit");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    let size = std::fs::metadata(&obj).expect("the OBJ").len();
+    assert!(
+        size > OBJ_ADDRESS_SPACE_KIB * 1024,
+        "{size} bytes: not larger than the address space"
+    );
+    let faces = std::io::BufRead::lines(std::io::BufReader::new(
+        std::fs::File::open(&obj).expect("open"),
+    ))
+    .map_while(Result::ok)
+    .filter(|l| l.starts_with("f "))
+    .count();
+    assert_eq!(faces, 10_000 * 200);
+    let _ = std::fs::remove_dir_all(&dir);
+}

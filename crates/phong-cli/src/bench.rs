@@ -97,9 +97,8 @@ fn write(out: &Path, files: &[(PathBuf, String)], force: bool) -> anyhow::Result
         .with_context(|| format!("cannot create {}", out.join("accuracy").display()))?;
     let files: Vec<phong_convert::OutputFile> = files
         .iter()
-        .map(|(path, text)| phong_convert::OutputFile {
-            path: out.join(path),
-            bytes: text.clone().into_bytes(),
+        .map(|(path, text)| {
+            phong_convert::OutputFile::bytes(out.join(path), text.clone().into_bytes())
         })
         .collect();
     // The report reads no input file: nothing can be overwritten but an old report.

@@ -123,10 +123,7 @@ fn write_png(frame: &Frame, force: bool) -> anyhow::Result<()> {
             image::ImageFormat::Png,
         )
         .context("cannot encode the PNG")?;
-    let file = phong_convert::OutputFile {
-        path: frame.path.clone(),
-        bytes,
-    };
+    let file = phong_convert::OutputFile::bytes(frame.path.clone(), bytes);
     phong_convert::write_all(&[file], &frame.reads, force)?;
     Ok(())
 }

@@ -95,11 +95,57 @@ impl Format {
 }
 
 /// One file to write.
-pub struct OutputFile {
+pub struct OutputFile<'a> {
     /// Where.
     pub path: PathBuf,
     /// What.
-    pub bytes: Vec<u8>,
+    pub contents: Contents<'a>,
+}
+
+/// Writes a streamed file's contents.
+pub type WriteContents<'a> = Box<dyn Fn(&mut dyn Write) -> Result<(), ConvertError> + 'a>;
+
+/// What an [`OutputFile`] holds.
+pub enum Contents<'a> {
+    /// Made in memory.
+    Bytes(Vec<u8>),
+    /// Made while it is written, never whole in memory (an OBJ repeats each instance's
+    /// geometry: a small glTF can make gigabytes of it).
+    Streamed(WriteContents<'a>),
+}
+
+impl OutputFile<'_> {
+    /// A file of `bytes`.
+    #[must_use]
+    pub fn bytes(path: PathBuf, bytes: Vec<u8>) -> Self {
+        Self {
+            path,
+            contents: Contents::Bytes(bytes),
+        }
+    }
+
+    /// Writes the contents to `out` (buffered where they are streamed).
+    pub fn write_to(&self, out: &mut dyn Write) -> Result<(), ConvertError> {
+        let io = |source| ConvertError::Io {
+            path: self.path.clone(),
+            source,
+        };
+        match &self.contents {
+            Contents::Bytes(bytes) => out.write_all(bytes).map_err(io),
+            Contents::Streamed(write) => {
+                let mut buffered = std::io::BufWriter::with_capacity(1 << 20, out);
+                write(&mut buffered)?;
+                buffered.flush().map_err(io)
+            }
+        }
+    }
+
+    /// The contents in memory (for tests and the fuzz targets).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, ConvertError> {
+        let mut bytes = Vec::new();
+        self.write_to(&mut bytes)?;
+        Ok(bytes)
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -178,7 +224,11 @@ fn temporary_beside(path: &Path) -> std::io::Result<tempfile::NamedTempFile> {
 /// every one is written are they renamed into place, so a full disk or a refused write
 /// leaves none of them (a rename that fails midway removes the outputs this call
 /// created; a replaced file cannot be brought back).
-pub fn write_all(files: &[OutputFile], reads: &[PathBuf], force: bool) -> Result<(), ConvertError> {
+pub fn write_all(
+    files: &[OutputFile<'_>],
+    reads: &[PathBuf],
+    force: bool,
+) -> Result<(), ConvertError> {
     for f in files {
         refuse_read_file(&f.path, reads)?;
         if !force && f.path.exists() {
@@ -192,7 +242,7 @@ pub fn write_all(files: &[OutputFile], reads: &[PathBuf], force: bool) -> Result
     result
 }
 
-fn write_then_rename(files: &[OutputFile], force: bool) -> Result<(), ConvertError> {
+fn write_then_rename(files: &[OutputFile<'_>], force: bool) -> Result<(), ConvertError> {
     let mut written = Vec::with_capacity(files.len());
     for f in files {
         let io = |source| ConvertError::Io {
@@ -200,7 +250,7 @@ fn write_then_rename(files: &[OutputFile], force: bool) -> Result<(), ConvertErr
             source,
         };
         let mut tmp = temporary_beside(&f.path).map_err(io)?;
-        tmp.write_all(&f.bytes).map_err(io)?;
+        f.write_to(tmp.as_file_mut())?;
         tmp.as_file().sync_all().map_err(io)?;
         written.push(tmp);
     }
@@ -287,41 +337,42 @@ pub fn convert(
 }
 
 /// The files that writing `scene` to `output` makes (an OBJ's `.mtl` and textures
-/// beside it), in memory: what [`convert`] writes. glTF keeps the animations with the
+/// beside it; the `.obj` itself is made as it is written): what [`convert`] writes. glTF keeps the animations with the
 /// hierarchy, skins and morph targets they move, as phong's JSON does; OBJ (and glTF of
 /// a scene without animations) gets the rest pose with skins and morph targets baked in.
-pub fn output_files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
+pub fn output_files<'a>(
+    scene: &'a Scene,
+    output: &Path,
+) -> Result<Vec<OutputFile<'a>>, ConvertError> {
     let format = Format::of(output)?;
-    let baked;
     let keeps =
         format == Format::Json || (format != Format::Obj && gltf_out::keeps_animations(scene));
-    let scene = match scene.rest_pose() {
+    let scene: std::borrow::Cow<'a, Scene> = match scene.rest_pose() {
         Some(rest) if !keeps && scene.deforms() => {
-            baked = scene.with_deformation_baked(&rest);
-            &baked
+            std::borrow::Cow::Owned(scene.with_deformation_baked(&rest))
         }
-        _ => scene,
+        _ => std::borrow::Cow::Borrowed(scene),
     };
     Ok(match format {
-        Format::Json => vec![OutputFile {
-            path: output.to_path_buf(),
-            bytes: scene
+        Format::Json => vec![OutputFile::bytes(
+            output.to_path_buf(),
+            scene
                 .to_json()
                 .map_err(|e| ConvertError::Io {
                     path: output.to_path_buf(),
                     source: e.into(),
                 })?
                 .into_bytes(),
-        }],
+        )],
         Format::Obj => obj::files(scene, output)?,
-        Format::Gltf => vec![OutputFile {
-            path: output.to_path_buf(),
-            bytes: gltf_out::gltf(scene)?,
-        }],
-        Format::Glb => vec![OutputFile {
-            path: output.to_path_buf(),
-            bytes: gltf_out::glb(scene)?,
-        }],
+        Format::Gltf => vec![OutputFile::bytes(
+            output.to_path_buf(),
+            gltf_out::gltf(&scene)?,
+        )],
+        Format::Glb => vec![OutputFile::bytes(
+            output.to_path_buf(),
+            gltf_out::glb(&scene)?,
+        )],
     })
 }
 
@@ -337,14 +388,8 @@ mod tests {
         let dir = phong_test_support::temp_dir("convert-all-or-nothing");
         let first = dir.join("scene.obj");
         let files = [
-            OutputFile {
-                path: first.clone(),
-                bytes: b"o scene\n".to_vec(),
-            },
-            OutputFile {
-                path: dir.join("missing-folder/scene.mtl"),
-                bytes: b"newmtl m\n".to_vec(),
-            },
+            OutputFile::bytes(first.clone(), b"o scene\n".to_vec()),
+            OutputFile::bytes(dir.join("missing-folder/scene.mtl"), b"newmtl m\n".to_vec()),
         ];
         let error = write_all(&files, &[], false).expect_err("the second file cannot be written");
         assert!(error.to_string().contains("scene.mtl"), "{error}");
@@ -353,14 +398,8 @@ mod tests {
         assert!(partial().iter().all(|p| !p.starts_with(&dir)));
 
         let both = [
-            OutputFile {
-                path: first.clone(),
-                bytes: b"o scene\n".to_vec(),
-            },
-            OutputFile {
-                path: dir.join("scene.mtl"),
-                bytes: b"newmtl m\n".to_vec(),
-            },
+            OutputFile::bytes(first.clone(), b"o scene\n".to_vec()),
+            OutputFile::bytes(dir.join("scene.mtl"), b"newmtl m\n".to_vec()),
         ];
         write_all(&both, &[], false).expect("writes");
         assert_eq!(std::fs::read(&first).expect("read"), b"o scene\n");

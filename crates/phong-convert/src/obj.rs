@@ -2,6 +2,7 @@
 //! material per scene material under its glTF name made safe for MTL (and `default`
 //! for primitives without one); the `.mtl` opens with what OBJ cannot carry.
 
+use std::borrow::Cow;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -9,7 +10,7 @@ use glam::Vec3;
 use phong_core::Material;
 use phong_scene::Scene;
 
-use crate::{ConvertError, OutputFile, png};
+use crate::{Contents, ConvertError, OutputFile, png};
 
 fn rgb(v: glam::Vec4) -> String {
     format!("{} {} {}", v.x, v.y, v.z)
@@ -146,22 +147,26 @@ pub(crate) fn not_carried(scene: &Scene) -> Vec<String> {
 }
 
 /// The largest `.obj` written: OBJ repeats every instance's geometry in world space, so
-/// a small glTF drawing one large mesh many times would otherwise build gigabytes of
-/// text in memory.
-pub const MAX_OBJ_BYTES: usize = 512 << 20;
+/// a small glTF drawing one large mesh many times would otherwise fill the disk. The
+/// `.obj` is streamed (never whole in memory); past this it is refused while it is
+/// written, and nothing of it is left.
+pub const MAX_OBJ_BYTES: u64 = 4 << 30;
 
-/// The `.obj`, its `.mtl` and the texture PNGs; refused once the `.obj` passes
-/// [`MAX_OBJ_BYTES`].
-pub(crate) fn files(scene: &Scene, output: &Path) -> Result<Vec<OutputFile>, ConvertError> {
+/// The `.obj` (made as it is written; refused once it passes [`MAX_OBJ_BYTES`]), its
+/// `.mtl` and the texture PNGs.
+pub(crate) fn files<'a>(
+    scene: Cow<'a, Scene>,
+    output: &Path,
+) -> Result<Vec<OutputFile<'a>>, ConvertError> {
     files_within(scene, output, MAX_OBJ_BYTES)
 }
 
 /// [`files`], the `.obj` refused once it passes `max_bytes`.
-fn files_within(
-    scene: &Scene,
+fn files_within<'a>(
+    scene: Cow<'a, Scene>,
     output: &Path,
-    max_bytes: usize,
-) -> Result<Vec<OutputFile>, ConvertError> {
+    max_bytes: u64,
+) -> Result<Vec<OutputFile<'a>>, ConvertError> {
     let stem = output
         .file_stem()
         .and_then(|s| s.to_str())
@@ -172,9 +177,9 @@ fn files_within(
     let texture_name = |image: usize| format!("{stem}_texture{image}.png");
     let mut textures = std::collections::BTreeSet::new();
 
-    let names = material_names(scene);
+    let names = material_names(&scene);
     let mut mtl = String::from("# written by phong: GL parameters of each material\n");
-    for line in crate::not_carried(scene, crate::Format::Obj) {
+    for line in crate::not_carried(&scene, crate::Format::Obj) {
         let _ = writeln!(mtl, "# not carried: {line}");
     }
     mtl.push('\n');
@@ -192,98 +197,146 @@ fn files_within(
             ke.map(texture_name).as_deref(),
         );
     }
+    let mut files = vec![OutputFile::bytes(dir.join(&mtl_name), mtl.into_bytes())];
+    for &image in &textures {
+        files.push(OutputFile::bytes(
+            dir.join(texture_name(image)),
+            png(&scene, image)?,
+        ));
+    }
+    let path = output.to_path_buf();
+    let obj = OutputFile {
+        path: path.clone(),
+        contents: Contents::Streamed(Box::new(move |out| {
+            let mut counted = Counted { out, bytes: 0 };
+            write_obj(&scene, &names, &mtl_name, &mut counted, max_bytes).map_err(|e| match e {
+                ObjError::Io(source) => ConvertError::Io {
+                    path: path.clone(),
+                    source,
+                },
+                ObjError::TooLarge(e) => e,
+            })
+        })),
+    };
+    files.insert(0, obj);
+    Ok(files)
+}
 
-    let mut obj = format!("# written by phong\nmtllib {mtl_name}\n");
+/// Counts the bytes written through it.
+struct Counted<'a> {
+    out: &'a mut dyn std::io::Write,
+    bytes: u64,
+}
+
+impl std::io::Write for Counted<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.out.write(buf)?;
+        self.bytes += n as u64;
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+/// Why writing the `.obj` stopped.
+enum ObjError {
+    Io(std::io::Error),
+    TooLarge(ConvertError),
+}
+
+impl From<std::io::Error> for ObjError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+/// The `.obj` text: each instance an object, its vertices in world space.
+fn write_obj(
+    scene: &Scene,
+    names: &[String],
+    mtl_name: &str,
+    obj: &mut Counted<'_>,
+    max_bytes: u64,
+) -> Result<(), ObjError> {
+    use std::io::Write as _;
+    writeln!(obj, "# written by phong\nmtllib {mtl_name}")?;
     let (mut v_base, mut vt_base, mut vn_base) = (1usize, 1usize, 1usize);
     for (k, instance) in scene.instances.iter().enumerate() {
-        if obj.len() > max_bytes {
-            return Err(ConvertError::TooLarge {
+        if obj.bytes > max_bytes {
+            return Err(ObjError::TooLarge(ConvertError::TooLarge {
                 what: format!(
                     "the OBJ of {} instances (at instance {k}; OBJ repeats each instance's geometry in world space, .glb keeps instances)",
                     scene.instances.len()
                 ),
-                limit: max_bytes as u64,
-            });
+                limit: max_bytes,
+            }));
         }
         let Some(mesh) = scene.meshes.get(instance.mesh) else {
             continue;
         };
-        let _ = writeln!(
+        writeln!(
             obj,
             "o {}",
             instance
                 .name
                 .clone()
                 .unwrap_or_else(|| format!("node{}", instance.node))
-        );
+        )?;
         for p in &mesh.primitives {
             for v in &p.positions {
                 let w = instance.world_from_local.transform_point3(Vec3::from(*v));
-                let _ = writeln!(obj, "v {} {} {}", w.x, w.y, w.z);
+                writeln!(obj, "v {} {} {}", w.x, w.y, w.z)?;
             }
             for n in &p.normals {
                 let w = (instance.normal_matrix * Vec3::from(*n)).normalize_or_zero();
-                let _ = writeln!(obj, "vn {} {} {}", w.x, w.y, w.z);
+                writeln!(obj, "vn {} {} {}", w.x, w.y, w.z)?;
             }
             let uvs = p.tex_coords.first();
             if let Some(uvs) = uvs {
                 for uv in uvs {
                     // OBJ's v runs up, glTF's down.
-                    let _ = writeln!(obj, "vt {} {}", uv[0], 1.0 - uv[1]);
+                    writeln!(obj, "vt {} {}", uv[0], 1.0 - uv[1])?;
                 }
             }
             let material = p
                 .material
                 .and_then(|m| names.get(m))
                 .map_or("default", String::as_str);
-            let _ = writeln!(obj, "usemtl {material}");
+            writeln!(obj, "usemtl {material}")?;
             for tri in p.indices.chunks_exact(3) {
                 let order = if instance.flips_winding {
                     [tri[0], tri[2], tri[1]]
                 } else {
                     [tri[0], tri[1], tri[2]]
                 };
-                obj.push('f');
+                write!(obj, "f")?;
                 for i in order {
                     let i = i as usize;
                     if uvs.is_some() {
-                        let _ = write!(obj, " {}/{}/{}", v_base + i, vt_base + i, vn_base + i);
+                        write!(obj, " {}/{}/{}", v_base + i, vt_base + i, vn_base + i)?;
                     } else {
-                        let _ = write!(obj, " {}//{}", v_base + i, vn_base + i);
+                        write!(obj, " {}//{}", v_base + i, vn_base + i)?;
                     }
                 }
-                obj.push('\n');
+                writeln!(obj)?;
             }
             v_base += p.positions.len();
             vn_base += p.normals.len();
             vt_base += uvs.map_or(0, Vec::len);
         }
     }
-    let mut files = vec![
-        OutputFile {
-            path: output.to_path_buf(),
-            bytes: obj.into_bytes(),
-        },
-        OutputFile {
-            path: dir.join(&mtl_name),
-            bytes: mtl.into_bytes(),
-        },
-    ];
-    for image in textures {
-        files.push(OutputFile {
-            path: dir.join(texture_name(image)),
-            bytes: png(scene, image)?,
-        });
-    }
-    Ok(files)
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Many instances of one mesh stop the OBJ at the limit with an error that names
-    /// the instances and the way out, instead of building it all in memory.
+    /// Many instances of one mesh stop the OBJ at the limit while it is written, with an
+    /// error that names the instances and the way out; within it, every instance is
+    /// written.
     #[test]
     fn an_obj_past_the_limit_is_refused_while_it_is_built() {
         let mut scene = Scene::empty();
@@ -308,14 +361,16 @@ mod tests {
             skin: None,
         };
         scene.instances = vec![instance; 100];
-        let error = files_within(&scene, Path::new("out.obj"), 2000)
-            .err()
-            .expect("over the limit")
-            .to_string();
+        let obj = |limit| {
+            files_within(Cow::Borrowed(&scene), Path::new("out.obj"), limit).expect("files")[0]
+                .to_bytes()
+        };
+        let error = obj(2000).expect_err("over the limit").to_string();
         assert!(
             error.contains("the OBJ of 100 instances") && error.contains("larger than 2000 bytes"),
             "{error}"
         );
-        files_within(&scene, Path::new("out.obj"), 1 << 20).expect("within the limit");
+        let text = String::from_utf8(obj(1 << 20).expect("within the limit")).expect("text");
+        assert_eq!(text.lines().filter(|l| l.starts_with("f ")).count(), 100);
     }
 }

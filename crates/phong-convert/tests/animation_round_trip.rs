@@ -66,8 +66,9 @@ fn assert_plays_the_same(path: &Path) {
         .scene;
     assert!(!original.animations.is_empty(), "{name}");
     let files = phong_convert::output_files(&original, Path::new("out.glb")).expect("written");
-    check_samplers(&files[0].bytes, &name.to_string());
-    let back = import_slice(&files[0].bytes, None, &ImportOptions::default())
+    let bytes = files[0].to_bytes().expect("in memory");
+    check_samplers(&bytes, &name.to_string());
+    let back = import_slice(&bytes, None, &ImportOptions::default())
         .unwrap_or_else(|e| panic!("{name} read back: {e}"))
         .scene;
     assert_eq!(back.animations.len(), original.animations.len(), "{name}");

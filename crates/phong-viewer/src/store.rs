@@ -34,10 +34,7 @@ pub fn write_json<T: serde::Serialize>(file: &Path, value: &T) -> Result<(), Str
     }
     let json = serde_json::to_string_pretty(value)
         .map_err(|e| format!("cannot write {} as JSON: {e}", file.display()))?;
-    let out = phong_convert::OutputFile {
-        path: file.to_path_buf(),
-        bytes: json.into_bytes(),
-    };
+    let out = phong_convert::OutputFile::bytes(file.to_path_buf(), json.into_bytes());
     phong_convert::write_all(&[out], &[], true).map_err(|e| e.to_string())
 }
 

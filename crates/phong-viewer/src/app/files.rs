@@ -231,9 +231,6 @@ pub(super) fn write_png(
             image::ImageFormat::Png,
         )
         .map_err(|e| e.to_string())?;
-    let file = phong_convert::OutputFile {
-        path: path.to_path_buf(),
-        bytes,
-    };
+    let file = phong_convert::OutputFile::bytes(path.to_path_buf(), bytes);
     phong_convert::write_all(&[file], reads, force).map_err(|e| e.to_string())
 }
