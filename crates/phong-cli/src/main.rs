@@ -149,7 +149,7 @@ enum Command {
         move_light_each_frame: Option<f32>,
         /// Draw the view at full quality also while it changes (by default a view that
         /// keeps changing is drawn as a preview until it rests for 0.3 s: without
-        /// multisampling, with simplified geometry, at a half to a quarter of the
+        /// anti-aliasing, with simplified geometry, at a half to a quarter of the
         /// resolution).
         #[arg(long)]
         no_previews: bool,

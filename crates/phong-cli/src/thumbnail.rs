@@ -28,7 +28,7 @@ pub struct ThumbnailArgs {
 
 impl ThumbnailArgs {
     /// The snapshot that makes this thumbnail: square, framed by the default orbit,
-    /// per-fragment lighting with multisampling.
+    /// per-fragment lighting, anti-aliased as the adapter kind's default (`--aa auto`).
     pub fn snapshot(&self) -> SnapshotArgs {
         SnapshotArgs {
             inputs: vec![self.input.clone()],

@@ -14,9 +14,9 @@ pub(super) type PlaybackKey = (Option<usize>, u32);
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Quality {
     /// While the view keeps changing (a drag, a zoom, a slider): half the resolution in
-    /// each direction and no multisampling, so that interaction stays responsive.
+    /// each direction and no anti-aliasing, so that interaction stays responsive.
     Preview,
-    /// Full resolution with multisampling: the view at rest, and every snapshot.
+    /// Full resolution with `--aa`'s anti-aliasing: the view at rest, and every snapshot.
     Full,
 }
 
