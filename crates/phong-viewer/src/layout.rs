@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use glam::Vec3;
-use phong_render::Orbit;
+use phong_render::{AntiAliasing, Orbit};
 
 use crate::dialogs::{Dialog, dialog_windows, questions};
 use crate::state::{ViewCamera, ViewerState};
@@ -67,6 +67,8 @@ pub struct UiState {
     pub hide_lights: bool,
     /// Draw the grid on the shadow plane and the world axes.
     pub show_grid: bool,
+    /// The anti-aliasing of the view at rest (`--aa`; the View menu changes it).
+    pub antialiasing: AntiAliasing,
     /// The native file dialog is showing (set by the application each frame).
     pub picking_file: bool,
     /// The dialog window showing, if any.
@@ -146,6 +148,18 @@ pub fn ui(
                         ui_state.hide_lights = !show_lights;
                     }
                     ui.checkbox(&mut ui_state.show_grid, "grid and axes");
+                    ui.label("anti-aliasing (the view at rest)");
+                    for (choice, text) in [
+                        (
+                            AntiAliasing::Auto,
+                            "auto: FXAA on a CPU adapter, 4x MSAA on a GPU",
+                        ),
+                        (AntiAliasing::Msaa4, "4x MSAA"),
+                        (AntiAliasing::Fxaa, "FXAA"),
+                        (AntiAliasing::None, "none"),
+                    ] {
+                        ui.radio_value(&mut ui_state.antialiasing, choice, text);
+                    }
                     ui.label("cameras");
                     let orbiting = matches!(state.camera, ViewCamera::Orbit { .. });
                     if ui.radio(orbiting, "orbit camera").clicked() {

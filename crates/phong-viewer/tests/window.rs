@@ -380,3 +380,24 @@ fn the_view_menu_marks_the_active_camera_and_unplaced_ones() {
     h.run();
     assert_eq!(h.state().0.camera, ViewCamera::Scene(first));
 }
+
+/// The View menu chooses the anti-aliasing of the view at rest; it starts at `--aa`'s
+/// choice (auto by default).
+#[test]
+fn the_view_menu_chooses_the_anti_aliasing() {
+    let mut h = layout_harness(UiState::default());
+    assert_eq!(h.state().1.antialiasing, phong_render::AntiAliasing::Auto);
+    h.get_by_label("View").click();
+    h.run();
+    h.get_by_label("FXAA").click();
+    h.run();
+    assert_eq!(h.state().1.antialiasing, phong_render::AntiAliasing::Fxaa);
+    // A choice closes the menu, as any menu button does.
+    if h.query_by_label("4x MSAA").is_none() {
+        h.get_by_label("View").click();
+        h.run();
+    }
+    h.get_by_label("4x MSAA").click();
+    h.run();
+    assert_eq!(h.state().1.antialiasing, phong_render::AntiAliasing::Msaa4);
+}

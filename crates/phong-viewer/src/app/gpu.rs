@@ -55,10 +55,11 @@ fn view_texture(
     })
 }
 
-/// The view's settings at full quality: the edits' and `--aa`'s.
-fn full_quality(state: &ViewerState, options: &ViewerOptions) -> RenderSettings {
+/// The view's settings at full quality: the edits' and the anti-aliasing chosen (`--aa`,
+/// then the View menu).
+fn full_quality(state: &ViewerState, ui_state: &UiState) -> RenderSettings {
     RenderSettings {
-        antialiasing: options.antialiasing,
+        antialiasing: ui_state.antialiasing,
         ..state.render_settings()
     }
 }
@@ -286,7 +287,7 @@ impl App {
         };
         gpu.drawn = Some((key, quality));
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
-        let mut settings = full_quality(&self.state, &self.options);
+        let mut settings = full_quality(&self.state, &self.ui_state);
         if quality == Quality::Preview {
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
@@ -345,7 +346,7 @@ impl App {
                                 gpu_scene,
                                 scene,
                                 &view,
-                                &full_quality(&self.state, &self.options),
+                                &full_quality(&self.state, &self.ui_state),
                                 size,
                             )
                         })
