@@ -13,7 +13,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use phong_render::camera::View;
 use phong_render::workload::{LightKind, sphere_grid};
-use phong_render::{CameraChoice, LightBuffers, Offscreen, Orbit, RenderSettings, Shading};
+use phong_render::{
+    AntiAliasing, CameraChoice, LightBuffers, Offscreen, Orbit, RenderSettings, Shading,
+};
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -47,6 +49,8 @@ fn frames(c: &mut Criterion) {
                     specialize,
                     light_buffers,
                     shadows: false,
+                    // What docs/PERFORMANCE.md's table was measured with.
+                    antialiasing: AntiAliasing::Msaa4,
                     ..RenderSettings::default()
                 };
                 let shading_name = if shading == Shading::Vertex {

@@ -91,7 +91,8 @@ pub fn pipeline_section(
                constants; the generic pipeline evaluates everything. Sphere grids: per \
                fragment, error against the analytic f64 reference as in the shading \
                section. Real models: the `phong snapshot` defaults (per fragment, shadows, \
-               ground, 4x MSAA) with the default key and fill lights added."
+               ground, the adapter kind's anti-aliasing: FXAA on a CPU adapter) with the \
+               default key and fill lights added."
             .to_owned(),
         error_unit: ErrorUnit::Colour,
         rows: spec_rows,
