@@ -187,17 +187,12 @@ impl InspectReport {
             .iter()
             .enumerate()
             .map(|(index, m)| {
-                let t = &m.textures;
-                let textures = [
-                    ("base_color", t.base_color.is_some()),
-                    ("emissive", t.emissive.is_some()),
-                    ("metallic_roughness", t.metallic_roughness.is_some()),
-                    ("normal", t.normal.is_some()),
-                    ("occlusion", t.occlusion.is_some()),
-                ]
-                .into_iter()
-                .filter_map(|(name, used)| used.then_some(name))
-                .collect();
+                let textures = m
+                    .textures
+                    .slots()
+                    .into_iter()
+                    .filter_map(|(name, texture)| texture.map(|_| name))
+                    .collect();
                 MaterialEntry {
                     index,
                     name: m.name.clone(),

@@ -76,26 +76,6 @@ impl Fxaa {
     }
 
     /// Draws `source` (a [`COLOR_FORMAT`] texture made with `TEXTURE_BINDING`) through
-    /// FXAA into a new texture of its size, which it returns.
-    #[must_use]
-    pub fn apply(&self, ctx: &GpuContext, source: &wgpu::Texture) -> wgpu::Texture {
-        let device = &ctx.device;
-        let output = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("phong fxaa output"),
-            size: source.size(),
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let target = output.create_view(&wgpu::TextureViewDescriptor::default());
-        self.draw(ctx, source, &target);
-        output
-    }
-
-    /// Draws `source` (a [`COLOR_FORMAT`] texture made with `TEXTURE_BINDING`) through
     /// FXAA into `target`, a view of a [`COLOR_FORMAT`] texture of its size.
     pub fn draw(&self, ctx: &GpuContext, source: &wgpu::Texture, target: &wgpu::TextureView) {
         let device = &ctx.device;

@@ -180,20 +180,69 @@ pub fn render_to_texture(
         sample_count: 1,
         dimension: wgpu::TextureDimension::D2,
         format: COLOR_FORMAT,
-        // Sampled by FXAA where it is asked for.
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-            | wgpu::TextureUsages::COPY_SRC
-            | wgpu::TextureUsages::TEXTURE_BINDING,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         view_formats: &[],
     });
-    let target = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let report = renderer.render(
-        ctx, scene, gpu_scene, view, settings, &target, width, height,
+    let report = render_antialiased(
+        ctx, renderer, gpu_scene, scene, view, settings, &texture, &mut None,
     )?;
-    if settings.antialiasing.resolve(ctx) == AntiAliasing::Fxaa {
-        return Ok((renderer.fxaa(ctx).apply(ctx, &texture), report));
-    }
     Ok((texture, report))
+}
+
+/// Renders `scene` into `target` (a [`COLOR_FORMAT`] texture) anti-aliased as `settings`
+/// ask on this adapter: with FXAA the frame is drawn into `scratch` (made, or made again,
+/// at the target's size; a caller drawing many frames keeps it) and smoothed into
+/// `target`. The one path of snapshots and of the viewer's view.
+#[allow(clippy::too_many_arguments)]
+pub fn render_antialiased(
+    ctx: &GpuContext,
+    renderer: &mut Renderer,
+    gpu_scene: &GpuScene,
+    scene: &Scene,
+    view: &View,
+    settings: &RenderSettings,
+    target: &wgpu::Texture,
+    scratch: &mut Option<wgpu::Texture>,
+) -> Result<FrameReport, RenderError> {
+    let size = target.size();
+    let target_view = target.create_view(&wgpu::TextureViewDescriptor::default());
+    if settings.antialiasing.resolve(ctx) != AntiAliasing::Fxaa {
+        return renderer.render(
+            ctx,
+            scene,
+            gpu_scene,
+            view,
+            settings,
+            &target_view,
+            size.width,
+            size.height,
+        );
+    }
+    let frame = match scratch {
+        Some(frame) if frame.size() == size => frame,
+        _ => scratch.insert(ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("phong frame before FXAA"),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        })),
+    };
+    let report = renderer.render(
+        ctx,
+        scene,
+        gpu_scene,
+        view,
+        settings,
+        &frame.create_view(&wgpu::TextureViewDescriptor::default()),
+        size.width,
+        size.height,
+    )?;
+    renderer.fxaa(ctx).draw(ctx, frame, &target_view);
+    Ok(report)
 }
 
 /// Copies a [`COLOR_FORMAT`] texture into an image.

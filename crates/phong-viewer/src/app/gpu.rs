@@ -5,7 +5,6 @@ use super::*;
 
 pub(super) struct ViewTarget {
     pub(super) texture: wgpu::Texture,
-    pub(super) view: wgpu::TextureView,
     /// What the UI adds to its painter to show the texture.
     pub(super) paint: egui::PaintCallback,
     pub(super) size: (u32, u32),
@@ -28,31 +27,6 @@ pub(super) struct Gpu {
     /// What the view texture shows, and how well: it is redrawn only when this changes
     /// or a preview is due for its full-quality redraw.
     pub(super) drawn: Option<(ViewKey, Quality)>,
-}
-
-/// A texture of the view's `size` that the renderer draws into and FXAA and egui read.
-fn view_texture(
-    ctx: &GpuContext,
-    label: &str,
-    size: (u32, u32),
-    view_formats: &[wgpu::TextureFormat],
-) -> wgpu::Texture {
-    ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size: wgpu::Extent3d {
-            width: size.0,
-            height: size.1,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: phong_render::COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-            | wgpu::TextureUsages::TEXTURE_BINDING
-            | wgpu::TextureUsages::COPY_SRC,
-        view_formats,
-    })
 }
 
 /// The view's settings at full quality: the edits' and the anti-aliasing chosen (`--aa`,
@@ -212,12 +186,25 @@ impl App {
                 return;
             };
             let extra_format = blit.extra_view_format();
-            let texture = view_texture(&gpu.ctx, "phong view", size, extra_format.as_slice());
-            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("phong view"),
+                size: wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: phong_render::COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: extra_format.as_slice(),
+            });
             let paint = blit.callback(&gpu.ctx.device, &texture);
             gpu.target = Some(ViewTarget {
                 texture,
-                view,
                 paint,
                 size,
                 unsmoothed: None,
@@ -292,30 +279,18 @@ impl App {
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
         }
-        let fxaa = settings.antialiasing.resolve(&gpu.ctx) == AntiAliasing::Fxaa;
-        let unsmoothed = fxaa.then(|| {
-            target
-                .unsmoothed
-                .get_or_insert_with(|| view_texture(&gpu.ctx, "phong view before FXAA", size, &[]))
-                .create_view(&wgpu::TextureViewDescriptor::default())
-        });
-        match gpu.renderer.render(
+        match phong_render::snapshot::render_antialiased(
             &gpu.ctx,
-            scene,
+            &mut gpu.renderer,
             gpu_scene,
+            scene,
             &view,
             &settings,
-            unsmoothed.as_ref().unwrap_or(&target.view),
-            size.0,
-            size.1,
+            &target.texture,
+            &mut target.unsmoothed,
         ) {
             Ok(report) => self.state.frame_warnings = report.warnings,
             Err(e) => self.state.report_error(format!("cannot render: {e}")),
-        }
-        if let Some(source) = target.unsmoothed.as_ref().filter(|_| fxaa) {
-            gpu.renderer
-                .fxaa(&gpu.ctx)
-                .draw(&gpu.ctx, source, &target.view);
         }
         if let Err(e) = gpu.ctx.take_errors() {
             self.state.report_error(e.to_string());
