@@ -490,10 +490,14 @@ fn convert_meshes(
             .max_geometry_bytes
             .saturating_add(held.saturating_mul(2)),
     );
+    let mut reader =
+        mesh::VertexReader::new(document, buffers, options.limits.max_accessor_elements);
     for mesh in document.meshes() {
         let index = mesh.index();
-        match mesh::convert_mesh(&mesh, buffers, &options.limits, &mut budget, warnings) {
-            Ok((mesh, used)) => {
+        match mesh::convert_mesh(&mesh, &mut reader, &options.limits, &mut budget, warnings) {
+            Ok(mesh) => {
+                // Each primitive holds only the vertices it draws.
+                let used = vec![mesh::UsedVertices::All; mesh.primitives.len()];
                 let placements: Vec<glam::Mat4> = scene
                     .instances
                     .iter()

@@ -181,5 +181,50 @@ fn non_finite_coordinates_are_refused_and_extreme_finite_ones_load() {
         &ImportOptions::default(),
     )
     .expect("finite extremes load");
-    assert_eq!(import.scene.meshes[0].primitives[0].positions, extreme);
+    // Vertex 3 is drawn by no triangle: the primitive keeps the other three.
+    assert_eq!(import.scene.meshes[0].primitives[0].positions, extreme[..3]);
+}
+
+/// Two primitives that share the quad's POSITION and NORMAL accessors (as Blender writes
+/// a mesh with two materials) each keep only the vertices their triangles use, with the
+/// indices renumbered to them: the triangles are the file's.
+#[test]
+fn primitives_sharing_vertices_keep_only_those_they_draw() {
+    let normals = [[0f32, 0., 1.]; 4];
+    let mut bytes: Vec<u8> = VERTICES
+        .iter()
+        .chain(&normals)
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    bytes.extend([3u8, 1, 2, 0, 1, 3]);
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}}, "scene": 0, "scenes": [{{"nodes": [0]}}],
+            "nodes": [{{"mesh": 0}}],
+            "meshes": [{{"primitives": [
+              {{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 2}},
+              {{"attributes": {{"POSITION": 0, "NORMAL": 1}}, "indices": 3}}]}}],
+            "accessors": [
+              {{"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]}},
+              {{"bufferView": 0, "byteOffset": 48, "componentType": 5126, "count": 4,
+                "type": "VEC3"}},
+              {{"bufferView": 1, "componentType": 5121, "count": 3, "type": "SCALAR"}},
+              {{"bufferView": 1, "byteOffset": 3, "componentType": 5121, "count": 3,
+                "type": "SCALAR"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 96}},
+                            {{"buffer": 0, "byteOffset": 96, "byteLength": 6}}],
+            "buffers": [{{"byteLength": 102, "uri": "{}"}}]}}"#,
+        data_uri(&bytes)
+    );
+    let import = import_slice(json.as_bytes(), None, &ImportOptions::default()).expect("loads");
+    let primitives = &import.scene.meshes[0].primitives;
+    for (p, file_indices) in primitives.iter().zip([[3, 1, 2], [0, 1, 3]]) {
+        assert_eq!(p.positions.len(), 3, "only the vertices drawn");
+        assert_eq!(p.normals.len(), 3);
+        let corners: Vec<[f32; 3]> = p.indices.iter().map(|&i| p.positions[i as usize]).collect();
+        let expected: Vec<[f32; 3]> = file_indices.iter().map(|&i| VERTICES[i]).collect();
+        assert_eq!(corners, expected);
+    }
+    assert_eq!(import.scene.bounds.max.to_array(), [1.0, 1.0, 0.0]);
 }

@@ -402,6 +402,39 @@ fn geometry_is_bounded_by_the_budget() {
     import(&json, Limits::default()).expect("within the default budget");
 }
 
+/// One large POSITION accessor (2^20 vertices, no buffer view) read by 2,000 primitives
+/// that each draw one triangle of it is decoded once, and each primitive keeps its three
+/// vertices: the file loads within the budget (each primitive once took a copy of all
+/// 2^20, 24 GB in all, refused only when the budget ran out).
+#[test]
+fn an_accessor_shared_by_many_primitives_is_decoded_once() {
+    let primitives = 2000;
+    let primitive = r#"{"attributes": {"POSITION": 0}, "indices": 1}"#;
+    let indices: Vec<u8> = [0u32, 1, 2].iter().flat_map(|i| i.to_le_bytes()).collect();
+    let json = format!(
+        r#"{{"asset": {{"version": "2.0"}},
+            "accessors": [{{"componentType": 5126, "count": {}, "type": "VEC3",
+                           "min": [0, 0, 0], "max": [0, 0, 0]}},
+                          {{"bufferView": 0, "componentType": 5125, "count": 3,
+                           "type": "SCALAR"}}],
+            "bufferViews": [{{"buffer": 0, "byteLength": 12}}],
+            "buffers": [{{"byteLength": 12, "uri": "{}"}}],
+            "meshes": [{{"primitives": [{}]}}],
+            "nodes": [{{"mesh": 0}}], "scenes": [{{"nodes": [0]}}], "scene": 0}}"#,
+        1 << 20,
+        data_uri(&indices),
+        vec![primitive; primitives].join(",")
+    );
+    let limits = Limits {
+        max_geometry_bytes: 1 << 24,
+        ..Limits::default()
+    };
+    let import = import(&json, limits).expect("loads");
+    let mesh = &import.scene.meshes[0];
+    assert_eq!(mesh.primitives.len(), primitives);
+    assert!(mesh.primitives.iter().all(|p| p.positions.len() == 3));
+}
+
 /// One more flat node with a mesh than the instance limit is refused by name (a million
 /// such nodes once reached the renderer and panicked in wgpu on an oversized buffer).
 #[test]

@@ -1,13 +1,16 @@
 //! The attributes that deform a primitive: morph targets (POSITION, NORMAL and TANGENT
-//! displacements) and skin joints and weights, each read through [`crate::accessor`],
-//! admitted against and spent from the geometry budget, and checked against the
-//! primitive's vertex count.
+//! displacements) and skin joints and weights, each read through the [`VertexReader`],
+//! checked against the primitive's vertex count, kept for the vertices it draws and
+//! spent from the geometry budget.
 
 use phong_scene::deform::{MorphTarget, SkinWeights};
 
-use super::GeometryBudget;
-use crate::accessor;
+use super::{GeometryBudget, VertexReader};
 use crate::error::ImportError;
+
+/// Checks an attribute's element count against the primitive's vertices (its name and
+/// count; an error naming both otherwise).
+pub(super) type LengthCheck<'a> = dyn Fn(&str, usize) -> Result<(), ImportError> + 'a;
 
 /// The most morph targets a primitive may have.
 pub(super) const MAX_MORPH_TARGETS: usize = 256;
@@ -16,10 +19,10 @@ pub(super) const MAX_MORPH_TARGETS: usize = 256;
 /// long as its positions.
 pub(super) fn morph_targets(
     primitive: &gltf::Primitive<'_>,
-    buffers: &accessor::Buffers,
-    max: usize,
+    reader: &mut VertexReader<'_, '_>,
+    kept: Option<&[u32]>,
     budget: &mut GeometryBudget,
-    same_length: &dyn Fn(&str, usize) -> Result<(), ImportError>,
+    same_length: &LengthCheck<'_>,
 ) -> Result<Vec<MorphTarget>, ImportError> {
     let count = primitive.morph_targets().len();
     if count > MAX_MORPH_TARGETS {
@@ -36,9 +39,9 @@ pub(super) fn morph_targets(
                 let Some(a) = a else {
                     return Ok(Vec::new());
                 };
-                budget.admit(&a, 3)?;
-                let v = accessor::read_floats::<3>(&a, buffers, max)?;
+                let v = reader.read::<3>(&a, budget)?;
                 same_length(&format!("morph target {t} {name}"), v.len())?;
+                let v = v.keep(kept);
                 budget.spend(v.len() as u64 * 12, || format!("morph target {t} {name}"))?;
                 Ok(v)
             };
@@ -55,10 +58,10 @@ pub(super) fn morph_targets(
 /// weights of each vertex normalised to sum 1; `None` without JOINTS_0.
 pub(super) fn skin_weights(
     primitive: &gltf::Primitive<'_>,
-    buffers: &accessor::Buffers,
-    max: usize,
+    reader: &mut VertexReader<'_, '_>,
+    kept: Option<&[u32]>,
     budget: &mut GeometryBudget,
-    same_length: &dyn Fn(&str, usize) -> Result<(), ImportError>,
+    same_length: &LengthCheck<'_>,
 ) -> Result<Option<SkinWeights>, ImportError> {
     use gltf::mesh::Semantic;
     // Per set, its joints and weights a vertex.
@@ -71,12 +74,12 @@ pub(super) fn skin_weights(
         ) else {
             break;
         };
-        budget.admit(&j, 4)?;
-        let joints = accessor::read_floats::<4>(&j, buffers, max)?;
+        let joints = reader.read::<4>(&j, budget)?;
         same_length(&format!("JOINTS_{set}"), joints.len())?;
-        budget.admit(&w, 4)?;
-        let weights = accessor::read_floats::<4>(&w, buffers, max)?;
+        let joints = joints.keep(kept);
+        let weights = reader.read::<4>(&w, budget)?;
         same_length(&format!("WEIGHTS_{set}"), weights.len())?;
+        let weights = weights.keep(kept);
         budget.spend(joints.len() as u64 * 24, || {
             format!("JOINTS_{set} and WEIGHTS_{set}")
         })?;

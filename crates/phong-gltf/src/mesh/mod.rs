@@ -7,12 +7,13 @@ use phong_scene::deform::{MorphTarget, SkinWeights};
 use phong_scene::{Mesh, Primitive};
 
 use crate::Limits;
-use crate::accessor;
 use crate::error::ImportError;
 
 mod deformation;
+mod vertices;
 
 use deformation::{morph_targets, skin_weights};
+pub(crate) use vertices::VertexReader;
 
 /// The bytes the converted geometry of one import may take: every accessor read is
 /// admitted against what is left before it is decoded, and every converted primitive
@@ -73,28 +74,19 @@ fn primitive_bytes(p: &Primitive) -> u64 {
     p.positions.len() as u64 * vertex_bytes(p) + p.indices.len() as u64 * 4
 }
 
-/// The mesh and, per primitive, which of its vertices it draws (for the bounds).
+/// The mesh, each primitive holding only the vertices it draws.
 pub(crate) fn convert_mesh(
     mesh: &gltf::Mesh<'_>,
-    buffers: &accessor::Buffers,
+    reader: &mut VertexReader<'_, '_>,
     limits: &Limits,
     budget: &mut GeometryBudget,
     warnings: &mut Vec<String>,
-) -> Result<(Mesh, Vec<UsedVertices>), ImportError> {
+) -> Result<Mesh, ImportError> {
     let mut primitives = Vec::new();
-    let mut used = Vec::new();
     for (pi, primitive) in mesh.primitives().enumerate() {
-        if let Some((p, u)) = convert_primitive(
-            mesh.index(),
-            pi,
-            &primitive,
-            buffers,
-            limits,
-            budget,
-            warnings,
-        )? {
+        let at = (mesh.index(), pi);
+        if let Some(p) = convert_primitive(at, &primitive, reader, limits, budget, warnings)? {
             primitives.push(p);
-            used.push(u);
         }
     }
     let targets = primitives
@@ -123,25 +115,55 @@ pub(crate) fn convert_mesh(
             .filter(|w| !w.is_finite())
             .for_each(|w| *w = 0.0);
     }
-    let mesh = Mesh {
+    Ok(Mesh {
         name: mesh.name().map(str::to_owned),
         primitives,
         weights,
-    };
-    Ok((mesh, used))
+    })
 }
 
-/// One primitive as a triangle list with unit normals; `None` (with a warning) for a
-/// primitive phong does not light (points, lines) or one without positions or with none.
+/// Triangle-list indices of `raw` drawn as `mode` (strips and fans unrolled, a trailing
+/// partial triangle dropped).
+fn triangle_list(mode: gltf::mesh::Mode, raw: Vec<u32>) -> Vec<u32> {
+    use gltf::mesh::Mode;
+    let mut indices = Vec::new();
+    match mode {
+        Mode::Triangles => {
+            indices = raw;
+            indices.truncate(indices.len() / 3 * 3);
+        }
+        Mode::TriangleStrip => {
+            for i in 0..raw.len().saturating_sub(2) {
+                let (a, b, c) = (raw[i], raw[i + 1], raw[i + 2]);
+                if i % 2 == 0 {
+                    indices.extend_from_slice(&[a, b, c]);
+                } else {
+                    indices.extend_from_slice(&[b, a, c]);
+                }
+            }
+        }
+        Mode::TriangleFan => {
+            for i in 0..raw.len().saturating_sub(2) {
+                indices.extend_from_slice(&[raw[i + 1], raw[i + 2], raw[0]]);
+            }
+        }
+        // Points and lines are not surfaces: the caller skips them.
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => {}
+    }
+    indices
+}
+
+/// One primitive as a triangle list with unit normals, holding only the vertices its
+/// triangles use; `None` (with a warning) for a primitive phong does not light (points,
+/// lines) or one without positions or with none.
 fn convert_primitive(
-    mesh: usize,
-    index: usize,
+    (mesh, index): (usize, usize),
     primitive: &gltf::Primitive<'_>,
-    buffers: &accessor::Buffers,
+    reader: &mut VertexReader<'_, '_>,
     limits: &Limits,
     budget: &mut GeometryBudget,
     warnings: &mut Vec<String>,
-) -> Result<Option<(Primitive, UsedVertices)>, ImportError> {
+) -> Result<Option<Primitive>, ImportError> {
     use gltf::mesh::{Mode, Semantic};
     let fail = |reason: String| ImportError::Primitive {
         mesh,
@@ -158,15 +180,13 @@ fn convert_primitive(
         ));
         return Ok(None);
     }
-    let max = limits.max_accessor_elements;
     let Some(position_accessor) = primitive.get(&Semantic::Positions) else {
         warnings.push(format!(
             "mesh {mesh} primitive {index}: no POSITION attribute, skipped"
         ));
         return Ok(None);
     };
-    budget.admit(&position_accessor, 3)?;
-    let positions = accessor::read_floats::<3>(&position_accessor, buffers, max)?;
+    let positions = reader.read::<3>(&position_accessor, budget)?;
     let n = positions.len();
     if n == 0 {
         // glTF asks for a count of at least 1; such a primitive draws nothing, and the
@@ -176,7 +196,27 @@ fn convert_primitive(
         ));
         return Ok(None);
     }
-    let same_length = |name: &str, len: usize| {
+    let raw_indices: Vec<u32> = match primitive.indices() {
+        Some(a) => reader.read_indices(&a, budget)?,
+        None => (0..n as u32).collect(),
+    };
+    if let Some(&largest) = raw_indices.iter().max().filter(|&&i| i as usize >= n) {
+        return Err(fail(format!(
+            "index {largest} is out of range for {n} vertices"
+        )));
+    }
+    let mut indices = triangle_list(mode, raw_indices);
+    if indices.len() / 3 > limits.max_primitive_triangles {
+        return Err(ImportError::Limit {
+            what: format!("the triangle count of mesh {mesh} primitive {index}"),
+            value: (indices.len() / 3) as u64,
+            limit: limits.max_primitive_triangles as u64,
+        });
+    }
+    let kept = vertices::keep_used(&mut indices, n);
+    let kept = kept.as_deref();
+    // Every other per-vertex attribute: as many elements as POSITION, then the kept ones.
+    let attribute = |name: &str, len: usize| {
         if len == n {
             Ok(())
         } else {
@@ -187,10 +227,9 @@ fn convert_primitive(
     };
     let normals = match primitive.get(&Semantic::Normals) {
         Some(a) => {
-            budget.admit(&a, 3)?;
-            let v = accessor::read_floats::<3>(&a, buffers, max)?;
-            same_length("NORMAL", v.len())?;
-            Some(v)
+            let v = reader.read::<3>(&a, budget)?;
+            attribute("NORMAL", v.len())?;
+            Some(v.keep(kept))
         }
         None => None,
     };
@@ -198,10 +237,9 @@ fn convert_primitive(
     // generated too.
     let tangents = match (&normals, primitive.get(&Semantic::Tangents)) {
         (Some(_), Some(a)) => {
-            budget.admit(&a, 4)?;
-            let v = accessor::read_floats::<4>(&a, buffers, max)?;
-            same_length("TANGENT", v.len())?;
-            Some(v)
+            let v = reader.read::<4>(&a, budget)?;
+            attribute("TANGENT", v.len())?;
+            Some(v.keep(kept))
         }
         _ => None,
     };
@@ -210,9 +248,9 @@ fn convert_primitive(
         let Some(a) = primitive.get(&Semantic::TexCoords(set)) else {
             break;
         };
-        budget.admit(&a, 2)?;
-        let mut v = accessor::read_floats::<2>(&a, buffers, max)?;
-        same_length(&format!("TEXCOORD_{set}"), v.len())?;
+        let v = reader.read::<2>(&a, budget)?;
+        attribute(&format!("TEXCOORD_{set}"), v.len())?;
+        let mut v = v.keep(kept);
         let limit = crate::material::MAX_TEXTURE_TRANSFORM;
         if v.iter().flatten().any(|c| c.abs() > limit) {
             // With a transform's scale and offset (as large), the coordinates stay
@@ -229,81 +267,30 @@ fn convert_primitive(
     }
     let colors = match primitive.get(&Semantic::Colors(0)) {
         Some(a) => {
-            budget.admit(&a, 4)?;
             let v: Vec<[f32; 4]> = match a.dimensions() {
-                gltf::accessor::Dimensions::Vec3 => accessor::read_floats::<3>(&a, buffers, max)?
-                    .into_iter()
-                    .map(|[r, g, b]| [r, g, b, 1.0])
-                    .collect(),
-                _ => accessor::read_floats::<4>(&a, buffers, max)?,
+                gltf::accessor::Dimensions::Vec3 => {
+                    let v = reader.read::<3>(&a, budget)?;
+                    attribute("COLOR_0", v.len())?;
+                    v.keep(kept)
+                        .into_iter()
+                        .map(|[r, g, b]| [r, g, b, 1.0])
+                        .collect()
+                }
+                _ => {
+                    let v = reader.read::<4>(&a, budget)?;
+                    attribute("COLOR_0", v.len())?;
+                    v.keep(kept)
+                }
             };
-            same_length("COLOR_0", v.len())?;
             Some(v)
         }
         None => None,
     };
-    let morph_targets = morph_targets(primitive, buffers, max, budget, &same_length)?;
-    let skin_weights = skin_weights(primitive, buffers, max, budget, &same_length)?;
-    let raw_indices: Vec<u32> = match primitive.indices() {
-        Some(a) => {
-            budget.admit(&a, 1)?;
-            accessor::read_indices(&a, buffers, max)?
-        }
-        None => (0..n as u32).collect(),
-    };
-    // One pass checks the indices and marks the vertices they use; the error names the
-    // largest index.
-    let (marks, in_range) = mark_used(&raw_indices, n);
-    if !in_range {
-        let largest = raw_indices.iter().fold(0, |m, &i| m.max(i));
-        return Err(fail(format!(
-            "index {largest} is out of range for {n} vertices"
-        )));
-    }
-    // The triangles below use every index of the list, except a trailing partial
-    // triangle or a list too short for one.
-    let marks_hold = match mode {
-        Mode::Triangles => raw_indices.len().is_multiple_of(3),
-        _ => raw_indices.len() >= 3,
-    };
-    let mut indices = Vec::new();
-    match mode {
-        Mode::Triangles => {
-            indices = raw_indices;
-            indices.truncate(indices.len() / 3 * 3);
-        }
-        Mode::TriangleStrip => {
-            for i in 0..raw_indices.len().saturating_sub(2) {
-                let (a, b, c) = (raw_indices[i], raw_indices[i + 1], raw_indices[i + 2]);
-                if i % 2 == 0 {
-                    indices.extend_from_slice(&[a, b, c]);
-                } else {
-                    indices.extend_from_slice(&[b, a, c]);
-                }
-            }
-        }
-        Mode::TriangleFan => {
-            for i in 0..raw_indices.len().saturating_sub(2) {
-                indices.extend_from_slice(&[
-                    raw_indices[i + 1],
-                    raw_indices[i + 2],
-                    raw_indices[0],
-                ]);
-            }
-        }
-        // Points and lines returned above.
-        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip => {}
-    }
-    if indices.len() / 3 > limits.max_primitive_triangles {
-        return Err(ImportError::Limit {
-            what: format!("the triangle count of mesh {mesh} primitive {index}"),
-            value: (indices.len() / 3) as u64,
-            limit: limits.max_primitive_triangles as u64,
-        });
-    }
+    let morph_targets = morph_targets(primitive, reader, kept, budget, &attribute)?;
+    let skin_weights = skin_weights(primitive, reader, kept, budget, &attribute)?;
     let material = primitive.material().index();
     let mut out = Primitive {
-        positions,
+        positions: positions.keep(kept),
         normals: Vec::new(),
         tex_coords,
         colors,
@@ -330,15 +317,7 @@ fn convert_primitive(
         }
     }
     budget.spend(primitive_bytes(&out), what)?;
-    let used = if out.generated_normals {
-        // flat_normals gave every triangle its own three vertices.
-        UsedVertices::All
-    } else if marks_hold {
-        UsedVertices::from_marks(marks)
-    } else {
-        UsedVertices::of(&out)
-    };
-    Ok(Some((out, used)))
+    Ok(Some(out))
 }
 
 /// Which of a primitive's vertices its indices refer to.
