@@ -36,17 +36,31 @@ fn tap(uv: vec2<f32>) -> vec3<f32> {
     return textureSampleLevel(source, source_sampler, uv, 0.0).rgb;
 }
 
+// The luma of the texel `offset` from `pixel`, clamped to the target (as the sampler's
+// clamp-to-edge addressing).
+fn neighbour_luma(pixel: vec2<i32>, offset: vec2<i32>, last: vec2<i32>) -> f32 {
+    return luma(textureLoad(source, clamp(pixel + offset, vec2<i32>(0), last), 0).rgb);
+}
+
 @fragment
 fn fs_fxaa(in: VertexOut) -> @location(0) vec4<f32> {
-    let texel = 1.0 / vec2<f32>(textureDimensions(source));
-    let centre = textureSampleLevel(source, source_sampler, in.uv, 0.0);
-    let l_nw = luma(tap(in.uv + vec2<f32>(-1.0, -1.0) * texel));
-    let l_ne = luma(tap(in.uv + vec2<f32>(1.0, -1.0) * texel));
-    let l_sw = luma(tap(in.uv + vec2<f32>(-1.0, 1.0) * texel));
-    let l_se = luma(tap(in.uv + vec2<f32>(1.0, 1.0) * texel));
+    let size = vec2<i32>(textureDimensions(source));
+    let last = size - vec2<i32>(1);
+    let pixel = vec2<i32>(in.position.xy);
+    let texel = 1.0 / vec2<f32>(size);
+    let centre = textureLoad(source, pixel, 0);
+    let l_nw = neighbour_luma(pixel, vec2<i32>(-1, -1), last);
+    let l_ne = neighbour_luma(pixel, vec2<i32>(1, -1), last);
+    let l_sw = neighbour_luma(pixel, vec2<i32>(-1, 1), last);
+    let l_se = neighbour_luma(pixel, vec2<i32>(1, 1), last);
     let l_m = luma(centre.rgb);
     let l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
     let l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
+    // A neighbourhood of one luma has no edge to blend across: the pixel as it is (the
+    // blends below would sample the centre alone and give the same).
+    if l_max == l_min {
+        return centre;
+    }
     var dir = vec2<f32>(-((l_nw + l_ne) - (l_sw + l_se)), (l_nw + l_sw) - (l_ne + l_se));
     let reduce = max((l_nw + l_ne + l_sw + l_se) * 0.25 * REDUCE_MUL, REDUCE_MIN);
     let scale = 1.0 / (min(abs(dir.x), abs(dir.y)) + reduce);
