@@ -218,10 +218,12 @@ fn check_attribute<const N: usize>(path: &str, values: &[[f32; N]], vertices: us
             ),
         ));
     }
-    for (v, value) in values.iter().enumerate() {
-        check_finite(&format!("{path}[{v}]"), value)?;
+    // The element's path is formatted only for the one that fails (a path per vertex
+    // cost more than the check).
+    match values.as_flattened().iter().position(|c| !c.is_finite()) {
+        Some(at) => check_finite(&format!("{path}[{}]", at / N), &values[at / N]),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// An optional index into a list of `len` elements called `list`.
