@@ -371,6 +371,42 @@ fn quiet_headless_vulkan() {
     }
 }
 
+/// The Vulkan drivers the loader is asked to load, when the user chose none: on Linux,
+/// without a GPU's device node (`/dev/dri` for Mesa's hardware drivers, `/dev/nvidia0`
+/// for NVIDIA's, `/dev/dxg` for WSL's), no hardware driver can open a device, yet the loader loads every
+/// installed one to ask (anv, hasvk and radv beside lavapipe took a snapshot's device
+/// setup from 39-46 to 56-85 ms). Then only the CPU drivers: lavapipe and SwiftShader.
+/// (A loader older than 1.3.234 ignores the variable; one that matches no driver leaves
+/// wgpu its OpenGL fallback.)
+fn cpu_vulkan_drivers_only(has_gpu_node: bool, user_chose_drivers: bool) -> Option<&'static str> {
+    (!has_gpu_node && !user_chose_drivers).then_some("*lvp_icd*,*swiftshader*")
+}
+
+/// Sets `VK_LOADER_DRIVERS_SELECT` as [`cpu_vulkan_drivers_only`] says.
+#[allow(unsafe_code)]
+fn skip_vulkan_drivers_without_devices() {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let has_gpu_node = ["/dev/dri", "/dev/nvidia0", "/dev/dxg"]
+        .iter()
+        .any(|node| Path::new(node).exists());
+    let user_chose_drivers = [
+        "VK_LOADER_DRIVERS_SELECT",
+        "VK_LOADER_DRIVERS_DISABLE",
+        "VK_DRIVER_FILES",
+        "VK_ICD_FILENAMES",
+        "VK_ADD_DRIVER_FILES",
+    ]
+    .iter()
+    .any(|name| std::env::var_os(name).is_some());
+    if let Some(select) = cpu_vulkan_drivers_only(has_gpu_node, user_chose_drivers) {
+        // SAFETY: called first in `main`, before any thread exists, so no other code
+        // reads or writes the environment concurrently.
+        unsafe { std::env::set_var("VK_LOADER_DRIVERS_SELECT", select) };
+    }
+}
+
 /// glibc's malloc, set for a process that decodes and frees large images and buffers
 /// one scene after another (a batch of snapshots): two arenas instead of up to 8 per
 /// core (each thread that allocates, phong's and the driver's, gets one and keeps what
@@ -418,6 +454,7 @@ fn clean_up_on_signals() {
 
 fn main() -> ExitCode {
     quiet_headless_vulkan();
+    skip_vulkan_drivers_without_devices();
     tune_malloc();
     let cli = Cli::parse();
     let command = cli.command.unwrap_or(Command::View {
@@ -568,6 +605,18 @@ fn main() -> ExitCode {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Only a machine without a GPU node, whose user chose no drivers, is limited to the
+    /// CPU drivers.
+    #[test]
+    fn cpu_drivers_only_without_a_gpu_node_and_a_users_choice() {
+        assert_eq!(
+            cpu_vulkan_drivers_only(false, false),
+            Some("*lvp_icd*,*swiftshader*")
+        );
+        assert_eq!(cpu_vulkan_drivers_only(true, false), None);
+        assert_eq!(cpu_vulkan_drivers_only(false, true), None);
+    }
 
     #[test]
     fn a_report_says_each_cause_once() {
