@@ -341,26 +341,20 @@ impl UsedVertices {
 
     /// Which vertices the primitive's indices use.
     pub(crate) fn of(p: &Primitive) -> Self {
-        Self::from_marks(mark_used(&p.indices, p.positions.len()).0)
+        Self::from_marks(mark_used(&p.indices, p.positions.len()))
     }
 }
 
-/// A mark per vertex of `n` (1: some index refers to it), and whether every index is
-/// below `n` (those that are not mark nothing).
-///
-/// Not inlined: inlined into `convert_primitive`, the loop reloads the marks' pointer
-/// after every byte store (which might alias it) and runs at half the speed.
-#[inline(never)]
-fn mark_used(indices: &[u32], n: usize) -> (Vec<u8>, bool) {
+/// A mark per vertex of `n` (1: some index refers to it; an index past `n` marks
+/// nothing).
+fn mark_used(indices: &[u32], n: usize) -> Vec<u8> {
     let mut marks = vec![0u8; n];
-    let mut in_range = true;
     for &i in indices {
-        match marks.get_mut(i as usize) {
-            Some(m) => *m = 1,
-            None => in_range = false,
+        if let Some(m) = marks.get_mut(i as usize) {
+            *m = 1;
         }
     }
-    (marks, in_range)
+    marks
 }
 
 /// Squared lengths within this of 1 (lengths within about 2e-6 of 1, some 16 ulp)
@@ -471,11 +465,11 @@ mod tests {
         }
     }
 
-    /// Every index marks its vertex; one out of range marks nothing and is reported.
+    /// Every index marks its vertex; one out of range marks nothing.
     #[test]
     fn used_vertices_are_those_the_indices_name() {
-        assert_eq!(mark_used(&[0, 2, 2], 4), (vec![1, 0, 1, 0], true));
-        assert_eq!(mark_used(&[0, 9], 2), (vec![1, 0], false));
+        assert_eq!(mark_used(&[0, 2, 2], 4), vec![1, 0, 1, 0]);
+        assert_eq!(mark_used(&[0, 9], 2), vec![1, 0]);
         assert!(matches!(
             UsedVertices::from_marks(vec![1, 1]),
             UsedVertices::All
