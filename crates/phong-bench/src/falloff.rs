@@ -99,6 +99,7 @@ pub fn fitted_and_exact(source: &PunctualSource, position: Vec3) -> (SceneLight,
         gl,
         source: Some(*source),
         enabled: true,
+        casts_shadows: true,
         placement: None,
         file_light: None,
     };

@@ -384,6 +384,9 @@ fn document(scene: &Scene, embed_uri: bool) -> Result<(Value, Vec<u8>), ConvertE
                 out["name"] = json!(name);
             }
             out["extras"] = json!({"phong": {"gl": gl, "enabled": l.enabled}});
+            if !l.casts_shadows {
+                out["extras"]["phong"]["casts_shadows"] = json!(false);
+            }
             let extension = json!({"KHR_lights_punctual": {"light": i}});
             match l.placement.filter(|_| keeps && l.enabled) {
                 Some(p) => {

@@ -1,5 +1,6 @@
 //! What `phong convert` writes to glTF comes back through the importer: the shadow plane,
-//! the light model, the exposure and the edited GL lights (in `extras.phong`), through
+//! the light model, the exposure and the edited GL lights, whether they cast shadows
+//! too (in `extras.phong`), through
 //! both `.gltf` and `.glb`, and through phong's scene JSON.
 
 use glam::DVec4;
@@ -21,6 +22,7 @@ fn edited_scene() -> phong_scene::Scene {
     });
     let light = scene.lights.first_mut().expect("the fixture has lights");
     light.gl.diffuse = glam::Vec4::new(0.25, 0.5, 0.75, 1.0);
+    light.casts_shadows = false;
     scene
 }
 
@@ -44,6 +46,7 @@ fn shadow_plane_light_model_and_edited_lights_survive_gltf_glb_and_json() {
         assert_eq!(back.scene.lights.len(), scene.lights.len(), "{name}");
         for (a, b) in back.scene.lights.iter().zip(&scene.lights) {
             assert_eq!(a.gl, b.gl, "{name}");
+            assert_eq!(a.casts_shadows, b.casts_shadows, "{name}");
         }
     }
     let _ = std::fs::remove_dir_all(dir);

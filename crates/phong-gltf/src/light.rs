@@ -6,12 +6,14 @@ use phong_core::Light;
 use phong_scene::mapping::light::{LightFit, gl_light};
 use phong_scene::{PunctualKind, PunctualSource, SceneLight};
 
-/// A KHR light of the file: its name, its KHR values, and the GL values phong saved in
-/// its extras (`extras.phong.gl`), if any.
+/// A KHR light of the file: its name, its KHR values, and what phong saved in its
+/// extras: the GL values (`extras.phong.gl`), if any, and whether it casts shadows
+/// (`extras.phong.casts_shadows`; absent: it does).
 pub(crate) struct FileLight {
     name: Option<String>,
     source: PunctualSource,
     saved: Option<Light>,
+    casts_shadows: bool,
 }
 
 /// Every KHR_lights_punctual light of the file, in file order.
@@ -24,6 +26,8 @@ pub(crate) fn sources(document: &gltf::Document) -> Vec<FileLight> {
                     name: l.name().map(str::to_owned),
                     source: punctual_source(&l),
                     saved: crate::extras::phong_extra(l.extras(), "gl"),
+                    casts_shadows: crate::extras::phong_extra(l.extras(), "casts_shadows")
+                        .unwrap_or(true),
                 })
                 .collect()
         })
@@ -66,6 +70,7 @@ pub(crate) fn scene_light(
         name,
         source,
         saved,
+        casts_shadows,
     } = light;
     let (source, changes) = source.within_spec();
     warnings.extend(changes.into_iter().map(|c| format!("light {index}: {c}")));
@@ -105,6 +110,7 @@ pub(crate) fn scene_light(
         gl,
         source: Some(source),
         enabled: placement.is_some(),
+        casts_shadows,
         placement: placement.and_then(|p| p.placement),
         file_light: Some(index),
     };

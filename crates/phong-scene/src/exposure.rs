@@ -314,6 +314,7 @@ mod tests {
                 range: None,
             }),
             enabled: true,
+            casts_shadows: true,
             placement: None,
             file_light: None,
         }

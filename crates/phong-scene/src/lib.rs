@@ -139,9 +139,16 @@ impl Scene {
             diffuse: glam::Vec4::new(0.16, 0.17, 0.18, 1.0),
             ..Light::gl_default(1)
         };
-        for (name, gl) in [("default key light", key), ("default fill light", fill)] {
-            self.lights
-                .push(SceneLight::added(Some(name.to_owned()), gl));
+        // The fill casts no shadow, as in three-point lighting: at 20 degrees its
+        // shadows would streak the ground, and they cost a pass.
+        for (name, gl, casts_shadows) in [
+            ("default key light", key, true),
+            ("default fill light", fill, false),
+        ] {
+            self.lights.push(SceneLight {
+                casts_shadows,
+                ..SceneLight::added(Some(name.to_owned()), gl)
+            });
         }
         true
     }
@@ -423,6 +430,10 @@ pub struct SceneLight {
     pub source: Option<PunctualSource>,
     /// Whether the light is on.
     pub enabled: bool,
+    /// Whether it casts a shadow on the shadow plane (every light does, unless turned
+    /// off: phong's default fill light does not).
+    #[serde(default = "casts_by_default", skip_serializing_if = "is_true")]
+    pub casts_shadows: bool,
     /// Its node's place in [`Scene::hierarchy`], for a scene with animations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placement: Option<usize>,
@@ -432,8 +443,18 @@ pub struct SceneLight {
     pub file_light: Option<usize>,
 }
 
+fn casts_by_default() -> bool {
+    true
+}
+
+#[allow(clippy::trivially_copy_pass_by_ref)] // serde's skip_serializing_if passes a reference
+fn is_true(value: &bool) -> bool {
+    *value
+}
+
 impl SceneLight {
-    /// A light added by phong (not imported): on, no range, no source values.
+    /// A light added by phong (not imported): on, casting shadows, no range, no source
+    /// values.
     #[must_use]
     pub fn added(name: Option<String>, gl: Light) -> Self {
         Self {
@@ -441,6 +462,7 @@ impl SceneLight {
             gl,
             source: None,
             enabled: true,
+            casts_shadows: true,
             placement: None,
             file_light: None,
         }
@@ -457,6 +479,18 @@ impl SceneLight {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// phong's default lights: a key that casts shadows and a fill that does not; a
+    /// scene with lights of its own gets none.
+    #[test]
+    fn the_default_key_casts_shadows_and_the_fill_does_not() {
+        let mut scene = Scene::empty();
+        assert!(scene.add_default_lights());
+        let casts: Vec<bool> = scene.lights.iter().map(|l| l.casts_shadows).collect();
+        assert_eq!(casts, vec![true, false]);
+        assert!(!scene.add_default_lights());
+        assert_eq!(scene.lights.len(), 2);
+    }
 
     fn spot(inner_rad: f32, outer_rad: f32, range: Option<f32>) -> PunctualSource {
         PunctualSource {

@@ -57,6 +57,9 @@ pub mod terms {
     /// Spot exponent.
     pub const SPOT_EXPONENT: &str = "How fast the light falls from the axis to the cutoff: \
         cos(angle)^exponent (GL_SPOT_EXPONENT, 0 to 128).";
+    /// Casting shadows.
+    pub const CASTS_SHADOWS: &str = "The light casts a shadow on the shadow plane (the \
+        planar projected shadow of fixed-function OpenGL); off, it still lights the plane.";
     /// Solo.
     pub const SOLO: &str = "Light the view with this light only (not saved; click again \
         for all).";

@@ -116,6 +116,27 @@ fn widget_edits_change_the_rendered_image() {
     assert!(changed > 20, "{changed} pixels changed with shadows off");
 }
 
+/// The selected light's "casts shadows" checkbox is an edit (undoable, saved) of that
+/// light alone (the plan's tests show such a light gets no shadow pass).
+#[test]
+fn a_light_can_stop_casting_shadows() {
+    let mut h = harness(default_state(), lights_panel);
+    h.get_by_label("1: lamp (point)").click();
+    h.run();
+    assert!(h.state().edited_scene().lights[1].casts_shadows);
+    h.get_by_label("casts shadows").click();
+    h.run();
+    let state = h.state();
+    let casts: Vec<bool> = state
+        .edited_scene()
+        .lights
+        .iter()
+        .map(|l| l.casts_shadows)
+        .collect();
+    assert_eq!(casts, [true, false, true]);
+    assert!(state.dirty && state.can_undo());
+}
+
 #[test]
 fn typing_an_attenuation_changes_the_light_and_illegal_text_is_refused() {
     let mut h = harness(default_state(), lights_panel);

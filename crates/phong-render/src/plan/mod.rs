@@ -296,6 +296,7 @@ pub fn plan_frame(
     // Enabled lights, validated.
     let mut enabled: Vec<(usize, Light)> = Vec::new();
     let mut ranges: Vec<Option<f32>> = Vec::new();
+    let mut casting: Vec<bool> = Vec::new();
     for (index, light) in scene.lights.iter().enumerate() {
         if !light.enabled {
             continue;
@@ -306,13 +307,22 @@ pub fn plan_frame(
         })?;
         enabled.push((index, light.gl));
         ranges.push(light.cull_range());
+        casting.push(light.casts_shadows);
     }
 
     // Shadows: the brightest lights at the scene's centre first.
     let origin = scene.bounds.center().as_dvec3();
     let tolerance = plane_tolerance(&scene.bounds, plane);
     let (shadows, slots) = if settings.shadows {
-        shadows::plan_shadows(&enabled, plane, origin, view, tolerance, &mut warnings)
+        shadows::plan_shadows(
+            &enabled,
+            &casting,
+            plane,
+            origin,
+            view,
+            tolerance,
+            &mut warnings,
+        )
     } else {
         (Vec::new(), vec![None; enabled.len()])
     };
@@ -483,6 +493,24 @@ mod tests {
         );
         let slots: std::collections::BTreeSet<u32> = p.shadows.iter().map(|s| s.slot).collect();
         assert_eq!(slots.len(), MAX_SHADOW_LIGHTS, "slots are distinct");
+    }
+
+    /// A light that casts no shadows lights the scene but gets no shadow pass; the
+    /// casting lights' slots stay in light order.
+    #[test]
+    fn a_light_that_casts_no_shadows_has_no_pass() {
+        let mut scene = scene_with_lights(vec![
+            point_light(Vec3::new(0.0, 3.0, 0.0)),
+            point_light(Vec3::new(1.0, 3.0, 0.0)),
+            point_light(Vec3::new(2.0, 3.0, 0.0)),
+        ]);
+        scene.lights[1].casts_shadows = false;
+        let p = plan(&scene);
+        assert_eq!(p.lights.len(), 3);
+        let lights: Vec<usize> = p.shadows.iter().map(|s| s.light).collect();
+        assert_eq!(lights, vec![0, 2]);
+        let slots: Vec<u32> = p.shadows.iter().map(|s| s.slot).collect();
+        assert_eq!(slots, vec![0, 1]);
     }
 
     #[test]

@@ -9,12 +9,13 @@ use crate::error::RenderError;
 use crate::gpu_types::{GpuShadowPass, mat4};
 use crate::settings::MAX_SHADOW_LIGHTS;
 
-/// The shadow passes of the `enabled` lights (scene index, light) on the normalised
-/// `plane`, the brightest at the scene's centre `origin` first, at most
-/// [`MAX_SHADOW_LIGHTS`] (the rest reported in `warnings`, as are lights that cast none);
-/// and per enabled light, its shadow mask slot.
+/// The shadow passes of the `enabled` lights (scene index, light) that are `casting`
+/// (per enabled light) on the normalised `plane`, the brightest at the scene's centre
+/// `origin` first, at most [`MAX_SHADOW_LIGHTS`] (the rest reported in `warnings`, as
+/// are lights that cast none); and per enabled light, its shadow mask slot.
 pub(super) fn plan_shadows(
     enabled: &[(usize, Light)],
+    casting: &[bool],
     plane: DVec4,
     origin: DVec3,
     view: &View,
@@ -33,7 +34,7 @@ pub(super) fn plan_shadows(
     });
     let clip_from_world = view.clip_from_world().as_dmat4();
     let mut skipped = 0;
-    for k in order {
+    for k in order.into_iter().filter(|&k| casting[k]) {
         let (index, light) = &enabled[k];
         match PlanarShadow::new(plane, light.position.as_dvec4()) {
             Ok(shadow) => {

@@ -250,6 +250,8 @@ fn override_row(ui: &mut Ui, text: &str) -> bool {
 }
 
 fn light_editor(ui: &mut Ui, light: &mut phong_scene::SceneLight, scene_radius: f64) {
+    ui.checkbox(&mut light.casts_shadows, "casts shadows")
+        .on_hover_text(terms::CASTS_SHADOWS);
     let gl = &mut light.gl;
     let mut kind = gl.kind();
     ui.horizontal(|ui| {
