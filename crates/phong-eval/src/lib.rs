@@ -137,16 +137,17 @@ pub fn parse(text: &str) -> Result<EvalInput, EvalError> {
         back: material(material_in.back),
     };
     for (i, Object(l)) in json.lights.iter().enumerate() {
-        let field = match (l.index, l.enabled) {
-            (Some(_), _) => "index",
-            (_, Some(_)) => "enabled",
+        let field = match (l.index, l.enabled, l.casts_shadows) {
+            (Some(_), _, _) => "index",
+            (_, Some(_), _) => "enabled",
+            (_, _, Some(_)) => "casts_shadows",
             _ => continue,
         };
         return Err(FormatError::Json {
             path: format!("lights[{i}].{field}"),
-            message:
-                "unknown field: `index` and `enabled` belong to light edits, not to phong eval"
-                    .to_owned(),
+            message: "unknown field: `index`, `enabled` and `casts_shadows` belong to light \
+                      edits, not to phong eval"
+                .to_owned(),
         }
         .into());
     }
@@ -359,6 +360,24 @@ mod tests {
                         "points": [[1, 1, 1e199]]}}"#;
         let output = run(small, false).expect("evaluates");
         assert!(!output.contains("null"), "{output}");
+    }
+
+    /// The light-edit-only fields of a light entry are refused by `phong eval`, named.
+    #[test]
+    fn light_edit_fields_are_refused() {
+        for field in [
+            "\"index\": 0",
+            "\"enabled\": true",
+            "\"casts_shadows\": false",
+        ] {
+            let text = format!(r#"{{"lights": [{{{field}}}]}}"#);
+            let error = run(&text, false).expect_err(field).to_string();
+            let name = field.split('"').nth(1).unwrap_or_default();
+            assert!(
+                error.starts_with(&format!("lights[0].{name}: unknown field")),
+                "{error}"
+            );
+        }
     }
 
     /// An array past the limit is refused while it is read, naming the field.

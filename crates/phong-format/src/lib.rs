@@ -190,6 +190,8 @@ pub struct LightInput {
     pub index: Option<usize>,
     /// Light edits only: switches the light on or off.
     pub enabled: Option<bool>,
+    /// Light edits only: whether the light casts a shadow on the shadow plane.
+    pub casts_shadows: Option<bool>,
     /// `position`.
     pub position: Option<[F32; 4]>,
     /// `ambient`.
@@ -347,7 +349,7 @@ struct LightEditsJson {
 /// ```json
 /// {"light_model": {"ambient": [0.1, 0.1, 0.1], "local_viewer": true},
 ///  "lights": [{"index": 0, "diffuse": [1, 0, 0], "spot_cutoff": 30},
-///             {"index": 2, "enabled": false},
+///             {"index": 2, "enabled": false, "casts_shadows": false},
 ///             {"position": [0, 5, 0, 1], "diffuse": [0, 0, 1]}]}
 /// ```
 /// An entry with `index` changes the fields it gives of that scene light; an entry
@@ -365,6 +367,8 @@ pub struct EditableLight {
     pub light: Light,
     /// Whether it is on.
     pub enabled: bool,
+    /// Whether it casts a shadow.
+    pub casts_shadows: bool,
 }
 
 impl LightEdits {
@@ -400,6 +404,7 @@ impl LightEdits {
                     new_lights.push(EditableLight {
                         light: Light::gl_default(index),
                         enabled: true,
+                        casts_shadows: true,
                     });
                     new_lights.last_mut().ok_or_else(|| FormatError::Json {
                         path: path.clone(),
@@ -409,6 +414,9 @@ impl LightEdits {
             };
             if let Some(enabled) = edit.enabled {
                 slot.enabled = enabled;
+            }
+            if let Some(casts_shadows) = edit.casts_shadows {
+                slot.casts_shadows = casts_shadows;
             }
             slot.light = apply_light(slot.light, edit);
             slot.light
@@ -437,6 +445,7 @@ mod tests {
             .map(|i| EditableLight {
                 light: Light::gl_default(i),
                 enabled: true,
+                casts_shadows: true,
             })
             .collect()
     }
@@ -446,7 +455,7 @@ mod tests {
         let edits = LightEdits::parse(
             r#"{"light_model": {"local_viewer": true},
                 "lights": [{"index": 0, "diffuse": [1, 0, 0], "spot_cutoff": 30},
-                           {"index": 1, "enabled": false},
+                           {"index": 1, "enabled": false, "casts_shadows": false},
                            {"position": [0, 5, 0, 1], "diffuse": [0, 0, 1]}]}"#,
         )
         .expect("valid edits");
@@ -459,7 +468,9 @@ mod tests {
         // Unchanged fields keep the scene's values.
         assert_eq!(lights[0].light.specular, Light::GL_LIGHT0.specular);
         assert!(!lights[1].enabled);
+        assert!(!lights[1].casts_shadows && lights[0].casts_shadows);
         assert_eq!(lights.len(), 3);
+        assert!(lights[2].casts_shadows, "an added light casts shadows");
         assert_eq!(lights[2].light.position, Vec4::new(0.0, 5.0, 0.0, 1.0));
         assert_eq!(lights[2].light.specular, Light::gl_default(2).specular);
     }

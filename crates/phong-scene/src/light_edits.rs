@@ -21,6 +21,7 @@ impl Scene {
             .map(|l| EditableLight {
                 light: l.gl,
                 enabled: l.enabled,
+                casts_shadows: l.casts_shadows,
             })
             .collect();
         edits.apply(&mut lights, light_model)?;
@@ -39,9 +40,11 @@ impl Scene {
                 Some(l) => {
                     l.gl = edited.light;
                     l.enabled = edited.enabled;
+                    l.casts_shadows = edited.casts_shadows;
                 }
                 None => self.lights.push(SceneLight {
                     enabled: edited.enabled,
+                    casts_shadows: edited.casts_shadows,
                     ..SceneLight::added(Some(format!("added light {k}")), edited.light)
                 }),
             }
@@ -62,12 +65,17 @@ mod tests {
         let name = scene.lights[0].name.clone();
         let edits = LightEdits::parse(
             r#"{"lights": [{"index": 0, "enabled": false},
+                           {"index": 1, "casts_shadows": true},
                            {"position": [0, 2, 0, 1]}]}"#,
         )
         .expect("parse");
         let mut model = LightModel::GL_DEFAULT;
         scene.apply_light_edits(edits, &mut model).expect("apply");
         assert!(!scene.lights[0].enabled);
+        assert!(
+            scene.lights[1].casts_shadows,
+            "the default fill made to cast"
+        );
         assert_eq!(scene.lights[0].name, name);
         assert_eq!(scene.lights.len(), before + 1);
         assert_eq!(
