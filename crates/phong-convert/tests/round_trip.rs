@@ -48,6 +48,8 @@ fn shadow_plane_light_model_and_edited_lights_survive_gltf_glb_and_json() {
             assert_eq!(a.gl, b.gl, "{name}");
             assert_eq!(a.casts_shadows, b.casts_shadows, "{name}");
         }
+        let report = phong_gltf::inspect::InspectReport::new(&back).to_text();
+        assert!(report.contains("(casts no shadow)"), "{name}: {report}");
     }
     let _ = std::fs::remove_dir_all(dir);
 }

@@ -59,6 +59,8 @@ pub struct LightEntry {
     pub gl: Light,
     /// Whether a node places it.
     pub enabled: bool,
+    /// Whether it casts shadows (phong's `extras.phong.casts_shadows`; absent, it does).
+    pub casts_shadows: bool,
     /// Fit errors.
     pub fit: LightFit,
 }
@@ -224,6 +226,7 @@ impl InspectReport {
                     source,
                     gl: l.gl,
                     enabled: l.enabled,
+                    casts_shadows: l.casts_shadows,
                     fit: import
                         .report
                         .light_fits
@@ -382,7 +385,7 @@ impl InspectReport {
             let g = &l.gl;
             let _ = writeln!(
                 out,
-                "\nlight {} {name}: {} colour {:?} intensity {} range {:?}{}",
+                "\nlight {} {name}: {} colour {:?} intensity {} range {:?}{}{}",
                 l.index,
                 l.kind,
                 l.source.color,
@@ -392,6 +395,11 @@ impl InspectReport {
                     ""
                 } else {
                     " (not placed: disabled)"
+                },
+                if l.casts_shadows {
+                    ""
+                } else {
+                    " (casts no shadow)"
                 }
             );
             let _ = writeln!(
