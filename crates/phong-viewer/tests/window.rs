@@ -381,8 +381,8 @@ fn the_view_menu_marks_the_active_camera_and_unplaced_ones() {
     assert_eq!(h.state().0.camera, ViewCamera::Scene(first));
 }
 
-/// The View menu chooses the anti-aliasing of the view at rest; it starts at `--aa`'s
-/// choice (auto by default).
+/// The View menu chooses the anti-aliasing of the view at rest (UiState's default is
+/// auto; the application starts it at `--aa`).
 #[test]
 fn the_view_menu_chooses_the_anti_aliasing() {
     let mut h = layout_harness(UiState::default());

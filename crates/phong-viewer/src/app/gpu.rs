@@ -152,6 +152,7 @@ impl App {
             self.state.camera,
             full_size,
             self.state.playback.key(),
+            self.ui_state.antialiasing,
         );
         let now = Instant::now();
         let pointer_down = self.egui_ctx.input(|i| i.pointer.any_down());
@@ -303,7 +304,7 @@ impl App {
         let Some(gpu) = &mut self.gpu else { return };
         // A preview on screen is not what a snapshot shows: render it at full quality.
         let size = match (size, &gpu.drawn) {
-            (None, Some(((_, _, _, full, _), Quality::Preview))) => Some(*full),
+            (None, Some(((_, _, _, full, _, _), Quality::Preview))) => Some(*full),
             (size, _) => size,
         };
         let rendered = match size {

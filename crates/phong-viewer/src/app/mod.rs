@@ -341,19 +341,12 @@ impl App {
         let mut rect = self.view_rect;
         let state = &mut self.state;
         let ui_state = &mut self.ui_state;
-        let antialiasing = ui_state.antialiasing;
         let mut full_output = self.egui_ctx.run_ui(raw_input, |ui| {
             let (a, r) = crate::layout::ui(ui, state, ui_state, &info);
             actions = a;
             rect = r;
         });
         self.view_rect = rect;
-        if self.ui_state.antialiasing != antialiasing
-            && let Some(gpu) = &mut self.gpu
-        {
-            // Not part of what the view shows: redraw it.
-            gpu.drawn = None;
-        }
         if let Some(egui_state) = self.egui_state.as_mut() {
             egui_state
                 .handle_platform_output(&window, std::mem::take(&mut full_output.platform_output));

@@ -3,9 +3,16 @@
 
 use super::*;
 
-/// What the view texture shows: the edits, the camera and the view's size in pixels.
-/// What a drawn view shows: the edits, the soloed light, the camera, the size.
-pub(super) type ViewKey = (Edits, Option<usize>, ViewCamera, (u32, u32), PlaybackKey);
+/// What a drawn view shows: the edits, the soloed light, the camera, the size in
+/// pixels, the animation's pose and the anti-aliasing chosen.
+pub(super) type ViewKey = (
+    Edits,
+    Option<usize>,
+    ViewCamera,
+    (u32, u32),
+    PlaybackKey,
+    AntiAliasing,
+);
 
 /// The animation and time the view is posed at ([`crate::playback::Playback::key`]).
 pub(super) type PlaybackKey = (Option<usize>, u32);
@@ -16,7 +23,7 @@ pub(super) enum Quality {
     /// While the view keeps changing (a drag, a zoom, a slider): half the resolution in
     /// each direction and no anti-aliasing, so that interaction stays responsive.
     Preview,
-    /// Full resolution with `--aa`'s anti-aliasing: the view at rest, and every snapshot.
+    /// Full resolution with the chosen anti-aliasing: the view at rest, and every snapshot.
     Full,
 }
 
@@ -89,7 +96,14 @@ mod tests {
             orbit.yaw_deg = yaw;
         }
         let state = ViewerState::new(Scene::empty(), None);
-        (state.edits, None, camera, (640, 360), (None, 0))
+        (
+            state.edits,
+            None,
+            camera,
+            (640, 360),
+            (None, 0),
+            phong_render::AntiAliasing::Auto,
+        )
     }
 
     #[test]
