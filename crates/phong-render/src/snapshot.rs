@@ -169,20 +169,13 @@ pub fn render_to_texture(
     // texture is made, the whole again by the renderer.
     let samples = settings.antialiasing.samples(ctx);
     crate::renderer::check_target_bytes(width, height, samples, 0)?;
-    let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("phong snapshot"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let texture = color_texture(
+        ctx,
+        "phong snapshot",
+        (width, height),
+        wgpu::TextureUsages::COPY_SRC,
+        &[],
+    );
     let report = render_antialiased(
         ctx, renderer, gpu_scene, scene, view, settings, &texture, &mut None,
     )?;
@@ -220,16 +213,13 @@ pub fn render_antialiased(
     }
     let frame = match scratch {
         Some(frame) if frame.size() == size => frame,
-        _ => scratch.insert(ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("phong frame before FXAA"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: COLOR_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        })),
+        _ => scratch.insert(color_texture(
+            ctx,
+            "phong frame before FXAA",
+            (size.width, size.height),
+            wgpu::TextureUsages::TEXTURE_BINDING,
+            &[],
+        )),
     };
     let report = renderer.render(
         ctx,
@@ -243,6 +233,31 @@ pub fn render_antialiased(
     )?;
     renderer.fxaa(ctx).draw(ctx, frame, &target_view);
     Ok(report)
+}
+
+/// A new [`COLOR_FORMAT`] texture of `size` pixels that the renderer can draw into, with
+/// the further `usage` and `view_formats` (other formats its views may take).
+pub fn color_texture(
+    ctx: &GpuContext,
+    label: &str,
+    (width, height): (u32, u32),
+    usage: wgpu::TextureUsages,
+    view_formats: &[wgpu::TextureFormat],
+) -> wgpu::Texture {
+    ctx.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: COLOR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | usage,
+        view_formats,
+    })
 }
 
 /// Copies a [`COLOR_FORMAT`] texture into an image.

@@ -187,22 +187,14 @@ impl App {
                 return;
             };
             let extra_format = blit.extra_view_format();
-            let texture = gpu.ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("phong view"),
-                size: wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: phong_render::COLOR_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: extra_format.as_slice(),
-            });
+            // Drawn into, shown by egui, copied for screenshots.
+            let texture = phong_render::snapshot::color_texture(
+                &gpu.ctx,
+                "phong view",
+                size,
+                wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+                extra_format.as_slice(),
+            );
             let paint = blit.callback(&gpu.ctx.device, &texture);
             gpu.target = Some(ViewTarget {
                 texture,
