@@ -167,6 +167,7 @@ pub(crate) fn keep_used(indices: &mut [u32], n: usize) -> Option<Vec<u32>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::accessor;
 
     /// Unused vertices are dropped and the indices renumbered, in the vertices' order.
     #[test]
@@ -181,6 +182,44 @@ mod tests {
         let mut few = vec![900, 7, 900, 40];
         assert_eq!(keep_used(&mut few, 1000), Some(vec![7, 40, 900]));
         assert_eq!(few, vec![2, 0, 2, 1]);
+    }
+
+    /// An accessor two primitives name is decoded once: both reads get the same decoded
+    /// elements, spent from the budget once, and the reader lets go of them after the
+    /// last; an accessor one primitive names is decoded for it alone.
+    #[test]
+    fn a_shared_accessor_is_decoded_once_and_released_after_its_last_read() {
+        let json = r#"{"asset": {"version": "2.0"},
+            "accessors": [{"componentType": 5126, "count": 4, "type": "VEC3"},
+                          {"componentType": 5126, "count": 4, "type": "VEC3"}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}},
+                                       {"attributes": {"POSITION": 0, "NORMAL": 1}}]}]}"#;
+        let document = gltf::Gltf::from_slice_without_validation(json.as_bytes())
+            .expect("parses")
+            .document;
+        let buffers: Vec<Result<accessor::BufferBytes<'_>, String>> = Vec::new();
+        let mut reader = VertexReader::new(&document, &buffers, 1 << 20);
+        let mut budget = GeometryBudget::new(1 << 20);
+        let shared = document.accessors().next().expect("accessor 0");
+        let own = document.accessors().nth(1).expect("accessor 1");
+        let first = reader.read::<3>(&shared, &mut budget).expect("reads");
+        assert_eq!(
+            budget.left,
+            (1 << 20) - 48,
+            "the shared decode is spent once"
+        );
+        assert_eq!(reader.decoded.len(), 1);
+        let second = reader.read::<3>(&shared, &mut budget).expect("reads");
+        match (&first, &second) {
+            (Decoded::Shared(a), Decoded::Shared(b)) => assert!(Rc::ptr_eq(a, b)),
+            _ => panic!("both reads share one decode"),
+        }
+        assert!(reader.decoded.is_empty(), "released after the last read");
+        assert_eq!(budget.left, (1 << 20) - 48);
+        assert!(matches!(
+            reader.read::<3>(&own, &mut budget).expect("reads"),
+            Decoded::Own(_)
+        ));
     }
 
     /// Keeping picks the named elements of an own or a shared decode alike.
