@@ -102,7 +102,7 @@ mod tests {
             camera,
             (640, 360),
             (None, 0),
-            phong_render::AntiAliasing::Auto,
+            AntiAliasing::Auto,
         )
     }
 
