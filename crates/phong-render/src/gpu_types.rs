@@ -250,10 +250,13 @@ pub struct GpuFrame {
     pub shadow_count: u32,
     /// Distance from the shadow plane within which a fragment lies on it.
     pub plane_tolerance: f32,
-    /// Padding.
-    pub pad: u32,
+    /// 1 where the shadow masks lie on the plane ([`crate::ShadowMasks::Plane`]), 0 where
+    /// on the screen.
+    pub plane_masks: u32,
+    /// The rows taking a world point (w = 1) to plane-space mask texture coordinates.
+    pub mask_uv: [[f32; 4]; 2],
 }
-const _: () = assert!(size_of::<GpuFrame>() == 144);
+const _: () = assert!(size_of::<GpuFrame>() == 176);
 
 /// WGSL `Draw` (mesh.wgsl).
 #[repr(C)]

@@ -29,5 +29,5 @@ pub use camera::{CameraChoice, Orbit, View};
 pub use context::GpuContext;
 pub use error::RenderError;
 pub use renderer::{COLOR_FORMAT, FrameReport, Renderer};
-pub use settings::{AntiAliasing, ColorOutput, LightBuffers, RenderSettings, Shading};
+pub use settings::{AntiAliasing, ColorOutput, LightBuffers, RenderSettings, Shading, ShadowMasks};
 pub use snapshot::Offscreen;

@@ -110,6 +110,25 @@ impl AntiAliasing {
     }
 }
 
+/// Where the shadow masks are drawn, which decides when they must be drawn again.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ShadowMasks {
+    /// In screen space, one mask texel a pixel: exact (the shadow polygons' coverage of
+    /// each pixel centre), drawn again whenever the camera moves. Snapshots use it.
+    #[default]
+    Screen,
+    /// On the shadow plane, over the ground's square at [`PLANE_MASK_TEXELS`] a side,
+    /// sampled bilinearly: kept while only the camera moves (an orbit redraws no shadow),
+    /// and exact but within a texel of a shadow's edge (docs/ACCURACY.md, "Shadow
+    /// masks"). The viewer's full-quality frames use it. Shadows that fall outside the
+    /// square are not drawn.
+    Plane,
+}
+
+/// Texels a side of a plane-space shadow mask ([`ShadowMasks::Plane`]): 16 MiB a layer
+/// of four lights.
+pub const PLANE_MASK_TEXELS: u32 = 2048;
+
 /// The material of the ground drawn on the shadow plane.
 pub const GROUND_MATERIAL: Material = Material {
     emission: Vec4::new(0.0, 0.0, 0.0, 1.0),
@@ -132,6 +151,8 @@ pub struct RenderSettings {
     pub light_model: LightModel,
     /// Draw planar projected shadows on the shadow plane.
     pub shadows: bool,
+    /// Where the shadow masks are drawn.
+    pub shadow_masks: ShadowMasks,
     /// Draw the ground (the finite piece of the shadow plane under the scene).
     pub show_ground: bool,
     /// The ground's material.
@@ -166,6 +187,7 @@ impl Default for RenderSettings {
             shading: Shading::Fragment,
             light_model: LightModel::GL_DEFAULT,
             shadows: true,
+            shadow_masks: ShadowMasks::Screen,
             show_ground: true,
             ground_material: GROUND_MATERIAL,
             ground_scale: 2.0,

@@ -8,7 +8,7 @@ use glam::Vec4;
 use gpu_support::context;
 use phong_render::camera::View;
 use phong_render::workload::{LightKind, sphere_grid};
-use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings};
+use phong_render::{CameraChoice, Offscreen, Orbit, RenderSettings, ShadowMasks};
 use phong_scene::Scene;
 
 const WIDTH: u32 = 128;
@@ -75,5 +75,51 @@ fn kept_shadow_masks_match_a_fresh_renderer() {
             image == expected,
             "{name}: the renderer that kept its masks drew another image than a fresh one"
         );
+    }
+}
+
+/// Plane-space masks survive camera moves: turning the camera redraws no shadow, a moved
+/// light redraws its own, a preview of another size in between loses none, and every
+/// frame equals what a fresh renderer draws.
+#[test]
+fn plane_masks_are_kept_while_the_camera_moves() {
+    let Some(ctx) = context() else { return };
+    let base = sphere_grid(2, 12, 24, 6, LightKind::Point);
+    let settings = RenderSettings {
+        shadow_masks: ShadowMasks::Plane,
+        ..RenderSettings::default()
+    };
+    let mut kept = Offscreen::with_context(ctx.clone(), &base).expect("upload");
+    let mut moved = base.clone();
+    moved.lights[1].gl.position += Vec4::new(0.7, 0.0, -0.4, 0.0);
+    let steps: [(&str, &Scene, f32, usize); 5] = [
+        ("first frame", &base, 30.0, 6),
+        ("camera turned", &base, 75.0, 0),
+        ("camera turned again", &base, 160.0, 0),
+        ("light 1 moved", &moved, 160.0, 1),
+        ("camera back", &moved, 30.0, 0),
+    ];
+    for (name, scene, yaw, redrawn) in steps {
+        let view = view_of(scene, yaw);
+        let (image, report) = kept
+            .render_view(scene, &view, &settings, WIDTH, HEIGHT)
+            .expect("render");
+        assert_eq!(report.shadows_redrawn, redrawn, "{name}: shadows redrawn");
+        let mut fresh = Offscreen::with_context(ctx.clone(), scene).expect("upload");
+        let (expected, _) = fresh
+            .render_view(scene, &view, &settings, WIDTH, HEIGHT)
+            .expect("render");
+        assert!(
+            image == expected,
+            "{name}: the renderer that kept its plane masks drew another image than a fresh one"
+        );
+        // A screen-space preview at half the size: its own masks, the plane's kept.
+        let preview = RenderSettings {
+            shadow_masks: ShadowMasks::Screen,
+            ..settings
+        };
+        let small = view_of(scene, yaw + 10.0);
+        kept.render_view(scene, &small, &preview, WIDTH / 2, HEIGHT / 2)
+            .expect("preview");
     }
 }

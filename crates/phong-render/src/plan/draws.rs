@@ -1,7 +1,7 @@
 //! The draws of a frame: each primitive of each instance with its material uniform and
 //! the lights that can reach it, in drawing order; and the ground.
 
-use glam::{DVec3, DVec4, Mat4, Vec3};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
 use phong_core::{Falloff, Light, Material};
 use phong_scene::mapping::MaterialFit;
 use phong_scene::{AlphaMode, Scene};
@@ -321,9 +321,79 @@ pub fn uv_rows(transform: Option<phong_scene::TextureTransform>) -> [[f32; 3]; 2
     [[c * sx, s * sy, ox], [-s * sx, c * sy, oy]]
 }
 
-/// The ground: a square of the plane around the foot of the scene's centre.
+/// The ground's square on the plane: centred on the foot of the scene's centre, `half`
+/// of a side its bounding radius times the ground scale, along the unit axes `u`, `v`
+/// (`u x v` is the plane's normal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct GroundSquare {
+    pub(super) foot: DVec3,
+    pub(super) u: DVec3,
+    pub(super) v: DVec3,
+    pub(super) half: f64,
+}
+
+impl GroundSquare {
+    /// The square of `scene` on the normalised `plane` with `settings`' ground scale
+    /// (2 where it is not a positive number).
+    pub(super) fn new(scene: &Scene, plane: DVec4, settings: &RenderSettings) -> Self {
+        let normal = plane.truncate();
+        let bounds = if scene.bounds.is_empty() {
+            phong_scene::Bounds {
+                min: Vec3::splat(-1.0),
+                max: Vec3::splat(1.0),
+            }
+        } else {
+            scene.bounds
+        };
+        let center = bounds.center().as_dvec3();
+        let foot = center - normal * (normal.dot(center) + plane.w);
+        let scale = if settings.ground_scale.is_finite() && settings.ground_scale > 0.0 {
+            settings.ground_scale
+        } else {
+            2.0
+        };
+        let helper = if normal.x.abs() < 0.9 {
+            DVec3::X
+        } else {
+            DVec3::Y
+        };
+        let u = normal.cross(helper).normalize();
+        Self {
+            foot,
+            u,
+            v: normal.cross(u),
+            half: f64::from(bounding_radius(&bounds) * scale),
+        }
+    }
+
+    /// Clip space of a plane-space shadow mask: the square fills x and y in -1..1
+    /// (x along `u`, y along `v`); z is constant and w the homogeneous point's, so that
+    /// projected points behind a light are clipped as in screen space.
+    pub(super) fn mask_clip_from_world(&self) -> DMat4 {
+        let row = |axis: DVec3| (axis / self.half).extend(-axis.dot(self.foot) / self.half);
+        DMat4::from_cols(
+            row(self.u),
+            row(self.v),
+            DVec4::new(0.0, 0.0, 0.0, 0.5),
+            DVec4::W,
+        )
+        .transpose()
+    }
+
+    /// The rows that take a world point (w = 1) to its mask texture coordinates (0..1
+    /// over the square, v down the texture as clip y goes up).
+    pub(super) fn mask_uv_rows(&self) -> [DVec4; 2] {
+        let clip = self.mask_clip_from_world().transpose();
+        [
+            0.5 * clip.x_axis + 0.5 * clip.w_axis,
+            -0.5 * clip.y_axis + 0.5 * clip.w_axis,
+        ]
+    }
+}
+
+/// The ground's draw: the `square` on the plane, lit by the frame's lights.
 pub(super) fn ground_plan(
-    scene: &Scene,
+    square: &GroundSquare,
     plane: DVec4,
     settings: &RenderSettings,
     light_offset: u32,
@@ -331,31 +401,8 @@ pub(super) fn ground_plan(
     specialization: Specialization,
 ) -> GroundPlan {
     let normal = plane.truncate();
-    let bounds = if scene.bounds.is_empty() {
-        phong_scene::Bounds {
-            min: Vec3::splat(-1.0),
-            max: Vec3::splat(1.0),
-        }
-    } else {
-        scene.bounds
-    };
-    let center = bounds.center().as_dvec3();
-    // The centre's foot on the plane.
-    let foot = center - normal * (normal.dot(center) + plane.w);
-    let scale = if settings.ground_scale.is_finite() && settings.ground_scale > 0.0 {
-        settings.ground_scale
-    } else {
-        2.0
-    };
-    let half = f64::from(bounding_radius(&bounds) * scale);
+    let GroundSquare { foot, u, v, half } = *square;
     let material = &settings.ground_material;
-    let helper = if normal.x.abs() < 0.9 {
-        DVec3::X
-    } else {
-        DVec3::Y
-    };
-    let u = normal.cross(helper).normalize();
-    let v = normal.cross(u);
     let corners = [
         foot + (-u - v) * half,
         foot + (u - v) * half,
@@ -392,6 +439,43 @@ mod tests {
     use super::*;
     use crate::plan::tests::point_light;
     use glam::Vec4;
+
+    /// The ground square's corners land on the corners of the mask's clip space and of
+    /// its texture (v down), its foot in the middle; a projected point with w < 0 (behind
+    /// the light) keeps its negative w, which the rasteriser clips.
+    #[test]
+    fn the_mask_space_maps_the_ground_square_onto_the_texture() {
+        let plane = DVec4::new(0.0, 1.0, 0.0, 0.5);
+        let scene = Scene {
+            bounds: phong_scene::Bounds {
+                min: Vec3::new(-1.0, -0.5, -2.0),
+                max: Vec3::new(3.0, 2.0, 1.0),
+            },
+            ..Scene::default()
+        };
+        let square = GroundSquare::new(&scene, plane, &RenderSettings::default());
+        let clip = square.mask_clip_from_world();
+        let [row_u, row_v] = square.mask_uv_rows();
+        for (a, b) in [
+            (-1.0, -1.0),
+            (1.0, -1.0),
+            (1.0, 1.0),
+            (-1.0, 1.0),
+            (0.0, 0.0),
+        ] {
+            let corner = square.foot + (square.u * a + square.v * b) * square.half;
+            let c = clip * corner.extend(1.0);
+            assert!((c.x - a).abs() < 1e-12 && (c.y - b).abs() < 1e-12, "{c}");
+            assert!(
+                (c.z - 0.5).abs() < 1e-12 && (c.w - 1.0).abs() < 1e-12,
+                "{c}"
+            );
+            let uv = (row_u.dot(corner.extend(1.0)), row_v.dot(corner.extend(1.0)));
+            assert!((uv.0 - 0.5 * (1.0 + a)).abs() < 1e-12, "{uv:?}");
+            assert!((uv.1 - 0.5 * (1.0 - b)).abs() < 1e-12, "{uv:?}");
+        }
+        assert!((clip * DVec4::new(0.0, 0.0, 0.0, -2.0)).w < 0.0);
+    }
 
     #[test]
     fn directional_and_plain_point_lights_reach_everything() {

@@ -12,7 +12,7 @@ use phong_scene::Scene;
 use crate::camera::View;
 use crate::error::RenderError;
 use crate::gpu_types::{GpuDraw, GpuLight, GpuShadowPass};
-use crate::settings::{RenderSettings, Shading};
+use crate::settings::{RenderSettings, Shading, ShadowMasks};
 
 mod draws;
 mod shadows;
@@ -241,6 +241,9 @@ pub struct FramePlan {
     pub ground: Option<GroundPlan>,
     /// Shadow passes.
     pub shadows: Vec<ShadowPlan>,
+    /// With plane-space masks ([`ShadowMasks::Plane`]) and shadows, the rows that take a
+    /// world point to its mask texture coordinates.
+    pub mask_uv: Option<[glam::Vec4; 2]>,
     /// The normalised shadow plane, oriented so that its normal is the scene's up side.
     pub plane: DVec4,
     /// How far from the plane a point still lies on it ([`plane_tolerance`]).
@@ -313,13 +316,20 @@ pub fn plan_frame(
     // Shadows: the brightest lights at the scene's centre first.
     let origin = scene.bounds.center().as_dvec3();
     let tolerance = plane_tolerance(&scene.bounds, plane);
+    let square = draws::GroundSquare::new(scene, plane, settings);
+    let plane_masks = settings.shadow_masks == ShadowMasks::Plane;
+    let mask_clip_from_world = if plane_masks {
+        square.mask_clip_from_world()
+    } else {
+        view.clip_from_world().as_dmat4()
+    };
     let (shadows, slots) = if settings.shadows {
         shadows::plan_shadows(
             &enabled,
             &casting,
             plane,
             origin,
-            view,
+            mask_clip_from_world,
             tolerance,
             &mut warnings,
         )
@@ -381,7 +391,7 @@ pub fn plan_frame(
             ..spec
         };
         Some(draws::ground_plan(
-            scene,
+            &square,
             plane,
             settings,
             offset,
@@ -396,6 +406,8 @@ pub fn plan_frame(
         light_indices,
         draws,
         ground,
+        mask_uv: (plane_masks && !shadows.is_empty())
+            .then(|| square.mask_uv_rows().map(|row| row.as_vec4())),
         shadows,
         plane,
         plane_tolerance: tolerance,

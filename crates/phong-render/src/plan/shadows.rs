@@ -4,21 +4,21 @@ use glam::{DMat4, DVec3, DVec4};
 use phong_core::{Light, PlanarShadow, ShadowError};
 
 use super::ShadowPlan;
-use crate::camera::View;
 use crate::error::RenderError;
 use crate::gpu_types::{GpuShadowPass, mat4};
 use crate::settings::MAX_SHADOW_LIGHTS;
 
 /// The shadow passes of the `enabled` lights (scene index, light) that are `casting`
-/// (per enabled light) on the normalised `plane`, the brightest at the scene's centre
-/// `origin` first, at most [`MAX_SHADOW_LIGHTS`] (the rest reported in `warnings`, as
+/// (per enabled light) on the normalised `plane`, drawn into masks whose clip space is
+/// `mask_clip_from_world` (the camera's, or the plane's), the brightest at the scene's
+/// centre `origin` first, at most [`MAX_SHADOW_LIGHTS`] (the rest reported in `warnings`, as
 /// are lights that cast none); and per enabled light, its shadow mask slot.
 pub(super) fn plan_shadows(
     enabled: &[(usize, Light)],
     casting: &[bool],
     plane: DVec4,
     origin: DVec3,
-    view: &View,
+    mask_clip_from_world: DMat4,
     tolerance: f32,
     warnings: &mut Vec<String>,
 ) -> (Vec<ShadowPlan>, Vec<Option<u32>>) {
@@ -32,7 +32,6 @@ pub(super) fn plan_shadows(
             .partial_cmp(&strength(&enabled[a].1))
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let clip_from_world = view.clip_from_world().as_dmat4();
     let mut skipped = 0;
     for k in order.into_iter().filter(|&k| casting[k]) {
         let (index, light) = &enabled[k];
@@ -47,7 +46,7 @@ pub(super) fn plan_shadows(
                 shadows.push(ShadowPlan {
                     light: k,
                     slot,
-                    uniform: shadow_uniform(&shadow, origin, clip_from_world, tolerance),
+                    uniform: shadow_uniform(&shadow, origin, mask_clip_from_world, tolerance),
                 });
             }
             Err(ShadowError::LightInPlane { .. }) => warnings.push(format!(

@@ -159,6 +159,10 @@ impl Renderer {
                     binding: 5,
                     resource: self.light_bindings.uniform_indices.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::Sampler(&self.mask_sampler),
+                },
             ],
         })
     }

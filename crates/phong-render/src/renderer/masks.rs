@@ -3,7 +3,8 @@
 
 use phong_scene::Scene;
 
-use super::{Drawing, Renderer, Targets, primitive_of};
+use super::targets::MaskSet;
+use super::{Drawing, Renderer, primitive_of};
 use crate::gpu_types::{DRAW_STRIDE, SHADOW_PASS_STRIDE};
 use crate::plan::FramePlan;
 use crate::upload::{Detail, GpuScene};
@@ -12,60 +13,59 @@ impl Renderer {
     /// Forgets the shadow masks kept from earlier frames: the next frame draws every
     /// shadow (benchmarks call this to time whole frames of an unchanged scene).
     pub fn forget_shadow_masks(&mut self) {
-        if let Some(targets) = &mut self.targets {
-            targets.mask_contents.fill([None; 4]);
+        let screen = self.targets.as_mut().map(|t| &mut t.masks);
+        for masks in screen.into_iter().chain(&mut self.plane_masks) {
+            masks.contents.fill([None; 4]);
         }
     }
+}
 
-    /// Decides, per mask layer, what this frame must draw into it, and records the
-    /// channels' new contents (the frame draws what this returns).
-    pub(super) fn plan_mask_layers(
-        &mut self,
-        scene: &Scene,
-        gpu: &GpuScene,
-        plan: &FramePlan,
-        preview: bool,
-    ) -> Vec<LayerWork> {
-        let Some(targets) = self.targets.as_mut() else {
-            return Vec::new();
-        };
-        let casters = caster_hash(scene, gpu, plan, preview);
-        let mut wanted = vec![[None; 4]; targets.mask_contents.len()];
-        for shadow in &plan.shadows {
-            if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
-                layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
-            }
+/// Decides, per layer of `masks`, what this frame must draw into it, and records the
+/// channels' new contents (the frame draws what this returns).
+pub(super) fn plan_mask_layers(
+    masks: &mut MaskSet,
+    scene: &Scene,
+    gpu: &GpuScene,
+    plan: &FramePlan,
+    preview: bool,
+) -> Vec<LayerWork> {
+    let casters = caster_hash(scene, gpu, plan, preview);
+    let mut wanted = vec![[None; 4]; masks.contents.len()];
+    for shadow in &plan.shadows {
+        if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
+            layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
         }
-        wanted
-            .into_iter()
-            .zip(&mut targets.mask_contents)
-            .map(|(want, held)| {
-                // Channels no shadow uses this frame are never read: they may keep
-                // anything.
-                let stale: Vec<u32> = (0..4u32)
-                    .filter(|&c| want[c as usize].is_some() && want[c as usize] != held[c as usize])
-                    .collect();
-                let used = want.iter().filter(|w| w.is_some()).count();
-                if stale.is_empty() {
-                    LayerWork::Keep
-                } else if stale.len() == used {
-                    *held = want;
-                    LayerWork::Redraw
-                } else {
-                    for &c in &stale {
-                        held[c as usize] = want[c as usize];
-                    }
-                    LayerWork::Channels(stale)
-                }
-            })
-            .collect()
     }
+    wanted
+        .into_iter()
+        .zip(&mut masks.contents)
+        .map(|(want, held)| {
+            // Channels no shadow uses this frame are never read: they may keep
+            // anything.
+            let stale: Vec<u32> = (0..4u32)
+                .filter(|&c| want[c as usize].is_some() && want[c as usize] != held[c as usize])
+                .collect();
+            let used = want.iter().filter(|w| w.is_some()).count();
+            if stale.is_empty() {
+                LayerWork::Keep
+            } else if stale.len() == used {
+                *held = want;
+                LayerWork::Redraw
+            } else {
+                for &c in &stale {
+                    held[c as usize] = want[c as usize];
+                }
+                LayerWork::Channels(stale)
+            }
+        })
+        .collect()
 }
 
 /// What decides the content of a shadow's mask channel, hashed: the geometry drawn into
 /// it (the uploaded scene, which primitives cast, their transforms, full or preview
 /// geometry) and the shadow pass itself (the light's shadow matrix seen through the
-/// camera, the plane). The target's size is not in it: new targets start unknown.
+/// camera or the plane's mask square, the plane). The masks' size is not in it: new
+/// masks start unknown.
 pub(super) fn mask_key(caster_hash: u64, shadow: &crate::plan::ShadowPlan) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
@@ -74,17 +74,18 @@ pub(super) fn mask_key(caster_hash: u64, shadow: &crate::plan::ShadowPlan) -> u6
     hasher.finish()
 }
 
-/// The casting geometry of a frame, hashed (see [`mask_key`]).
+/// The casting geometry of a frame, hashed (see [`mask_key`]): the opaque draws in
+/// instance order, since the order they are drawn in (front to back from the camera)
+/// does not change a mask.
 pub(super) fn caster_hash(scene: &Scene, gpu: &GpuScene, plan: &FramePlan, preview: bool) -> u64 {
     use std::hash::{Hash, Hasher};
+    let mut casters: Vec<_> = plan.draws.iter().filter(|d| !d.blended).collect();
+    casters.sort_by_key(|d| (d.instance, d.primitive));
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
     (gpu.geometry_id, preview).hash(&mut hasher);
-    for (k, d) in plan.draws.iter().enumerate() {
-        if d.blended {
-            continue;
-        }
+    for d in casters {
         let mesh = scene.instances.get(d.instance).map(|i| i.mesh);
-        (k, mesh, d.primitive).hash(&mut hasher);
+        (d.instance, mesh, d.primitive).hash(&mut hasher);
         bytemuck::bytes_of(&d.uniform.world_from_local).hash(&mut hasher);
     }
     hasher.finish()
@@ -112,12 +113,12 @@ pub(super) struct MaskPipelines<'a> {
 pub(super) fn encode_shadow_masks(
     encoder: &mut wgpu::CommandEncoder,
     d: &Drawing<'_>,
-    targets: &Targets,
+    masks: &MaskSet,
     layer_work: &[LayerWork],
     pipelines: &MaskPipelines<'_>,
     detail: Detail,
 ) {
-    for (layer, layer_view) in targets.mask_layer_views.iter().enumerate() {
+    for (layer, layer_view) in masks.layer_views.iter().enumerate() {
         let work = &layer_work[layer];
         if matches!(work, LayerWork::Keep) {
             continue;

@@ -18,7 +18,7 @@ use crate::gpu_types::{
     UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
-use crate::settings::{ColorOutput, RenderSettings};
+use crate::settings::{ColorOutput, PLANE_MASK_TEXELS, RenderSettings};
 use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
 
 mod lights;
@@ -29,7 +29,7 @@ pub(crate) use targets::check_target_bytes;
 pub use targets::{MAX_TARGET_BYTES, target_bytes};
 
 use lights::{LightBindings, storage_entry, uniform_entry};
-use masks::{LayerWork, MaskPipelines, encode_shadow_masks};
+use masks::{LayerWork, MaskPipelines, encode_shadow_masks, plan_mask_layers};
 use pipelines::{MeshPipelineKey, pipeline_keys};
 pub use pipelines::{mesh_shader_source, shadow_shader_source};
 use targets::Targets;
@@ -87,6 +87,11 @@ pub struct Renderer {
     /// needed: a layer where some channels are kept and others redrawn).
     mask_clear_pipelines: [Option<wgpu::RenderPipeline>; 4],
     targets: Option<Targets>,
+    /// Plane-space shadow masks ([`crate::ShadowMasks::Plane`]), kept apart from the
+    /// targets so that a frame of another size (a preview) does not lose them.
+    plane_masks: Option<targets::MaskSet>,
+    /// Bilinear, for plane-space masks.
+    mask_sampler: wgpu::Sampler,
     light_bindings: LightBindings,
     /// The FXAA pass, made when a frame first asks for it.
     fxaa: Option<crate::fxaa::Fxaa>,
@@ -116,7 +121,7 @@ impl Renderer {
                     binding: 3,
                     visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
                     ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
                         view_dimension: wgpu::TextureViewDimension::D2Array,
                         multisampled: false,
                     },
@@ -124,6 +129,12 @@ impl Renderer {
                 },
                 uniform_entry(4, false, capacity.light_bytes()),
                 uniform_entry(5, false, capacity.entry_bytes()),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 6,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
             ],
         });
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -166,6 +177,13 @@ impl Renderer {
             mask_clear_pipelines: [None, None, None, None],
             light_bindings: LightBindings::new(device, capacity),
             targets: None,
+            plane_masks: None,
+            mask_sampler: device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("phong shadow masks"),
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                ..wgpu::SamplerDescriptor::default()
+            }),
             fxaa: None,
         }
     }
@@ -208,8 +226,14 @@ impl Renderer {
         let plan = plan_frame(scene, &gpu.summary, view, settings)?;
         let samples = settings.antialiasing.samples(ctx);
         let mask_layers = (plan.shadows.len() as u32).div_ceil(4);
-        check_target_bytes(width, height, samples, mask_layers)?;
-        self.ensure_targets(ctx, width, height, samples, mask_layers);
+        let plane_masks = plan.mask_uv.is_some();
+        let screen_mask_layers = if plane_masks { 0 } else { mask_layers };
+        check_target_bytes(width, height, samples, screen_mask_layers)?;
+        self.ensure_targets(ctx, width, height, samples, screen_mask_layers);
+        if plane_masks {
+            let side = PLANE_MASK_TEXELS.min(ctx.max_texture_side);
+            self.ensure_plane_masks(ctx, side, mask_layers);
+        }
         let spec = if settings.specialize {
             plan.specialization
         } else {
@@ -226,7 +250,8 @@ impl Renderer {
             light_count: plan.lights.len() as u32,
             shadow_count: plan.shadows.len() as u32,
             plane_tolerance: plan.plane_tolerance,
-            pad: 0,
+            plane_masks: u32::from(plan.mask_uv.is_some()),
+            mask_uv: plan.mask_uv.unwrap_or_default().map(|row| row.to_array()),
         };
         let frame_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("phong frame"),
@@ -303,7 +328,13 @@ impl Renderer {
         let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..channels)
             .map(|channel| self.shadow_pipeline(ctx, channel))
             .collect();
-        let layer_work = self.plan_mask_layers(scene, gpu, &plan, settings.preview_geometry);
+        let preview = settings.preview_geometry;
+        let layer_work = match (plane_masks, &mut self.plane_masks, &mut self.targets) {
+            (true, Some(masks), _) | (false, _, Some(Targets { masks, .. })) => {
+                plan_mask_layers(masks, scene, gpu, &plan, preview)
+            }
+            _ => return Err(RenderError::Gpu("shadow masks were not created".to_owned())),
+        };
         let shadows_redrawn = plan
             .shadows
             .iter()
@@ -326,8 +357,12 @@ impl Renderer {
             .targets
             .as_ref()
             .ok_or_else(|| RenderError::Gpu("render targets were not created".to_owned()))?;
+        let masks = match &self.plane_masks {
+            Some(plane) if plane_masks => plane,
+            _ => &targets.masks,
+        };
 
-        let frame_group = self.frame_bind_group(device, &frame_buffer, &targets.mask_array);
+        let frame_group = self.frame_bind_group(device, &frame_buffer, &masks.array);
         let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("phong draw"),
             layout: &self.draw_layout,
@@ -370,7 +405,7 @@ impl Renderer {
         encode_shadow_masks(
             &mut encoder,
             &drawing,
-            targets,
+            masks,
             &layer_work,
             &MaskPipelines {
                 shadow: &shadow_pipelines,

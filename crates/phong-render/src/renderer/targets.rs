@@ -47,14 +47,78 @@ pub(super) struct Targets {
     pub(super) width: u32,
     pub(super) height: u32,
     pub(super) samples: u32,
-    pub(super) mask_layers: u32,
     pub(super) color_msaa: Option<wgpu::TextureView>,
     pub(super) depth: wgpu::TextureView,
-    pub(super) mask_layer_views: Vec<wgpu::TextureView>,
-    pub(super) mask_array: wgpu::TextureView,
-    /// What each mask channel holds: the [`mask_key`] of the shadow drawn into it
-    /// (`None`: nothing known). A channel whose key matches this frame's is kept.
-    pub(super) mask_contents: Vec<[Option<u64>; 4]>,
+    /// Screen-space shadow masks, one texel a pixel.
+    pub(super) masks: MaskSet,
+}
+
+/// Shadow mask layers of one size (four lights a layer, one a channel), and what each
+/// channel holds.
+pub(super) struct MaskSet {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) layer_views: Vec<wgpu::TextureView>,
+    pub(super) array: wgpu::TextureView,
+    /// What each mask channel holds: the [`mask_key`](super::masks::mask_key) of the
+    /// shadow drawn into it (`None`: nothing known). A channel whose key matches this
+    /// frame's is kept.
+    pub(super) contents: Vec<[Option<u64>; 4]>,
+}
+
+impl MaskSet {
+    /// `layers` mask layers of `width` x `height`; none makes a 1x1 texture that stands
+    /// in (bound, never read).
+    pub(super) fn new(device: &wgpu::Device, width: u32, height: u32, layers: u32) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(if layers == 0 {
+                "phong shadow masks (none)"
+            } else {
+                "phong shadow masks"
+            }),
+            size: wgpu::Extent3d {
+                width: if layers == 0 { 1 } else { width },
+                height: if layers == 0 { 1 } else { height },
+                depth_or_array_layers: layers.max(1),
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: MASK_FORMAT,
+            usage: if layers == 0 {
+                wgpu::TextureUsages::TEXTURE_BINDING
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING
+            },
+            view_formats: &[],
+        });
+        let layer_views = (0..layers)
+            .map(|layer| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..wgpu::TextureViewDescriptor::default()
+                })
+            })
+            .collect();
+        let array = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(wgpu::TextureViewDimension::D2Array),
+            ..wgpu::TextureViewDescriptor::default()
+        });
+        Self {
+            width,
+            height,
+            layer_views,
+            array,
+            contents: vec![[None; 4]; layers as usize],
+        }
+    }
+
+    /// Whether it has `layers` layers of `width` x `height`.
+    pub(super) fn fits(&self, width: u32, height: u32, layers: u32) -> bool {
+        self.width == width && self.height == height && self.layer_views.len() == layers as usize
+    }
 }
 
 impl Renderer {
@@ -70,88 +134,53 @@ impl Renderer {
             && t.width == width
             && t.height == height
             && t.samples == samples
-            && t.mask_layers == mask_layers
+            && t.masks.fits(width, height, mask_layers)
         {
             return;
         }
         let device = &ctx.device;
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let texture = |label, format, samples, layers, usage| {
+        let texture = |label, format| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: wgpu::Extent3d {
-                    depth_or_array_layers: layers,
-                    ..size
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
                 },
                 mip_level_count: 1,
                 sample_count: samples,
                 dimension: wgpu::TextureDimension::D2,
                 format,
-                usage,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             })
         };
-        let attachment = wgpu::TextureUsages::RENDER_ATTACHMENT;
         let color_msaa = (samples > 1).then(|| {
-            texture("phong colour (MSAA)", COLOR_FORMAT, samples, 1, attachment)
+            texture("phong colour (MSAA)", COLOR_FORMAT)
                 .create_view(&wgpu::TextureViewDescriptor::default())
         });
-        let depth = texture("phong depth", DEPTH_FORMAT, samples, 1, attachment)
+        let depth = texture("phong depth", DEPTH_FORMAT)
             .create_view(&wgpu::TextureViewDescriptor::default());
-        // Without shadows a 1x1 texture stands in: bound, never read.
-        let masks = if mask_layers == 0 {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("phong shadow masks (none)"),
-                size: wgpu::Extent3d {
-                    width: 1,
-                    height: 1,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: MASK_FORMAT,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            })
-        } else {
-            texture(
-                "phong shadow masks",
-                MASK_FORMAT,
-                1,
-                mask_layers,
-                attachment | wgpu::TextureUsages::TEXTURE_BINDING,
-            )
-        };
-        let mask_layer_views = (0..mask_layers)
-            .map(|layer| {
-                masks.create_view(&wgpu::TextureViewDescriptor {
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: layer,
-                    array_layer_count: Some(1),
-                    ..wgpu::TextureViewDescriptor::default()
-                })
-            })
-            .collect();
-        let mask_array = masks.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..wgpu::TextureViewDescriptor::default()
-        });
         self.targets = Some(Targets {
             width,
             height,
             samples,
-            mask_layers,
             color_msaa,
             depth,
-            mask_layer_views,
-            mask_array,
-            mask_contents: vec![[None; 4]; mask_layers as usize],
+            masks: MaskSet::new(device, width, height, mask_layers),
         });
+    }
+
+    /// The plane-space shadow masks, `layers` layers of `side` x `side`, made again only
+    /// when that changes (a camera move keeps them).
+    pub(super) fn ensure_plane_masks(&mut self, ctx: &GpuContext, side: u32, layers: u32) {
+        if !self
+            .plane_masks
+            .as_ref()
+            .is_some_and(|m| m.fits(side, side, layers))
+        {
+            self.plane_masks = Some(MaskSet::new(&ctx.device, side, side, layers));
+        }
     }
 }
 

@@ -77,7 +77,12 @@ struct Frame {
     shadow_count: u32,
     // Fragments within this distance of the plane lie on it (they receive its shadows).
     plane_tolerance: f32,
-    _pad1: u32,
+    // 1: the masks lie on the plane (sampled at mask_uv of the point), 0: on the screen
+    // (loaded at the pixel).
+    plane_masks: u32,
+    // Rows taking a world point (w = 1) to plane-space mask coordinates.
+    mask_u: vec4f,
+    mask_v: vec4f,
 }
 
 // x^e with the limit 0^0 = 1 (and x^0 = 1 for every x); x <= 0 with e > 0 gives 0.

@@ -52,6 +52,7 @@ override PLANE_RECEIVERS: bool = false;
 @group(0) @binding(1) var<storage, read> lights: array<Light>;
 @group(0) @binding(2) var<storage, read> light_indices: array<u32>;
 @group(0) @binding(3) var shadow_masks: texture_2d_array<f32>;
+@group(0) @binding(6) var mask_sampler: sampler;
 @group(0) @binding(4) var<uniform> uniform_lights: array<Light, UNIFORM_LIGHT_CAPACITY>;
 @group(0) @binding(5) var<uniform> uniform_light_indices: array<vec4u, UNIFORM_LIGHT_INDEX_CAPACITY / 4>;
 
@@ -125,17 +126,18 @@ fn colored(material: Material, color: vec4f) -> Material {
     return m;
 }
 
-// The share of the pixel in the shadow of the light with mask slot `slot` (none: -1);
-// `first_layer` is the pixel's texel of layer 0 (slots 0 to 3), loaded once for all lights.
-fn shadow_coverage(slot: i32, pixel: vec2u, first_layer: vec4f) -> f32 {
-    if slot < 0 {
-        return 0.0;
+// Mask layer `layer` (four lights) at the point p of the plane seen at `pixel`: loaded at
+// the pixel from screen-space masks; from plane-space ones sampled bilinearly where p lies
+// on the mask's square, and no shadow outside it.
+fn mask_texel(layer: i32, pixel: vec2u, p: vec3f) -> vec4f {
+    if frame.plane_masks == 0u {
+        return textureLoad(shadow_masks, pixel, layer, 0);
     }
-    if slot < 4 {
-        return first_layer[slot];
+    let uv = vec2f(dot(frame.mask_u, vec4f(p, 1.0)), dot(frame.mask_v, vec4f(p, 1.0)));
+    if any(uv < vec2f(0.0)) || any(uv > vec2f(1.0)) {
+        return vec4f(0.0);
     }
-    let texel = textureLoad(shadow_masks, pixel, slot / 4, 0);
-    return texel[slot % 4];
+    return textureSampleLevel(shadow_masks, mask_sampler, uv, layer, 0.0);
 }
 
 // emission (unless an emissive texture adds it later) + global ambient * ambient + the
@@ -148,17 +150,21 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
     }
     var specular = vec3f(0.0);
     let to_eye = to_eye_at(p);
-    // One load for the first four shadow-casting lights (CPU drivers run a branch's body
-    // for every pixel, so a load per light would cost every light).
-    var first_layer = vec4f(0.0);
-    if on_plane && frame.shadow_count > 0u {
-        first_layer = textureLoad(shadow_masks, pixel, 0, 0);
-    }
+    // One read per mask layer (four lights): the draw's lights come in slot order, so a
+    // layer is read when the first of its lights is reached and kept for the others.
+    var layer = vec4f(0.0);
+    var layer_held = -1;
     for (var k = 0u; k < draw.light_count; k++) {
         let light = draw_light(k);
         var direct = 1.0;
-        if on_plane {
-            direct = 1.0 - shadow_coverage(light.shadow_slot, pixel, first_layer);
+        // The share of the point in the light's shadow (a light without a slot casts none).
+        if on_plane && light.shadow_slot >= 0 {
+            let wanted = light.shadow_slot / 4;
+            if wanted != layer_held {
+                layer = mask_texel(wanted, pixel, p);
+                layer_held = wanted;
+            }
+            direct = 1.0 - layer[light.shadow_slot % 4];
         }
         let c = light_side(light, material, p, n, to_eye, direct);
         primary += c.primary;

@@ -15,7 +15,7 @@
 use glam::{DVec3, DVec4, Mat3, Mat4, Vec3, Vec4};
 use phong_core::{Falloff, Light, LightModel, Lighting, Material, Materials, PlanarShadow};
 use phong_render::camera::View;
-use phong_render::{AntiAliasing, Offscreen, RenderSettings, Shading};
+use phong_render::{AntiAliasing, Offscreen, RenderSettings, Shading, ShadowMasks};
 
 #[path = "../gpu_support/mod.rs"]
 mod gpu_support;

@@ -91,45 +91,56 @@ fn shadows_match_the_cpu_projection() {
         vec![light],
     );
     let mut off = Offscreen::with_context(ctx, &s).expect("upload");
-    let (image, report) = off
-        .render_view(&s, &view, &ground_settings, SIZE, SIZE)
-        .expect("render");
-    assert_eq!(report.shadow_lights, 1);
-    let (mut shadowed, mut wrong, mut edge) = (0, 0, 0);
-    for j in 0..SIZE {
-        for i in 0..SIZE {
-            let p = pixel_point(&view, i, j, 0.0);
-            if under_caster(p, (x, y, half)) {
-                continue;
-            }
-            let expected = in_shadow(p, x, y, z, half);
-            // Lit and shadowed ground differ by far more than 40/255 here.
-            let unshadowed = ground_lit(&light, p, &view);
-            let observed = f64::from(ground_pixel(&image, i, j));
-            let is_dark = observed < unshadowed - 40.0;
-            if expected {
-                shadowed += 1;
-            }
-            if expected != is_dark {
-                if near_outline(p, |q| in_shadow(q, x, y, z, half)) {
-                    edge += 1;
-                } else {
-                    wrong += 1;
+    // Screen-space masks, exact at pixel centres, and plane-space ones, whose texels
+    // (17/2048 wide on this ground) are smaller than the pixels' step that the outline
+    // test allows.
+    for masks in [ShadowMasks::Screen, ShadowMasks::Plane] {
+        let mask_settings = RenderSettings {
+            shadow_masks: masks,
+            ..ground_settings
+        };
+        let (image, report) = off
+            .render_view(&s, &view, &mask_settings, SIZE, SIZE)
+            .expect("render");
+        assert_eq!(report.shadow_lights, 1);
+        let (mut shadowed, mut wrong, mut edge) = (0, 0, 0);
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let p = pixel_point(&view, i, j, 0.0);
+                if under_caster(p, (x, y, half)) {
+                    continue;
+                }
+                let expected = in_shadow(p, x, y, z, half);
+                // Lit and shadowed ground differ by far more than 40/255 here.
+                let unshadowed = ground_lit(&light, p, &view);
+                let observed = f64::from(ground_pixel(&image, i, j));
+                let is_dark = observed < unshadowed - 40.0;
+                if expected {
+                    shadowed += 1;
+                }
+                if expected != is_dark {
+                    if near_outline(p, |q| in_shadow(q, x, y, z, half)) {
+                        edge += 1;
+                    } else {
+                        wrong += 1;
+                    }
                 }
             }
         }
+        assert!(
+            shadowed > 40,
+            "the test shadow covers only {shadowed} pixels"
+        );
+        assert_eq!(
+            wrong, 0,
+            "{masks:?} masks: {wrong} pixels away from the outline disagree ({edge} on it)"
+        );
+        // Differences only along the outline: at most its length in pixels.
+        eprintln!(
+            "{masks:?} masks: {shadowed} pixels in the projected square, {edge} outline pixels differ"
+        );
+        assert!(edge <= 40, "{masks:?} masks: {edge} outline pixels differ");
     }
-    assert!(
-        shadowed > 40,
-        "the test shadow covers only {shadowed} pixels"
-    );
-    assert_eq!(
-        wrong, 0,
-        "{wrong} pixels away from the outline disagree ({edge} on it)"
-    );
-    // Differences only along the outline: at most its length in pixels.
-    eprintln!("shadow: {shadowed} pixels in the projected square, {edge} outline pixels differ");
-    assert!(edge <= 40, "{edge} outline pixels differ");
 
     // Above the light: no shadow at all.
     let high = scene(
