@@ -110,6 +110,26 @@ fn turntable_writes_numbered_frames_that_differ() {
         .collect();
     assert!(differing_pixels(&frames[0], &frames[1], 8) > 500);
     assert!(!out.exists(), "the turntable writes numbered frames only");
+
+    // Plane-space masks, kept across the turntable's frames: each frame differs from the
+    // exact one, but only along shadow edges (10 pixels by more than 8/255 at 160x96).
+    let plane = dir.join("plane.png");
+    assert_success(&snapshot(
+        &plane,
+        &["--turntable", "3", "--shadow-masks", "plane"],
+    ));
+    for (k, exact) in frames.iter().enumerate() {
+        let kept = load(&dir.join(format!("plane-{k:03}.png")));
+        assert!(
+            differing_pixels(exact, &kept, 1) > 0,
+            "frame {k}: --shadow-masks plane drew the exact shadows"
+        );
+        let differing = differing_pixels(exact, &kept, 8);
+        assert!(
+            differing < 40,
+            "frame {k}: {differing} pixels differ from the exact shadows by more than 8/255"
+        );
+    }
 }
 
 #[test]

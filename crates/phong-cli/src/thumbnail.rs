@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use crate::snapshot::{AntiAliasingArg, ShadingArg, SnapshotArgs};
+use crate::snapshot::{AntiAliasingArg, ShadingArg, ShadowMasksArg, SnapshotArgs};
 
 /// The largest thumbnail side (freedesktop's largest size is 1024, "xx-large").
 const MAX_SIZE: u32 = 4096;
@@ -41,6 +41,7 @@ impl ThumbnailArgs {
             shading: ShadingArg::Fragment,
             shadow_plane: None,
             no_shadows: !self.ground,
+            shadow_masks: ShadowMasksArg::Screen,
             no_ground: !self.ground,
             lights: None,
             turntable: None,

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use phong_render::{AntiAliasing, Orbit};
+use phong_render::{AntiAliasing, Orbit, ShadowMasks};
 
 /// `phong snapshot` arguments.
 #[derive(clap::Args)]
@@ -46,6 +46,12 @@ pub struct SnapshotArgs {
     /// Draw no shadows.
     #[arg(long)]
     pub no_shadows: bool,
+    /// Where shadow masks are drawn: `screen` is exact at every pixel; `plane` draws them
+    /// once on the ground's square (2048 texels a side) and keeps them while only the
+    /// camera moves (a turntable draws each shadow once), within a texel of the exact
+    /// edge (docs/ACCURACY.md, "Shadow masks").
+    #[arg(long, value_enum, default_value_t = ShadowMasksArg::Screen)]
+    pub shadow_masks: ShadowMasksArg,
     /// Hide the ground (the shadow plane's finite floor).
     #[arg(long)]
     pub no_ground: bool,
@@ -115,6 +121,25 @@ impl AntiAliasingArg {
             Self::Msaa => AntiAliasing::Msaa4,
             Self::Fxaa => AntiAliasing::Fxaa,
             Self::None => AntiAliasing::None,
+        }
+    }
+}
+
+/// `--shadow-masks`.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ShadowMasksArg {
+    /// In screen space, exact.
+    Screen,
+    /// On the shadow plane, kept across camera moves.
+    Plane,
+}
+
+impl ShadowMasksArg {
+    /// The renderer's setting.
+    pub fn setting(self) -> ShadowMasks {
+        match self {
+            Self::Screen => ShadowMasks::Screen,
+            Self::Plane => ShadowMasks::Plane,
         }
     }
 }

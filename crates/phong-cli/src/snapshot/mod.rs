@@ -13,7 +13,7 @@ use crate::png_writer::PngWriter;
 mod args;
 mod startup;
 
-pub use args::{AntiAliasingArg, ShadingArg, SnapshotArgs};
+pub use args::{AntiAliasingArg, ShadingArg, ShadowMasksArg, SnapshotArgs};
 pub use startup::{PendingDevice, Timings};
 
 /// The output names: OUT itself, or OUT-000.png ... for a turntable or sequence of
@@ -224,6 +224,7 @@ pub fn prepare(
         ShadingArg::Fragment => Shading::Fragment,
     };
     settings.shadows = !args.no_shadows;
+    settings.shadow_masks = args.shadow_masks.setting();
     settings.show_ground = !args.no_ground;
     settings.specialize = !args.generic;
     settings.antialiasing = args.antialiasing.setting();
