@@ -30,10 +30,13 @@ pub(super) struct Gpu {
 }
 
 /// The view's settings at full quality: the edits' and the anti-aliasing chosen (`--aa`,
-/// then the View menu).
+/// then the View menu), with shadow masks on the plane, which an orbit keeps (screen-space
+/// ones are drawn again at every camera move: 60-90 ms of a 720p frame with eight lights
+/// on lavapipe, docs/PERFORMANCE.md).
 fn full_quality(state: &ViewerState, ui_state: &UiState) -> RenderSettings {
     RenderSettings {
         antialiasing: ui_state.antialiasing,
+        shadow_masks: ShadowMasks::Plane,
         ..state.render_settings()
     }
 }
@@ -269,8 +272,11 @@ impl App {
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
         let mut settings = full_quality(&self.state, &self.ui_state);
         if quality == Quality::Preview {
+            // Screen-space masks of the simplified geometry at the preview's size: cheaper
+            // to draw again while a light is dragged than plane-space ones.
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
+            settings.shadow_masks = ShadowMasks::Screen;
         }
         match phong_render::snapshot::render_antialiased(
             &gpu.ctx,

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use phong_render::lod::{PreviewLod, preview_lod};
 use phong_render::upload::GpuScene;
-use phong_render::{AntiAliasing, GpuContext, RenderSettings, Renderer};
+use phong_render::{AntiAliasing, GpuContext, RenderSettings, Renderer, ShadowMasks};
 use phong_scene::Scene;
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
