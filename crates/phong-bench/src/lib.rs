@@ -176,6 +176,7 @@ pub fn run(options: &RunOptions, progress: &mut dyn Progress) -> Result<Report, 
         sections.push(specialisation);
         sections.push(culling);
         sections.push(gpu::antialiasing_section(ctx, sizes, &real, progress)?);
+        sections.push(gpu::shadow_masks_section(ctx, sizes, &real, progress)?);
     }
     sections.push(falloff::section(
         ctx.as_ref(),

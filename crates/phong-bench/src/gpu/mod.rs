@@ -27,10 +27,12 @@ use crate::{BenchError, Progress, Sizes};
 pub mod antialiasing;
 mod pipelines;
 mod shading;
+mod shadow_masks;
 
 pub use antialiasing::antialiasing_section;
 pub use pipelines::pipeline_section;
 pub use shading::shading_section;
+pub use shadow_masks::shadow_masks_section;
 
 /// Centre spacing of [`sphere_grid`]'s spheres.
 const SPACING: f64 = 2.5;
