@@ -103,9 +103,24 @@ pub(super) fn plan_draws(
                 spec,
                 any_light_specular,
             );
-            // Fragments of this draw may lie on the plane: they receive its shadows.
+            // Fragments of this draw may lie on the plane: they receive its shadows. Its
+            // box's heights where known (a sphere around a hose above the floor reaches
+            // it), else its sphere's.
+            let tolerance = f64::from(tolerance);
             let height = plane.truncate().dot(sphere.center.as_dvec3()) + plane.w;
-            if has_shadows && height.abs() <= f64::from(sphere.radius) + f64::from(tolerance) {
+            let (low, high) = summary
+                .plane_heights(
+                    instance_index,
+                    instance.mesh,
+                    primitive_index,
+                    &instance.world_from_local,
+                    plane,
+                )
+                .unwrap_or((
+                    height - f64::from(sphere.radius),
+                    height + f64::from(sphere.radius),
+                ));
+            if has_shadows && low <= tolerance && high >= -tolerance {
                 uniform.flags |= DRAW_ON_SHADOW_PLANE;
                 spec.plane_receivers = true;
             }

@@ -146,6 +146,9 @@ impl Sphere {
 pub struct SceneSummary {
     /// Local bounding sphere of each primitive, per mesh.
     pub primitive_spheres: Vec<Vec<Sphere>>,
+    /// Local bounding box of each primitive, per mesh (tighter than the sphere for the
+    /// test of which draws reach the shadow plane).
+    pub primitive_boxes: Vec<Vec<phong_scene::Bounds>>,
     /// Per deformed instance, the local bounding spheres of its deformed primitives,
     /// which replace its mesh's.
     pub deformed_spheres: std::collections::HashMap<usize, Vec<Sphere>>,
@@ -166,8 +169,55 @@ impl SceneSummary {
                         .collect()
                 })
                 .collect(),
+            primitive_boxes: scene
+                .meshes
+                .iter()
+                .map(|m| {
+                    m.primitives
+                        .iter()
+                        .map(|p| {
+                            let mut bounds = phong_scene::Bounds::EMPTY;
+                            for &q in &p.positions {
+                                bounds.add(Vec3::from(q));
+                            }
+                            bounds
+                        })
+                        .collect()
+                })
+                .collect(),
             deformed_spheres: std::collections::HashMap::new(),
         }
+    }
+
+    /// The range of heights above the normalised `plane` that primitive `primitive` of
+    /// `mesh` spans placed by `world_from_local`: its box's, exact for the box under an
+    /// affine map. `None` for a deformed instance (its vertices left the box) or an
+    /// empty primitive.
+    #[must_use]
+    pub fn plane_heights(
+        &self,
+        instance: usize,
+        mesh: usize,
+        primitive: usize,
+        world_from_local: &Mat4,
+        plane: DVec4,
+    ) -> Option<(f64, f64)> {
+        if self.deformed_spheres.contains_key(&instance) {
+            return None;
+        }
+        let bounds = self.primitive_boxes.get(mesh)?.get(primitive)?;
+        if bounds.is_empty() {
+            return None;
+        }
+        let m = world_from_local.as_dmat4();
+        let normal = plane.truncate();
+        let center = m.transform_point3(bounds.center().as_dvec3());
+        let half = (bounds.max - bounds.min).as_dvec3() * 0.5;
+        let reach = normal.dot(m.x_axis.truncate()).abs() * half.x
+            + normal.dot(m.y_axis.truncate()).abs() * half.y
+            + normal.dot(m.z_axis.truncate()).abs() * half.z;
+        let height = normal.dot(center) + plane.w;
+        Some((height - reach, height + reach))
     }
 
     /// The local bounding sphere of primitive `primitive` of instance `instance` (of
@@ -461,6 +511,71 @@ mod tests {
             &RenderSettings::default(),
         )
         .expect("plans")
+    }
+
+    /// A quad lying flat at height 0.3 above the floor, 2 wide: its bounding sphere
+    /// (radius 1.41) reaches the floor, its box does not, so it gets no on-plane test;
+    /// moved down onto the floor, it does. The box's heights under a rotation are the
+    /// vertices' extremes.
+    #[test]
+    fn only_draws_whose_box_reaches_the_plane_receive_its_shadows() {
+        let quad = phong_scene::Primitive {
+            positions: vec![
+                [-1.0, 0.0, -1.0],
+                [1.0, 0.0, -1.0],
+                [1.0, 0.0, 1.0],
+                [-1.0, 0.0, 1.0],
+            ],
+            normals: vec![[0.0, 1.0, 0.0]; 4],
+            indices: vec![0, 2, 1, 0, 3, 2],
+            ..phong_scene::Primitive::default()
+        };
+        let at = |height: f32| {
+            let mut scene = scene_with_lights(vec![point_light(Vec3::new(0.0, 3.0, 0.0))]);
+            scene.meshes = vec![phong_scene::Mesh {
+                primitives: vec![quad.clone()],
+                ..phong_scene::Mesh::default()
+            }];
+            scene.instances = vec![phong_scene::Instance {
+                node: 0,
+                name: None,
+                mesh: 0,
+                world_from_local: Mat4::from_translation(Vec3::new(0.0, height, 0.0)),
+                normal_matrix: glam::Mat3::IDENTITY,
+                flips_winding: false,
+                placement: None,
+                skin: None,
+            }];
+            scene.shadow_plane = DVec4::new(0.0, 1.0, 0.0, 0.0);
+            scene.bounds = phong_scene::Bounds {
+                min: Vec3::new(-1.0, 0.0, -1.0),
+                max: Vec3::new(1.0, height, 1.0),
+            };
+            scene
+        };
+        let receives = |scene: &Scene| {
+            plan(scene).draws[0].uniform.flags & crate::gpu_types::DRAW_ON_SHADOW_PLANE != 0
+        };
+        assert!(!receives(&at(0.3)), "a quad above the floor is no receiver");
+        assert!(receives(&at(0.0)), "a quad on the floor receives");
+
+        let summary = SceneSummary::new(&at(0.0));
+        let turned = Mat4::from_rotation_x(0.5) * Mat4::from_translation(Vec3::Y);
+        let (low, high) = summary
+            .plane_heights(0, 0, 0, &turned, DVec4::new(0.0, 1.0, 0.0, 0.0))
+            .expect("a box");
+        let heights: Vec<f64> = quad
+            .positions
+            .iter()
+            .map(|&p| f64::from(turned.transform_point3(Vec3::from(p)).y))
+            .collect();
+        let (min, max) = heights
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &h| (a.min(h), b.max(h)));
+        assert!(
+            (low - min).abs() < 1e-6 && (high - max).abs() < 1e-6,
+            "{low} {high} {min} {max}"
+        );
     }
 
     #[test]
