@@ -123,6 +123,11 @@ pub enum ShadowMasks {
     /// masks"). The viewer's full-quality frames use it. Shadows that fall outside the
     /// square are not drawn.
     Plane,
+    /// Plane-space masks where every shadow of the frame is already there (only the
+    /// camera moved since they were drawn), else screen-space ones: the viewer's
+    /// previews, which reuse the full-quality frame's masks while orbiting and must not
+    /// wait for plane-space masks to be drawn while a light is dragged.
+    PlaneWhereKept,
 }
 
 /// Texels a side of a plane-space shadow mask ([`ShadowMasks::Plane`]): 16 MiB a layer

@@ -123,3 +123,63 @@ fn plane_masks_are_kept_while_the_camera_moves() {
             .expect("preview");
     }
 }
+
+/// Previews with [`ShadowMasks::PlaneWhereKept`]: after a full-quality frame with plane
+/// masks, a preview of a turned camera (simplified lit geometry) reuses them and draws no
+/// shadow, as a fresh plane-space frame draws it; once a light moved, it draws
+/// screen-space masks instead, as a fresh screen-space preview does.
+#[test]
+fn previews_reuse_plane_masks_only_while_they_hold() {
+    let Some(ctx) = context() else { return };
+    let base = sphere_grid(2, 12, 24, 6, LightKind::Point);
+    let full = RenderSettings {
+        shadow_masks: ShadowMasks::Plane,
+        ..RenderSettings::default()
+    };
+    let preview = RenderSettings {
+        shadow_masks: ShadowMasks::PlaneWhereKept,
+        preview_geometry: true,
+        ..RenderSettings::default()
+    };
+    let mut kept = Offscreen::with_context(ctx.clone(), &base).expect("upload");
+    let (_, first) = kept
+        .render_view(&base, &view_of(&base, 30.0), &full, WIDTH, HEIGHT)
+        .expect("render");
+    assert_eq!(first.shadows_redrawn, 6);
+
+    let fresh_image = |scene: &Scene, settings: &RenderSettings, view: &View| {
+        let mut fresh = Offscreen::with_context(ctx.clone(), scene).expect("upload");
+        fresh
+            .render_view(scene, view, settings, WIDTH / 2, HEIGHT / 2)
+            .expect("render")
+    };
+    let turned = view_of(&base, 60.0);
+    let (image, report) = kept
+        .render_view(&base, &turned, &preview, WIDTH / 2, HEIGHT / 2)
+        .expect("preview");
+    assert_eq!(report.shadow_masks, ShadowMasks::Plane);
+    assert_eq!(report.shadows_redrawn, 0, "the plane masks are reused");
+    let plane_preview = RenderSettings {
+        shadow_masks: ShadowMasks::Plane,
+        ..preview
+    };
+    assert!(image == fresh_image(&base, &plane_preview, &turned).0);
+
+    let mut moved = base.clone();
+    moved.lights[1].gl.position += Vec4::new(0.7, 0.0, -0.4, 0.0);
+    let (image, report) = kept
+        .render_view(&moved, &turned, &preview, WIDTH / 2, HEIGHT / 2)
+        .expect("preview");
+    assert_eq!(report.shadow_masks, ShadowMasks::Screen);
+    assert_eq!(
+        report.shadows_redrawn, 6,
+        "screen-space masks, none drawn before at this size"
+    );
+    let screen_preview = RenderSettings {
+        shadow_masks: ShadowMasks::Screen,
+        ..preview
+    };
+    let (expected, fresh_report) = fresh_image(&moved, &screen_preview, &turned);
+    assert_eq!(fresh_report.shadow_masks, ShadowMasks::Screen);
+    assert!(image == expected);
+}

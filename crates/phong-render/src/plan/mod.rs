@@ -367,7 +367,7 @@ pub fn plan_frame(
     let origin = scene.bounds.center().as_dvec3();
     let tolerance = plane_tolerance(&scene.bounds, plane);
     let square = draws::GroundSquare::new(scene, plane, settings);
-    let plane_masks = settings.shadow_masks == ShadowMasks::Plane;
+    let plane_masks = settings.shadow_masks != ShadowMasks::Screen;
     let mask_clip_from_world = if plane_masks {
         square.mask_clip_from_world()
     } else {

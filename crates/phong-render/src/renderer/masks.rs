@@ -20,6 +20,25 @@ impl Renderer {
     }
 }
 
+/// Whether `masks` hold every shadow of `plan` already (a frame would draw none).
+pub(super) fn masks_hold(
+    masks: &MaskSet,
+    scene: &Scene,
+    gpu: &GpuScene,
+    plan: &FramePlan,
+    preview: bool,
+) -> bool {
+    let casters = caster_hash(scene, gpu, plan, preview);
+    plan.shadows.iter().all(|shadow| {
+        masks
+            .contents
+            .get((shadow.slot / 4) as usize)
+            .is_some_and(|layer| {
+                layer[(shadow.slot % 4) as usize] == Some(mask_key(casters, shadow))
+            })
+    })
+}
+
 /// Decides, per layer of `masks`, what this frame must draw into it, and records the
 /// channels' new contents (the frame draws what this returns).
 pub(super) fn plan_mask_layers(

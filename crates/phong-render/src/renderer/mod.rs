@@ -18,7 +18,7 @@ use crate::gpu_types::{
     UniformLightCapacity, mat4, plane,
 };
 use crate::plan::{FramePlan, Specialization, plan_frame};
-use crate::settings::{ColorOutput, PLANE_MASK_TEXELS, RenderSettings};
+use crate::settings::{ColorOutput, PLANE_MASK_TEXELS, RenderSettings, ShadowMasks};
 use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
 
 mod lights;
@@ -29,7 +29,7 @@ pub(crate) use targets::check_target_bytes;
 pub use targets::{MAX_TARGET_BYTES, target_bytes};
 
 use lights::{LightBindings, storage_entry, uniform_entry};
-use masks::{LayerWork, MaskPipelines, encode_shadow_masks, plan_mask_layers};
+use masks::{LayerWork, MaskPipelines, encode_shadow_masks, masks_hold, plan_mask_layers};
 use pipelines::{MeshPipelineKey, pipeline_keys};
 pub use pipelines::{mesh_shader_source, shadow_shader_source};
 use targets::Targets;
@@ -53,6 +53,9 @@ pub struct FrameReport {
     /// Shadows drawn into their masks this frame; the others were kept from an earlier
     /// frame, where nothing that decides them changed.
     pub shadows_redrawn: usize,
+    /// Where the frame's shadow masks lay: `Screen` or `Plane` (what
+    /// [`ShadowMasks::PlaneWhereKept`] chose).
+    pub shadow_masks: ShadowMasks,
     /// Light entries skipped for draws they cannot reach.
     pub culled_light_draws: usize,
     /// Pipeline features used.
@@ -223,16 +226,32 @@ impl Renderer {
                 max: ctx.max_texture_side,
             });
         }
-        let plan = plan_frame(scene, &gpu.summary, view, settings)?;
+        let mut plan = plan_frame(scene, &gpu.summary, view, settings)?;
+        let plane_side = PLANE_MASK_TEXELS.min(ctx.max_texture_side);
+        if settings.shadow_masks == ShadowMasks::PlaneWhereKept && !plan.shadows.is_empty() {
+            let layers = (plan.shadows.len() as u32).div_ceil(4);
+            let kept = self.plane_masks.as_ref().is_some_and(|m| {
+                m.fits(plane_side, plane_side, layers) && masks_hold(m, scene, gpu, &plan, false)
+            });
+            if !kept {
+                let screen = RenderSettings {
+                    shadow_masks: ShadowMasks::Screen,
+                    ..*settings
+                };
+                plan = plan_frame(scene, &gpu.summary, view, &screen)?;
+            }
+        }
         let samples = settings.antialiasing.samples(ctx);
         let mask_layers = (plan.shadows.len() as u32).div_ceil(4);
         let plane_masks = plan.mask_uv.is_some();
+        // Plane-space masks are always of the full geometry, so that previews may reuse
+        // those of a full-quality frame.
+        let shadow_preview = settings.preview_geometry && !plane_masks;
         let screen_mask_layers = if plane_masks { 0 } else { mask_layers };
         check_target_bytes(width, height, samples, screen_mask_layers)?;
         self.ensure_targets(ctx, width, height, samples, screen_mask_layers);
         if plane_masks {
-            let side = PLANE_MASK_TEXELS.min(ctx.max_texture_side);
-            self.ensure_plane_masks(ctx, side, mask_layers);
+            self.ensure_plane_masks(ctx, plane_side, mask_layers);
         }
         let spec = if settings.specialize {
             plan.specialization
@@ -328,10 +347,9 @@ impl Renderer {
         let shadow_pipelines: Vec<wgpu::RenderPipeline> = (0..channels)
             .map(|channel| self.shadow_pipeline(ctx, channel))
             .collect();
-        let preview = settings.preview_geometry;
         let layer_work = match (plane_masks, &mut self.plane_masks, &mut self.targets) {
             (true, Some(masks), _) | (false, _, Some(Targets { masks, .. })) => {
-                plan_mask_layers(masks, scene, gpu, &plan, preview)
+                plan_mask_layers(masks, scene, gpu, &plan, shadow_preview)
             }
             _ => return Err(RenderError::Gpu("shadow masks were not created".to_owned())),
         };
@@ -388,10 +406,15 @@ impl Renderer {
             }],
         });
 
-        let (lit_detail, shadow_detail) = if settings.preview_geometry {
-            (Detail::PreviewLit, Detail::PreviewShadow)
+        let lit_detail = if settings.preview_geometry {
+            Detail::PreviewLit
         } else {
-            (Detail::Full, Detail::Full)
+            Detail::Full
+        };
+        let shadow_detail = if shadow_preview {
+            Detail::PreviewShadow
+        } else {
+            Detail::Full
         };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("phong frame"),
@@ -434,6 +457,11 @@ impl Renderer {
             lights: plan.lights.len(),
             shadow_lights: plan.shadows.len(),
             shadows_redrawn,
+            shadow_masks: if plane_masks {
+                ShadowMasks::Plane
+            } else {
+                ShadowMasks::Screen
+            },
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
             pipelines_built,

@@ -272,11 +272,12 @@ impl App {
         self.view_draws[usize::from(quality == Quality::Full)] += 1;
         let mut settings = full_quality(&self.state, &self.ui_state);
         if quality == Quality::Preview {
-            // Screen-space masks of the simplified geometry at the preview's size: cheaper
-            // to draw again while a light is dragged than plane-space ones.
+            // The full-quality frame's plane-space masks while only the camera moves;
+            // else screen-space masks of the simplified geometry at the preview's size,
+            // cheaper to draw again while a light is dragged.
             settings.antialiasing = AntiAliasing::None;
             settings.preview_geometry = true;
-            settings.shadow_masks = ShadowMasks::Screen;
+            settings.shadow_masks = ShadowMasks::PlaneWhereKept;
         }
         match phong_render::snapshot::render_antialiased(
             &gpu.ctx,
