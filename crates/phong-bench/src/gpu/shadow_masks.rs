@@ -144,8 +144,8 @@ pub fn shadow_masks_section(
     }
     findings.push_str(
         "\nSnapshots use screen-space masks (exact); the viewer's full-quality frames use \
-         plane-space ones, which an orbit keeps; its previews use screen-space masks of the \
-         simplified geometry.\n",
+         plane-space ones, which an orbit keeps; its previews read those while they hold \
+         (only the camera moved) and else draw screen-space masks of the simplified geometry.\n",
     );
     Ok(Section {
         id: "shadow-masks",
