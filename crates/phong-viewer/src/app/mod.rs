@@ -145,7 +145,9 @@ struct App {
     /// The simplified geometry previews of the current scene draw.
     preview_lod: PreviewLod,
     /// Previews' resolution as a fraction of the view's in each direction, adapted to
-    /// the frame time (see [`next_preview_scale`]).
+    /// the frame time (see [`next_preview_scale`]). It starts at the smallest, so that
+    /// the first interaction is not slow while it adapts: growing takes as few frames
+    /// as shrinking, and those frames are quick.
     preview_scale: f32,
     loaded_once: bool,
     view_rect: egui::Rect,
@@ -203,7 +205,7 @@ impl App {
             },
             loader: None,
             preview_lod: PreviewLod::default(),
-            preview_scale: *PREVIEW_SCALES.end(),
+            preview_scale: *PREVIEW_SCALES.start(),
             loaded_once: false,
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
