@@ -157,7 +157,7 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
     let (image, report) = kept
         .render_view(&base, &turned, &preview, WIDTH / 2, HEIGHT / 2)
         .expect("preview");
-    assert_eq!(report.shadow_masks, ShadowMasks::Plane);
+    assert!(report.masks_on_plane);
     assert_eq!(report.shadows_redrawn, 0, "the plane masks are reused");
     let plane_preview = RenderSettings {
         shadow_masks: ShadowMasks::Plane,
@@ -170,7 +170,7 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
     let (image, report) = kept
         .render_view(&moved, &turned, &preview, WIDTH / 2, HEIGHT / 2)
         .expect("preview");
-    assert_eq!(report.shadow_masks, ShadowMasks::Screen);
+    assert!(!report.masks_on_plane);
     assert_eq!(
         report.shadows_redrawn, 6,
         "screen-space masks, none drawn before at this size"
@@ -180,6 +180,6 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
         ..preview
     };
     let (expected, fresh_report) = fresh_image(&moved, &screen_preview, &turned);
-    assert_eq!(fresh_report.shadow_masks, ShadowMasks::Screen);
+    assert!(!fresh_report.masks_on_plane);
     assert!(image == expected);
 }

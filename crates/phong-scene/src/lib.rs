@@ -218,6 +218,16 @@ impl Bounds {
         self.min.x > self.max.x
     }
 
+    /// The box of `points` (empty for none).
+    #[must_use]
+    pub fn of_points(points: &[[f32; 3]]) -> Self {
+        let mut bounds = Self::EMPTY;
+        for &p in points {
+            bounds.add(Vec3::from(p));
+        }
+        bounds
+    }
+
     /// Grows the box to contain `p`.
     pub fn add(&mut self, p: Vec3) {
         self.min = self.min.min(p);

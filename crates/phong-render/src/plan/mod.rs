@@ -109,10 +109,12 @@ impl Sphere {
     /// The sphere around the box of `points` (radius 0 for none).
     #[must_use]
     pub fn around(points: &[[f32; 3]]) -> Self {
-        let mut bounds = phong_scene::Bounds::EMPTY;
-        for p in points {
-            bounds.add(Vec3::from_array(*p));
-        }
+        Self::around_box(&phong_scene::Bounds::of_points(points))
+    }
+
+    /// The sphere around `bounds` (radius 0 for an empty box).
+    #[must_use]
+    pub fn around_box(bounds: &phong_scene::Bounds) -> Self {
         if bounds.is_empty() {
             return Self {
                 center: Vec3::ZERO,
@@ -158,33 +160,22 @@ impl SceneSummary {
     /// Summarises `scene`.
     #[must_use]
     pub fn new(scene: &Scene) -> Self {
+        let primitive_boxes: Vec<Vec<phong_scene::Bounds>> = scene
+            .meshes
+            .iter()
+            .map(|m| {
+                m.primitives
+                    .iter()
+                    .map(|p| phong_scene::Bounds::of_points(&p.positions))
+                    .collect()
+            })
+            .collect();
         Self {
-            primitive_spheres: scene
-                .meshes
+            primitive_spheres: primitive_boxes
                 .iter()
-                .map(|m| {
-                    m.primitives
-                        .iter()
-                        .map(|p| Sphere::around(&p.positions))
-                        .collect()
-                })
+                .map(|boxes| boxes.iter().map(Sphere::around_box).collect())
                 .collect(),
-            primitive_boxes: scene
-                .meshes
-                .iter()
-                .map(|m| {
-                    m.primitives
-                        .iter()
-                        .map(|p| {
-                            let mut bounds = phong_scene::Bounds::EMPTY;
-                            for &q in &p.positions {
-                                bounds.add(Vec3::from(q));
-                            }
-                            bounds
-                        })
-                        .collect()
-                })
-                .collect(),
+            primitive_boxes,
             deformed_spheres: std::collections::HashMap::new(),
         }
     }

@@ -28,15 +28,31 @@ pub(super) fn masks_hold(
     plan: &FramePlan,
     preview: bool,
 ) -> bool {
+    let wanted = wanted_contents(masks.contents.len(), scene, gpu, plan, preview);
+    plan.shadows.len() <= 4 * masks.contents.len()
+        && wanted
+            .iter()
+            .zip(&masks.contents)
+            .all(|(want, held)| want.iter().zip(held).all(|(w, h)| w.is_none() || w == h))
+}
+
+/// What each channel of `layers` mask layers must hold for `plan`: the [`mask_key`] of
+/// the shadow drawn into it, `None` where no shadow uses it (it is never read).
+fn wanted_contents(
+    layers: usize,
+    scene: &Scene,
+    gpu: &GpuScene,
+    plan: &FramePlan,
+    preview: bool,
+) -> Vec<[Option<u64>; 4]> {
     let casters = caster_hash(scene, gpu, plan, preview);
-    plan.shadows.iter().all(|shadow| {
-        masks
-            .contents
-            .get((shadow.slot / 4) as usize)
-            .is_some_and(|layer| {
-                layer[(shadow.slot % 4) as usize] == Some(mask_key(casters, shadow))
-            })
-    })
+    let mut wanted = vec![[None; 4]; layers];
+    for shadow in &plan.shadows {
+        if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
+            layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
+        }
+    }
+    wanted
 }
 
 /// Decides, per layer of `masks`, what this frame must draw into it, and records the
@@ -48,13 +64,7 @@ pub(super) fn plan_mask_layers(
     plan: &FramePlan,
     preview: bool,
 ) -> Vec<LayerWork> {
-    let casters = caster_hash(scene, gpu, plan, preview);
-    let mut wanted = vec![[None; 4]; masks.contents.len()];
-    for shadow in &plan.shadows {
-        if let Some(layer) = wanted.get_mut((shadow.slot / 4) as usize) {
-            layer[(shadow.slot % 4) as usize] = Some(mask_key(casters, shadow));
-        }
-    }
+    let wanted = wanted_contents(masks.contents.len(), scene, gpu, plan, preview);
     wanted
         .into_iter()
         .zip(&mut masks.contents)

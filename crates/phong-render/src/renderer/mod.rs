@@ -53,9 +53,9 @@ pub struct FrameReport {
     /// Shadows drawn into their masks this frame; the others were kept from an earlier
     /// frame, where nothing that decides them changed.
     pub shadows_redrawn: usize,
-    /// Where the frame's shadow masks lay: `Screen` or `Plane` (what
-    /// [`ShadowMasks::PlaneWhereKept`] chose).
-    pub shadow_masks: ShadowMasks,
+    /// The frame's shadow masks lay on the plane, not the screen (for
+    /// [`ShadowMasks::PlaneWhereKept`], what it chose).
+    pub masks_on_plane: bool,
     /// Light entries skipped for draws they cannot reach.
     pub culled_light_draws: usize,
     /// Pipeline features used.
@@ -457,11 +457,7 @@ impl Renderer {
             lights: plan.lights.len(),
             shadow_lights: plan.shadows.len(),
             shadows_redrawn,
-            shadow_masks: if plane_masks {
-                ShadowMasks::Plane
-            } else {
-                ShadowMasks::Screen
-            },
+            masks_on_plane: plane_masks,
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
             pipelines_built,

@@ -31,8 +31,8 @@ pub(super) struct Gpu {
 
 /// The view's settings at full quality: the edits' and the anti-aliasing chosen (`--aa`,
 /// then the View menu), with shadow masks on the plane, which an orbit keeps (screen-space
-/// ones are drawn again at every camera move: 60-90 ms of a 720p frame with eight lights
-/// on lavapipe, docs/PERFORMANCE.md).
+/// ones are drawn again at every camera move; docs/ACCURACY.md, "Shadow masks", times
+/// both).
 fn full_quality(state: &ViewerState, ui_state: &UiState) -> RenderSettings {
     RenderSettings {
         antialiasing: ui_state.antialiasing,
