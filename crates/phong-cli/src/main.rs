@@ -416,22 +416,32 @@ fn skip_vulkan_drivers_without_devices() {
 /// set the variable that sets it (`MALLOC_ARENA_MAX`, `MALLOC_MMAP_THRESHOLD_`). On a
 /// batch of `../shared/gltf/real` this took the peak from 1.33x to under 1.2x that of
 /// its largest file alone (docs/PERFORMANCE.md, "Snapshots at scale").
+/// Outside a batch (`batch` false), also up to 64 MiB free at the top of a heap kept
+/// rather than given back (`MALLOC_TRIM_THRESHOLD_`; glibc's default is 128 KiB):
+/// lavapipe allocates and frees its binning memory every frame, which the system had to
+/// map and zero again each time. That was 7,000-9,000 of a 1080p snapshot's
+/// 41,000-44,000 page faults, 10-60 ms of 0.3 s. A batch gives it back: kept, it raised
+/// the batch's peak by 5-20 MB, beyond its bound.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 #[allow(unsafe_code)]
-fn tune_malloc() {
+fn tune_malloc(batch: bool) {
     const MMAP_THRESHOLD_BYTES: libc::c_int = 1 << 20;
-    // SAFETY: mallopt only sets allocator parameters; it is called first in `main`,
-    // before any thread of phong's exists.
+    const TRIM_THRESHOLD_BYTES: libc::c_int = 64 << 20;
+    // SAFETY: mallopt only sets allocator parameters; `main` calls this right after
+    // parsing the arguments, before any thread of phong's exists.
     if std::env::var_os("MALLOC_ARENA_MAX").is_none() {
         unsafe { libc::mallopt(libc::M_ARENA_MAX, 2) };
     }
     if std::env::var_os("MALLOC_MMAP_THRESHOLD_").is_none() {
         unsafe { libc::mallopt(libc::M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES) };
     }
+    if !batch && std::env::var_os("MALLOC_TRIM_THRESHOLD_").is_none() {
+        unsafe { libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM_THRESHOLD_BYTES) };
+    }
 }
 
 #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn tune_malloc() {}
+fn tune_malloc(_batch: bool) {}
 
 /// Exit status after SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells report it).
 const EXIT_INTERRUPTED: i32 = 130;
@@ -455,8 +465,11 @@ fn clean_up_on_signals() {
 fn main() -> ExitCode {
     quiet_headless_vulkan();
     skip_vulkan_drivers_without_devices();
-    tune_malloc();
     let cli = Cli::parse();
+    // Before any thread exists (parsing starts none).
+    tune_malloc(
+        matches!(&cli.command, Some(Command::Snapshot { args, .. }) if args.output.is_none()),
+    );
     let command = cli.command.unwrap_or(Command::View {
         file: None,
         frames: None,
