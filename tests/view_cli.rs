@@ -238,8 +238,9 @@ fn a_view_changing_every_frame_is_drawn_as_previews_unless_they_are_off() {
     assert_panels_and_scene(&image);
 }
 
-/// The frame counts of the viewer's exit summary: its lines "  P preview: mean ..." and
-/// "  F full quality: mean ..." (a kind that did not occur has no line).
+/// The frame counts of the viewer's exit summary: its lines "  P preview: mean ...",
+/// and "  F full quality: mean ..." plus "  1 first after the load: mean ..." (a kind
+/// that did not occur has no line).
 fn view_draws(stderr: &str) -> (u32, u32) {
     assert!(
         stderr.contains("frame times (previews at"),
@@ -256,7 +257,10 @@ fn view_draws(stderr: &str) -> (u32, u32) {
             })
             .unwrap_or(0)
     };
-    (count("preview"), count("full quality"))
+    (
+        count("preview"),
+        count("full quality") + count("first after the load"),
+    )
 }
 
 /// `--play` starts the timeline at the load: after the run the bundled animated scene

@@ -13,21 +13,31 @@ pub enum FrameKind {
     Preview,
     /// The view drawn at full quality.
     Full,
+    /// The first full-quality frame of a scene just loaded, counted apart: it makes the
+    /// scene's pipelines and every shadow mask, which later frames keep.
+    FirstAfterLoad,
 }
 
 impl FrameKind {
-    const ALL: [FrameKind; 3] = [FrameKind::Full, FrameKind::Preview, FrameKind::UiOnly];
+    const ALL: [FrameKind; 4] = [
+        FrameKind::FirstAfterLoad,
+        FrameKind::Full,
+        FrameKind::Preview,
+        FrameKind::UiOnly,
+    ];
 
     fn index(self) -> usize {
         match self {
-            FrameKind::Full => 0,
-            FrameKind::Preview => 1,
-            FrameKind::UiOnly => 2,
+            FrameKind::FirstAfterLoad => 0,
+            FrameKind::Full => 1,
+            FrameKind::Preview => 2,
+            FrameKind::UiOnly => 3,
         }
     }
 
     fn name(self) -> &'static str {
         match self {
+            FrameKind::FirstAfterLoad => "first after the load",
             FrameKind::Full => "full quality",
             FrameKind::Preview => "preview",
             FrameKind::UiOnly => "UI only",
@@ -41,7 +51,7 @@ pub const RECENT_FRAMES: usize = 30;
 /// Every frame time since the scene loaded, by kind, and the latest ones in order.
 #[derive(Clone, Debug, Default)]
 pub struct FrameStats {
-    by_kind: [Vec<f32>; 3],
+    by_kind: [Vec<f32>; 4],
     recent: VecDeque<f32>,
 }
 
@@ -142,6 +152,27 @@ mod tests {
         assert!(
             s[1].to_string()
                 .starts_with("20 preview: mean 10.5 ms (95.2 fps)")
+        );
+    }
+
+    #[test]
+    fn the_first_frame_after_a_load_is_summarised_apart_and_first() {
+        let mut stats = FrameStats::default();
+        stats.push(FrameKind::Full, 150.0);
+        stats.push(FrameKind::FirstAfterLoad, 500.0);
+        let s = stats.summaries();
+        assert_eq!(s.len(), 2);
+        assert_eq!(
+            (s[0].kind, s[0].count, s[0].mean_ms),
+            (FrameKind::FirstAfterLoad, 1, 500.0)
+        );
+        assert_eq!(
+            (s[1].kind, s[1].count, s[1].mean_ms),
+            (FrameKind::Full, 1, 150.0)
+        );
+        assert!(
+            s[0].to_string()
+                .starts_with("1 first after the load: mean 500.0 ms")
         );
     }
 

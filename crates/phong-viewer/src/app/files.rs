@@ -76,6 +76,7 @@ impl App {
         match result {
             Ok((scene, lod, report)) => {
                 self.preview_lod = lod;
+                self.first_full_pending = true;
                 let mut state = ViewerState::new(scene, Some(path.clone()));
                 for file in &report.files_read {
                     if !state.files_read.contains(file) {

@@ -150,6 +150,8 @@ struct App {
     /// as shrinking, and those frames are quick.
     preview_scale: f32,
     loaded_once: bool,
+    /// No full-quality frame drawn yet of the scene last loaded ([`FrameKind::FirstAfterLoad`]).
+    first_full_pending: bool,
     view_rect: egui::Rect,
     frames_after_load: u32,
     screenshot: Option<Receiver<Arc<egui::ColorImage>>>,
@@ -207,6 +209,7 @@ impl App {
             preview_lod: PreviewLod::default(),
             preview_scale: *PREVIEW_SCALES.start(),
             loaded_once: false,
+            first_full_pending: false,
             view_rect: egui::Rect::NOTHING,
             frames_after_load: 0,
             screenshot: None,
@@ -421,7 +424,11 @@ impl App {
         }
         if self.loaded_once && self.loader.is_none() {
             let kind = if self.view_draws[1] > full_before {
-                FrameKind::Full
+                if std::mem::take(&mut self.first_full_pending) {
+                    FrameKind::FirstAfterLoad
+                } else {
+                    FrameKind::Full
+                }
             } else if self.view_draws[0] > previews_before {
                 FrameKind::Preview
             } else {
