@@ -130,8 +130,9 @@ pub enum ShadowMasks {
     PlaneWhereKept,
 }
 
-/// Texels a side of a plane-space shadow mask ([`ShadowMasks::Plane`]): 16 MiB a layer
-/// of four lights.
+/// The most texels a side of a plane-space shadow mask ([`ShadowMasks::Plane`]): 16 MiB
+/// a layer of four lights. A frame takes as many as its view needs
+/// ([`plane_mask_side`](crate::plan::plane_mask_side)).
 pub const PLANE_MASK_TEXELS: u32 = 2048;
 
 /// The material of the ground drawn on the shadow plane.

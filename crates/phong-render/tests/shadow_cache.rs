@@ -142,8 +142,10 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
         ..RenderSettings::default()
     };
     let mut kept = Offscreen::with_context(ctx.clone(), &base).expect("upload");
+    // At the previews' size, so that a fresh preview's plane masks have as many texels
+    // (a larger view would draw finer ones, which the previews would keep).
     let (_, first) = kept
-        .render_view(&base, &view_of(&base, 30.0), &full, WIDTH, HEIGHT)
+        .render_view(&base, &view_of(&base, 30.0), &full, WIDTH / 2, HEIGHT / 2)
         .expect("render");
     assert_eq!(first.shadows_redrawn, 6);
 
@@ -157,20 +159,22 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
     let (image, report) = kept
         .render_view(&base, &turned, &preview, WIDTH / 2, HEIGHT / 2)
         .expect("preview");
-    assert!(report.masks_on_plane);
+    assert!(report.plane_mask_texels.is_some());
     assert_eq!(report.shadows_redrawn, 0, "the plane masks are reused");
     let plane_preview = RenderSettings {
         shadow_masks: ShadowMasks::Plane,
         ..preview
     };
-    assert!(image == fresh_image(&base, &plane_preview, &turned).0);
+    let (fresh, fresh_report) = fresh_image(&base, &plane_preview, &turned);
+    assert_eq!(fresh_report.plane_mask_texels, report.plane_mask_texels);
+    assert!(image == fresh);
 
     let mut moved = base.clone();
     moved.lights[1].gl.position += Vec4::new(0.7, 0.0, -0.4, 0.0);
     let (image, report) = kept
         .render_view(&moved, &turned, &preview, WIDTH / 2, HEIGHT / 2)
         .expect("preview");
-    assert!(!report.masks_on_plane);
+    assert!(report.plane_mask_texels.is_none());
     assert_eq!(
         report.shadows_redrawn, 6,
         "screen-space masks, none drawn before at this size"
@@ -180,6 +184,63 @@ fn previews_reuse_plane_masks_only_while_they_hold() {
         ..preview
     };
     let (expected, fresh_report) = fresh_image(&moved, &screen_preview, &turned);
-    assert!(!fresh_report.masks_on_plane);
+    assert!(fresh_report.plane_mask_texels.is_none());
     assert!(image == expected);
+}
+
+/// Plane-space masks are as fine as the view needs: more texels close up and at a larger
+/// size, the fewest from far away. Zooming out keeps finer masks that still hold (no
+/// shadow drawn); zooming in past them draws every shadow again, finer.
+#[test]
+fn plane_masks_fit_the_view_and_grow_only_when_needed() {
+    let Some(ctx) = context() else { return };
+    let scene = sphere_grid(2, 12, 24, 2, LightKind::Point);
+    let settings = RenderSettings {
+        shadow_masks: ShadowMasks::Plane,
+        ..RenderSettings::default()
+    };
+    let (width, height) = (640, 480);
+    let at = |distance: f32| {
+        let orbit = Orbit {
+            distance,
+            ..Orbit::default()
+        };
+        View::new(&scene, CameraChoice::Orbit(orbit), width, height).expect("view")
+    };
+    let side_of_fresh = |view: &View| {
+        let mut fresh = Offscreen::with_context(ctx.clone(), &scene).expect("upload");
+        let (_, report) = fresh
+            .render_view(&scene, view, &settings, width, height)
+            .expect("render");
+        report.plane_mask_texels.expect("plane masks")
+    };
+    let (near, far) = (at(0.6), at(8.0));
+    let (near_side, far_side) = (side_of_fresh(&near), side_of_fresh(&far));
+    assert!(far_side < near_side, "far {far_side}, near {near_side}");
+    assert_eq!(far_side, phong_render::plan::MIN_PLANE_MASK_TEXELS);
+
+    let mut kept = Offscreen::with_context(ctx.clone(), &scene).expect("upload");
+    let (_, first) = kept
+        .render_view(&scene, &far, &settings, width, height)
+        .expect("render");
+    assert_eq!(
+        (first.plane_mask_texels, first.shadows_redrawn),
+        (Some(far_side), 2)
+    );
+    let (_, closer) = kept
+        .render_view(&scene, &near, &settings, width, height)
+        .expect("render");
+    assert_eq!(
+        (closer.plane_mask_texels, closer.shadows_redrawn),
+        (Some(near_side), 2),
+        "zooming in draws finer masks"
+    );
+    let (_, back) = kept
+        .render_view(&scene, &far, &settings, width, height)
+        .expect("render");
+    assert_eq!(
+        (back.plane_mask_texels, back.shadows_redrawn),
+        (Some(near_side), 0),
+        "zooming out keeps the finer masks"
+    );
 }

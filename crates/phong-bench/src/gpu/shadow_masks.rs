@@ -116,11 +116,16 @@ pub fn shadow_masks_section(
             let (redrawn, image) =
                 super::timed_render(&mut off, &scene, &view, &settings, size, sizes.gpu_runs)?;
             let error = aa_error(&image, &reference);
+            // The side the view's plane masks took (the frame again, its masks kept).
+            let (_, report) = off.render_view(&scene, &view, &settings, size.0, size.1)?;
+            let mask_side = report
+                .plane_mask_texels
+                .map_or_else(String::new, |side| format!("{side} texels a side; "));
             let mut row = Row::new(case.clone(), format!("{label}, orbiting"));
             row.time = Some(orbit);
             row.error = Some(error.all.summary());
             row.note = format!(
-                "every mask drawn again: {:.1} ms; mean {:.2}/255; edge pixels ({:.1}%): mean {:.1}/255",
+                "{mask_side}every mask drawn again: {:.1} ms; mean {:.2}/255; edge pixels ({:.1}%): mean {:.1}/255",
                 redrawn.median_s * 1e3,
                 error.mean * 255.0,
                 error.edge_fraction * 100.0,
@@ -152,9 +157,10 @@ pub fn shadow_masks_section(
         title: "Shadow masks: screen space against the plane".to_owned(),
         text: format!(
             "Screen-space masks hold one texel a pixel: exact at pixel centres, drawn again \
-             whenever the camera moves. Plane-space masks cover the ground's square at {} \
-             texels a side, sampled bilinearly, and are kept until a light or the geometry \
-             changes. Each choice is timed over frames of an orbit ({ORBIT_STEP_DEG} degrees \
+             whenever the camera moves. Plane-space masks cover the ground's square with as \
+             many texels a side as the view needs for a texel to be at most a pixel where it \
+             sees the square (up to {}; the note gives the side), sampled bilinearly, and are \
+             kept until a light or the geometry changes or the view needs finer ones. Each choice is timed over frames of an orbit ({ORBIT_STEP_DEG} degrees \
              a frame, the masks kept from frame to frame as the viewer keeps them; the note \
              gives a frame that draws every mask again) and measured against the \
              anti-aliasing section's 16x reference (screen-space masks at {REFERENCE_FACTOR}x \

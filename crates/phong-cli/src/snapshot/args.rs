@@ -47,9 +47,9 @@ pub struct SnapshotArgs {
     #[arg(long)]
     pub no_shadows: bool,
     /// Where shadow masks are drawn: `screen` is exact at every pixel; `plane` draws them
-    /// once on the ground's square (2048 texels a side) and keeps them while only the
-    /// camera moves (a turntable draws each shadow once), within a texel of the exact
-    /// edge (docs/ACCURACY.md, "Shadow masks").
+    /// once on the ground's square (a texel at most a pixel where the view sees it, up to
+    /// 2048 a side) and keeps them while only the camera moves (a turntable draws each
+    /// shadow once), within a texel of the exact edge (docs/ACCURACY.md, "Shadow masks").
     #[arg(long, value_enum, default_value_t = ShadowMasksArg::Screen)]
     pub shadow_masks: ShadowMasksArg,
     /// Hide the ground (the shadow plane's finite floor).

@@ -381,6 +381,17 @@ impl GroundSquare {
         }
     }
 
+    /// The square's corners, counter-clockwise seen from the side the normal points to.
+    pub(super) fn corners(&self) -> [DVec3; 4] {
+        let Self { foot, u, v, half } = *self;
+        [
+            foot + (-u - v) * half,
+            foot + (u - v) * half,
+            foot + (u + v) * half,
+            foot + (-u + v) * half,
+        ]
+    }
+
     /// Clip space of a plane-space shadow mask: the square fills x and y in -1..1
     /// (x along `u`, y along `v`); z is constant and w the homogeneous point's, so that
     /// projected points behind a light are clipped as in screen space.
@@ -416,15 +427,8 @@ pub(super) fn ground_plan(
     specialization: Specialization,
 ) -> GroundPlan {
     let normal = plane.truncate();
-    let GroundSquare { foot, u, v, half } = *square;
     let material = &settings.ground_material;
-    let corners = [
-        foot + (-u - v) * half,
-        foot + (u - v) * half,
-        foot + (u + v) * half,
-        foot + (-u + v) * half,
-    ]
-    .map(|c| c.as_vec3());
+    let corners = square.corners().map(|c| c.as_vec3());
     let uniform = GpuDraw {
         world_from_local: mat4(Mat4::IDENTITY),
         normal_matrix: mat3_columns(glam::Mat3::IDENTITY),

@@ -15,9 +15,11 @@ use crate::gpu_types::{GpuDraw, GpuLight, GpuShadowPass};
 use crate::settings::{RenderSettings, Shading, ShadowMasks};
 
 mod draws;
+mod mask_side;
 mod shadows;
 
 pub use draws::{light_reaches, uv_rows};
+pub use mask_side::{MIN_PLANE_MASK_TEXELS, plane_mask_side};
 pub use shadows::plane_tolerance;
 
 /// Which features of the model the scene's pipelines compute (`override` constants of
@@ -285,6 +287,9 @@ pub struct FramePlan {
     /// With plane-space masks ([`ShadowMasks::Plane`]) and shadows, the rows that take a
     /// world point to its mask texture coordinates.
     pub mask_uv: Option<[glam::Vec4; 2]>,
+    /// With `mask_uv`, the corners of the square the plane-space masks cover (for
+    /// [`plane_mask_side`]).
+    pub mask_square: Option<[glam::DVec3; 4]>,
     /// The normalised shadow plane, oriented so that its normal is the scene's up side.
     pub plane: DVec4,
     /// How far from the plane a point still lies on it ([`plane_tolerance`]).
@@ -449,6 +454,7 @@ pub fn plan_frame(
         ground,
         mask_uv: (plane_masks && !shadows.is_empty())
             .then(|| square.mask_uv_rows().map(|row| row.as_vec4())),
+        mask_square: (plane_masks && !shadows.is_empty()).then(|| square.corners()),
         shadows,
         plane,
         plane_tolerance: tolerance,

@@ -36,6 +36,21 @@ pub(super) fn masks_hold(
             .all(|(want, held)| want.iter().zip(held).all(|(w, h)| w.is_none() || w == h))
 }
 
+/// Whether `masks` hold any shadow of `plan` already (keeping them saves drawing it).
+pub(super) fn masks_hold_any(
+    masks: &MaskSet,
+    scene: &Scene,
+    gpu: &GpuScene,
+    plan: &FramePlan,
+    preview: bool,
+) -> bool {
+    let wanted = wanted_contents(masks.contents.len(), scene, gpu, plan, preview);
+    wanted
+        .iter()
+        .zip(&masks.contents)
+        .any(|(want, held)| want.iter().zip(held).any(|(w, h)| w.is_some() && w == h))
+}
+
 /// What each channel of `layers` mask layers must hold for `plan`: the [`mask_key`] of
 /// the shadow drawn into it, `None` where no shadow uses it (it is never read).
 fn wanted_contents(

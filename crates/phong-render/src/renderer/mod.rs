@@ -17,7 +17,7 @@ use crate::gpu_types::{
     DRAW_STRIDE, GpuDraw, GpuFrame, GpuShadowPass, GpuVertex, SHADOW_PASS_STRIDE,
     UniformLightCapacity, mat4, plane,
 };
-use crate::plan::{FramePlan, Specialization, plan_frame};
+use crate::plan::{FramePlan, Specialization, plan_frame, plane_mask_side};
 use crate::settings::{ColorOutput, PLANE_MASK_TEXELS, RenderSettings, ShadowMasks};
 use crate::upload::{Detail, GpuScene, texture_bind_group_layout};
 
@@ -29,7 +29,9 @@ pub(crate) use targets::check_target_bytes;
 pub use targets::{MAX_TARGET_BYTES, target_bytes};
 
 use lights::{LightBindings, storage_entry, uniform_entry};
-use masks::{LayerWork, MaskPipelines, encode_shadow_masks, masks_hold, plan_mask_layers};
+use masks::{
+    LayerWork, MaskPipelines, encode_shadow_masks, masks_hold, masks_hold_any, plan_mask_layers,
+};
 use pipelines::{MeshPipelineKey, pipeline_keys};
 pub use pipelines::{mesh_shader_source, shadow_shader_source};
 use targets::Targets;
@@ -53,9 +55,9 @@ pub struct FrameReport {
     /// Shadows drawn into their masks this frame; the others were kept from an earlier
     /// frame, where nothing that decides them changed.
     pub shadows_redrawn: usize,
-    /// The frame's shadow masks lay on the plane, not the screen (for
-    /// [`ShadowMasks::PlaneWhereKept`], what it chose).
-    pub masks_on_plane: bool,
+    /// Texels a side of the plane-space shadow masks the frame read, `None` where they
+    /// lay on the screen (for [`ShadowMasks::PlaneWhereKept`], what it chose).
+    pub plane_mask_texels: Option<u32>,
     /// Light entries skipped for draws they cannot reach.
     pub culled_light_draws: usize,
     /// Pipeline features used.
@@ -227,11 +229,17 @@ impl Renderer {
             });
         }
         let mut plan = plan_frame(scene, &gpu.summary, view, settings)?;
-        let plane_side = PLANE_MASK_TEXELS.min(ctx.max_texture_side);
+        let max_plane_side = PLANE_MASK_TEXELS.min(ctx.max_texture_side);
+        let plane_side = |plan: &FramePlan| {
+            plan.mask_square.map_or(max_plane_side, |corners| {
+                plane_mask_side(&corners, view, (width, height), max_plane_side)
+            })
+        };
         if settings.shadow_masks == ShadowMasks::PlaneWhereKept && !plan.shadows.is_empty() {
             let layers = (plan.shadows.len() as u32).div_ceil(4);
+            let needed = plane_side(&plan);
             let kept = self.plane_masks.as_ref().is_some_and(|m| {
-                m.fits(plane_side, plane_side, layers) && masks_hold(m, scene, gpu, &plan, false)
+                m.layers() == layers && m.width >= needed && masks_hold(m, scene, gpu, &plan, false)
             });
             if !kept {
                 let screen = RenderSettings {
@@ -251,7 +259,12 @@ impl Renderer {
         check_target_bytes(width, height, samples, screen_mask_layers)?;
         self.ensure_targets(ctx, width, height, samples, screen_mask_layers);
         if plane_masks {
-            self.ensure_plane_masks(ctx, plane_side, mask_layers);
+            let needed = plane_side(&plan);
+            let reusable = self
+                .plane_masks
+                .as_ref()
+                .is_some_and(|m| m.width >= needed && masks_hold_any(m, scene, gpu, &plan, false));
+            self.ensure_plane_masks(ctx, needed, mask_layers, reusable);
         }
         let spec = if settings.specialize {
             plan.specialization
@@ -457,7 +470,9 @@ impl Renderer {
             lights: plan.lights.len(),
             shadow_lights: plan.shadows.len(),
             shadows_redrawn,
-            masks_on_plane: plane_masks,
+            plane_mask_texels: plane_masks
+                .then(|| self.plane_masks.as_ref().map(|m| m.width))
+                .flatten(),
             culled_light_draws: plan.culled_light_draws,
             specialization: Some(spec),
             pipelines_built,

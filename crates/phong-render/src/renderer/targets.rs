@@ -67,6 +67,11 @@ pub(super) struct MaskSet {
 }
 
 impl MaskSet {
+    /// Layers of four channels (none for the stand-in).
+    pub(super) fn layers(&self) -> u32 {
+        self.contents.len() as u32
+    }
+
     /// `layers` mask layers of `width` x `height`; none makes a 1x1 texture that stands
     /// in (bound, never read).
     pub(super) fn new(device: &wgpu::Device, width: u32, height: u32, layers: u32) -> Self {
@@ -171,13 +176,22 @@ impl Renderer {
         });
     }
 
-    /// The plane-space shadow masks, `layers` layers of `side` x `side`, made again only
-    /// when that changes (a camera move keeps them).
-    pub(super) fn ensure_plane_masks(&mut self, ctx: &GpuContext, side: u32, layers: u32) {
-        if !self
-            .plane_masks
-            .as_ref()
-            .is_some_and(|m| m.fits(side, side, layers))
+    /// The plane-space shadow masks: those there when `reusable` (fine enough for the
+    /// view and holding some shadow of the frame) and of `layers` layers, else new ones
+    /// of `side` x `side`. So a camera move keeps them while they are fine enough, and
+    /// they shrink only when every shadow is drawn again anyway.
+    pub(super) fn ensure_plane_masks(
+        &mut self,
+        ctx: &GpuContext,
+        side: u32,
+        layers: u32,
+        reusable: bool,
+    ) {
+        if !(reusable
+            && self
+                .plane_masks
+                .as_ref()
+                .is_some_and(|m| m.layers() == layers))
         {
             self.plane_masks = Some(MaskSet::new(&ctx.device, side, side, layers));
         }
