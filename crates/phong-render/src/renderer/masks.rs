@@ -20,35 +20,35 @@ impl Renderer {
     }
 }
 
-/// Whether `masks` hold every shadow of `plan` already (a frame would draw none).
-pub(super) fn masks_hold(
-    masks: &MaskSet,
-    scene: &Scene,
-    gpu: &GpuScene,
-    plan: &FramePlan,
-    preview: bool,
-) -> bool {
-    let wanted = wanted_contents(masks.contents.len(), scene, gpu, plan, preview);
-    plan.shadows.len() <= 4 * masks.contents.len()
-        && wanted
-            .iter()
-            .zip(&masks.contents)
-            .all(|(want, held)| want.iter().zip(held).all(|(w, h)| w.is_none() || w == h))
+/// How much of a frame's shadows some masks hold already.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Held {
+    /// Every shadow (a frame would draw none).
+    pub(super) all: bool,
+    /// At least one (keeping the masks saves drawing it).
+    pub(super) any: bool,
 }
 
-/// Whether `masks` hold any shadow of `plan` already (keeping them saves drawing it).
-pub(super) fn masks_hold_any(
+/// How much of the shadows of `plan` `masks` hold already.
+pub(super) fn held_shadows(
     masks: &MaskSet,
     scene: &Scene,
     gpu: &GpuScene,
     plan: &FramePlan,
     preview: bool,
-) -> bool {
+) -> Held {
     let wanted = wanted_contents(masks.contents.len(), scene, gpu, plan, preview);
-    wanted
-        .iter()
-        .zip(&masks.contents)
-        .any(|(want, held)| want.iter().zip(held).any(|(w, h)| w.is_some() && w == h))
+    let channels = || {
+        wanted
+            .iter()
+            .zip(&masks.contents)
+            .flat_map(|(want, held)| want.iter().zip(held))
+    };
+    Held {
+        all: plan.shadows.len() <= 4 * masks.contents.len()
+            && channels().all(|(w, h)| w.is_none() || w == h),
+        any: channels().any(|(w, h)| w.is_some() && w == h),
+    }
 }
 
 /// What each channel of `layers` mask layers must hold for `plan`: the [`mask_key`] of

@@ -29,9 +29,7 @@ pub(crate) use targets::check_target_bytes;
 pub use targets::{MAX_TARGET_BYTES, target_bytes};
 
 use lights::{LightBindings, storage_entry, uniform_entry};
-use masks::{
-    LayerWork, MaskPipelines, encode_shadow_masks, masks_hold, masks_hold_any, plan_mask_layers,
-};
+use masks::{LayerWork, MaskPipelines, encode_shadow_masks, held_shadows, plan_mask_layers};
 use pipelines::{MeshPipelineKey, pipeline_keys};
 pub use pipelines::{mesh_shader_source, shadow_shader_source};
 use targets::Targets;
@@ -239,7 +237,9 @@ impl Renderer {
             let layers = (plan.shadows.len() as u32).div_ceil(4);
             let needed = plane_side(&plan);
             let kept = self.plane_masks.as_ref().is_some_and(|m| {
-                m.layers() == layers && m.width >= needed && masks_hold(m, scene, gpu, &plan, false)
+                m.layers() == layers
+                    && m.width >= needed
+                    && held_shadows(m, scene, gpu, &plan, false).all
             });
             if !kept {
                 let screen = RenderSettings {
@@ -260,10 +260,9 @@ impl Renderer {
         self.ensure_targets(ctx, width, height, samples, screen_mask_layers);
         if plane_masks {
             let needed = plane_side(&plan);
-            let reusable = self
-                .plane_masks
-                .as_ref()
-                .is_some_and(|m| m.width >= needed && masks_hold_any(m, scene, gpu, &plan, false));
+            let reusable = self.plane_masks.as_ref().is_some_and(|m| {
+                m.width >= needed && held_shadows(m, scene, gpu, &plan, false).any
+            });
             self.ensure_plane_masks(ctx, needed, mask_layers, reusable);
         }
         let spec = if settings.specialize {
