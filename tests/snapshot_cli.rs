@@ -6,6 +6,7 @@
 
 use std::path::Path;
 
+use phong_bench::gpu::antialiasing::{Reference, aa_error};
 use phong_render::snapshot::differing_pixels;
 use phong_test_support::assert_success;
 use phong_test_support::{repo_root, temp_dir};
@@ -111,12 +112,27 @@ fn turntable_writes_numbered_frames_that_differ() {
     assert!(differing_pixels(&frames[0], &frames[1], 8) > 500);
     assert!(!out.exists(), "the turntable writes numbered frames only");
 
-    // Plane-space masks, kept across the turntable's frames: each frame differs from the
-    // exact one, but only along shadow edges (10 pixels by more than 8/255 at 160x96).
+    // Plane-space masks, kept across the turntable's frames (as fine as the view needs:
+    // at 160x96 the fewest texels): each frame differs from the exact one along shadow
+    // edges, and lies as close as it to a 4x supersampled reference of the same frame.
     let plane = dir.join("plane.png");
     assert_success(&snapshot(
         &plane,
         &["--turntable", "3", "--shadow-masks", "plane"],
+    ));
+    let big = dir.join("big.png");
+    assert_success(&snapshot(
+        &big,
+        &[
+            "--turntable",
+            "3",
+            "--width",
+            "640",
+            "--height",
+            "384",
+            "--aa",
+            "none",
+        ],
     ));
     for (k, exact) in frames.iter().enumerate() {
         let kept = load(&dir.join(format!("plane-{k:03}.png")));
@@ -124,10 +140,15 @@ fn turntable_writes_numbered_frames_that_differ() {
             differing_pixels(exact, &kept, 1) > 0,
             "frame {k}: --shadow-masks plane drew the exact shadows"
         );
-        let differing = differing_pixels(exact, &kept, 8);
+        let reference =
+            Reference::from_supersampled(&load(&dir.join(format!("big-{k:03}.png"))), 4);
+        let (exact_error, kept_error) = (aa_error(exact, &reference), aa_error(&kept, &reference));
+        let (exact_rms, kept_rms) = (exact_error.all.summary().rms, kept_error.all.summary().rms);
         assert!(
-            differing < 40,
-            "frame {k}: {differing} pixels differ from the exact shadows by more than 8/255"
+            kept_rms <= 1.05 * exact_rms && kept_error.mean <= 1.05 * exact_error.mean,
+            "frame {k}: plane masks RMS {kept_rms}, mean {} against the exact masks' {exact_rms}, {}",
+            kept_error.mean,
+            exact_error.mean
         );
     }
 }
