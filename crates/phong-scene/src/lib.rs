@@ -170,6 +170,12 @@ impl Scene {
     /// Reads the JSON form; the error names the field (`lights[2].gl.diffuse`) where
     /// the text is not a scene. Check what it reads with [`Scene::validate`].
     pub fn from_json(text: &str) -> Result<Self, SceneError> {
+        // Plain serde_json first: tracking the path of every value (for the error's
+        // field name) took a fifth of a 62 MB scene's read. Only a document that fails
+        // is read again with it.
+        if let Ok(scene) = serde_json::from_str(text) {
+            return Ok(scene);
+        }
         let mut reader = serde_json::Deserializer::from_str(text);
         let scene: Self = serde_path_to_error::deserialize(&mut reader).map_err(|e| {
             let path = e.path().to_string();
