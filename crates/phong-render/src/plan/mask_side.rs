@@ -11,7 +11,8 @@ use crate::camera::View;
 /// The fewest texels a side of a plane-space mask (a square seen from far away).
 pub const MIN_PLANE_MASK_TEXELS: u32 = 256;
 
-/// Texels a side, from [`MIN_PLANE_MASK_TEXELS`] to `max_side`, such that one texel of
+/// Texels a side, from [`MIN_PLANE_MASK_TEXELS`] (or `max_side` where that is less) to
+/// `max_side`, such that one texel of
 /// the square `corners` (in order around it) is at most one pixel of a `width` x
 /// `height` viewport of `view` wherever the view sees the square. A pixel's size at a
 /// point is taken across the line of sight (the finest it gets; at grazing angles texels
@@ -25,7 +26,9 @@ pub fn plane_mask_side(
     (width, height): (u32, u32),
     max_side: u32,
 ) -> u32 {
-    let max_side = max_side.max(MIN_PLANE_MASK_TEXELS);
+    // A device whose textures cannot hold the fewest gets its largest (and no panic).
+    let max_side = max_side.max(1);
+    let fewest = MIN_PLANE_MASK_TEXELS.min(max_side);
     let clip_from_world = view.clip_from_world().as_dmat4();
     let polygon: Vec<DVec4> = corners
         .iter()
@@ -38,7 +41,7 @@ pub fn plane_mask_side(
         .filter(|w| w.is_finite() && *w > 0.0)
         .min_by(f64::total_cmp)
     else {
-        return MIN_PLANE_MASK_TEXELS;
+        return fewest;
     };
     // A pixel spans 2 / (P00 * width) of x/w and 2 / (P11 * height) of y/w: across the
     // line of sight at clip w, 2 w / (P00 * width) world units (w is 1 for orthographic).
@@ -54,12 +57,11 @@ pub fn plane_mask_side(
         return max_side;
     }
     if texels <= min {
-        return MIN_PLANE_MASK_TEXELS;
+        return fewest;
     }
     let quarter_octaves = (4.0 * (texels / min).log2()).ceil();
     let side = (min * (quarter_octaves / 4.0).exp2()).ceil() as u32;
-    side.next_multiple_of(8)
-        .clamp(MIN_PLANE_MASK_TEXELS, max_side)
+    side.next_multiple_of(8).clamp(fewest, max_side)
 }
 
 /// The part of the clip-space `polygon` inside the view volume (wgpu's: -w <= x, y <= w
