@@ -237,9 +237,7 @@ impl Renderer {
             let layers = (plan.shadows.len() as u32).div_ceil(4);
             let needed = plane_side(&plan);
             let kept = self.plane_masks.as_ref().is_some_and(|m| {
-                m.layers() == layers
-                    && m.width >= needed
-                    && held_shadows(m, scene, gpu, &plan, false).all
+                m.covers(needed, layers) && held_shadows(m, scene, gpu, &plan, false).all
             });
             if !kept {
                 let screen = RenderSettings {
@@ -259,11 +257,11 @@ impl Renderer {
         check_target_bytes(width, height, samples, screen_mask_layers)?;
         self.ensure_targets(ctx, width, height, samples, screen_mask_layers);
         if plane_masks {
-            let needed = plane_side(&plan);
-            let reusable = self.plane_masks.as_ref().is_some_and(|m| {
-                m.width >= needed && held_shadows(m, scene, gpu, &plan, false).any
-            });
-            self.ensure_plane_masks(ctx, needed, mask_layers, reusable);
+            let hold_some = self
+                .plane_masks
+                .as_ref()
+                .is_some_and(|m| held_shadows(m, scene, gpu, &plan, false).any);
+            self.ensure_plane_masks(ctx, plane_side(&plan), mask_layers, hold_some);
         }
         let spec = if settings.specialize {
             plan.specialization

@@ -67,9 +67,10 @@ pub(super) struct MaskSet {
 }
 
 impl MaskSet {
-    /// Layers of four channels (none for the stand-in).
-    pub(super) fn layers(&self) -> u32 {
-        self.contents.len() as u32
+    /// Whether these are `layers` layers of at least `side` texels a side (plane-space
+    /// masks finer than a view needs serve it too).
+    pub(super) fn covers(&self, side: u32, layers: u32) -> bool {
+        self.contents.len() == layers as usize && self.width >= side
     }
 
     /// `layers` mask layers of `width` x `height`; none makes a 1x1 texture that stands
@@ -176,22 +177,22 @@ impl Renderer {
         });
     }
 
-    /// The plane-space shadow masks: those there when `reusable` (fine enough for the
-    /// view and holding some shadow of the frame) and of `layers` layers, else new ones
-    /// of `side` x `side`. So a camera move keeps them while they are fine enough, and
-    /// they shrink only when every shadow is drawn again anyway.
+    /// The plane-space shadow masks: those there where they cover `side` and `layers`
+    /// and `hold_some` of the frame's shadows, else new ones of `side` x `side`. So a
+    /// camera move keeps them while they are fine enough, and they shrink only when every
+    /// shadow is drawn again anyway.
     pub(super) fn ensure_plane_masks(
         &mut self,
         ctx: &GpuContext,
         side: u32,
         layers: u32,
-        reusable: bool,
+        hold_some: bool,
     ) {
-        if !(reusable
+        if !(hold_some
             && self
                 .plane_masks
                 .as_ref()
-                .is_some_and(|m| m.layers() == layers))
+                .is_some_and(|m| m.covers(side, layers)))
         {
             self.plane_masks = Some(MaskSet::new(&ctx.device, side, side, layers));
         }
