@@ -419,9 +419,9 @@ fn skip_vulkan_drivers_without_devices() {
 /// Outside a batch (`batch` false), also up to 64 MiB free at the top of a heap kept
 /// rather than given back (`MALLOC_TRIM_THRESHOLD_`; glibc's default is 128 KiB):
 /// lavapipe allocates and frees its binning memory every frame, which the system had to
-/// map and zero again each time. That was 7,000-9,000 of a 1080p snapshot's
-/// 41,000-44,000 page faults, 10-60 ms of 0.3 s. A batch gives it back: kept, it raised
-/// the batch's peak by 5-20 MB, beyond its bound.
+/// map and zero again each time: 7,000-9,000 of a 1080p snapshot's 41,000-44,000 page
+/// faults (docs/PERFORMANCE.md, "Where a snapshot's time goes"). A batch gives it back:
+/// kept, it raised the batch's peak by 5-20 MB, beyond its bound.
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 #[allow(unsafe_code)]
 fn tune_malloc(batch: bool) {

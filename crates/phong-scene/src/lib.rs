@@ -171,8 +171,8 @@ impl Scene {
     /// the text is not a scene. Check what it reads with [`Scene::validate`].
     pub fn from_json(text: &str) -> Result<Self, SceneError> {
         // Plain serde_json first: tracking the path of every value (for the error's
-        // field name) took a fifth of a 62 MB scene's read. Only a document that fails
-        // is read again with it.
+        // field name) is a large part of reading a large scene. Only a document that
+        // fails is read again with it.
         if let Ok(scene) = serde_json::from_str(text) {
             return Ok(scene);
         }

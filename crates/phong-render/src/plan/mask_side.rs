@@ -1,8 +1,7 @@
 //! How many texels a side a plane-space shadow mask needs for a view: enough that no
 //! texel of the ground's square is larger than a pixel where the view sees the square,
 //! and no more, since drawing a mask costs in proportion to its texels on a CPU
-//! rasteriser (FlightHelmet with eight lights at 934x670: the first frame took 443-532 ms
-//! at 2048 a side, 349-403 ms at 1024; the view needs 1350).
+//! rasteriser (docs/ACCURACY.md, "Shadow masks", gives each case's side and time).
 
 use glam::{DVec3, DVec4};
 
