@@ -154,7 +154,13 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
     // layer is read when the first of its lights is reached and kept for the others.
     var layer = vec4f(0.0);
     var layer_held = -1;
-    for (var k = 0u; k < draw.light_count; k++) {
+    // The test at the end: CPU drivers run a loop's body once more after a test at the
+    // top fails (masked off, but computed).
+    var k = 0u;
+    loop {
+        if draw.light_count == 0u {
+            break;
+        }
         let light = draw_light(k);
         var direct = 1.0;
         // The share of the point in the light's shadow (a light without a slot casts none).
@@ -169,6 +175,10 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
         let c = light_side(light, material, p, n, to_eye, direct);
         primary += c.primary;
         specular += c.secondary;
+        k++;
+        if k >= draw.light_count {
+            break;
+        }
     }
     if SEPARATE_SPECULAR {
         return Side(finite_or_zero(primary), finite_or_zero(specular));

@@ -207,6 +207,48 @@ fn specialised_and_generic_pipelines_agree_exactly() {
     }
 }
 
+/// A material with lighting off has an empty light list: under a bright light, every
+/// pixel is its emission alone (the loop over the list runs no light at all).
+#[test]
+fn unlit_materials_show_their_emission_alone() {
+    let Some(ctx) = context() else { return };
+    let emission = Vec4::new(0.2, 0.4, 0.6, 1.0);
+    let mut unlit = material(
+        Material {
+            emission,
+            ambient: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            ..plastic()
+        },
+        false,
+    );
+    unlit.lit = false;
+    let lights: Vec<Light> = light_kinds().into_iter().map(|(_, l)| l).collect();
+    let s = scene(vec![quad(0.0, 1.0, 1, 0)], vec![unlit], lights);
+    let mut o = offscreen_for(None, &ctx, &s);
+    let expected = encode_linear(emission.truncate().as_dvec3());
+    for shading in [Shading::Fragment, Shading::Vertex] {
+        let (image, _) = o
+            .render_view(
+                &s,
+                &top_view(false),
+                &settings(shading, LightModel::GL_DEFAULT),
+                SIZE,
+                SIZE,
+            )
+            .expect("render");
+        let off: Vec<_> = image
+            .pixels()
+            .filter(|p| (0..3).any(|c| (f64::from(p.0[c]) - expected[c]).abs() > 1.0))
+            .collect();
+        assert!(
+            off.is_empty(),
+            "{shading:?}: {} pixels differ from the emission {expected:?}, e.g. {:?}",
+            off.len(),
+            off.first()
+        );
+    }
+}
+
 /// Lights read from uniform buffers (the default where they fit) and from storage buffers
 /// give the same pixels, in both shading modes, on lit geometry and on the shadowed
 /// ground; a frame with more lights than the uniform buffer holds reads storage buffers.
