@@ -12,7 +12,7 @@ use phong_scene::Scene;
 use crate::camera::View;
 use crate::error::RenderError;
 use crate::gpu_types::{GpuDraw, GpuLight, GpuShadowPass};
-use crate::settings::{RenderSettings, Shading, ShadowMasks};
+use crate::settings::{MAX_SHADOW_LIGHTS, RenderSettings, Shading, ShadowMasks};
 
 mod draws;
 mod mask_side;
@@ -55,7 +55,13 @@ pub struct Specialization {
     /// Some draw of the frame (in a draw's pipeline key: that draw) reaches the shadow
     /// plane of a frame with shadows; its fragments lying on the plane receive them.
     pub plane_receivers: bool,
+    /// The mask layers the frame's shadows fill (four each), which shading on the plane
+    /// reads once per fragment (`SHADOW_LAYERS`; the same in the generic pipeline).
+    pub shadow_layers: u32,
 }
+
+/// mesh.wgsl's `MaskLayers` holds every layer.
+const _: () = assert!(MAX_SHADOW_LIGHTS.div_ceil(4) == 8);
 
 impl Specialization {
     /// The same meaning with every feature on: the generic pipeline.
@@ -94,6 +100,7 @@ impl Specialization {
             ("HAS_GLTF_FALLOFF", b(self.has_gltf_falloff)),
             ("HAS_TEXTURES", b(self.has_textures)),
             ("PLANE_RECEIVERS", b(self.plane_receivers)),
+            ("SHADOW_LAYERS", f64::from(self.shadow_layers)),
         ]
     }
 }
@@ -404,6 +411,7 @@ pub fn plan_frame(
         has_gltf_falloff: enabled.iter().any(|(_, l)| !l.falloff.is_gl()),
         has_textures: false,
         plane_receivers: false,
+        shadow_layers: shadows.len().div_ceil(4) as u32,
     };
     let any_light_specular = enabled
         .iter()

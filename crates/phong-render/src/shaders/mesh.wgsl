@@ -140,6 +140,52 @@ fn mask_texel(layer: i32, pixel: vec2u, p: vec3f) -> vec4f {
     return textureSampleLevel(shadow_masks, mask_sampler, uv, layer, 0.0);
 }
 
+// The mask layers of the frame's shadows (four lights each, SHADOW_LAYERS of them: a
+// constant per pipeline), read once per fragment on the plane. CPU drivers run both
+// sides of every branch, so a layer read only where a light needs it would be read once
+// per light.
+override SHADOW_LAYERS: u32 = 8u;
+struct MaskLayers {
+    layer_0: vec4f,
+    layer_1: vec4f,
+    layer_2: vec4f,
+    layer_3: vec4f,
+    layer_4: vec4f,
+    layer_5: vec4f,
+    layer_6: vec4f,
+    layer_7: vec4f,
+}
+
+fn read_mask_layers(pixel: vec2u, p: vec3f) -> MaskLayers {
+    var m: MaskLayers;
+    if SHADOW_LAYERS > 0u { m.layer_0 = mask_texel(0, pixel, p); }
+    if SHADOW_LAYERS > 1u { m.layer_1 = mask_texel(1, pixel, p); }
+    if SHADOW_LAYERS > 2u { m.layer_2 = mask_texel(2, pixel, p); }
+    if SHADOW_LAYERS > 3u { m.layer_3 = mask_texel(3, pixel, p); }
+    if SHADOW_LAYERS > 4u { m.layer_4 = mask_texel(4, pixel, p); }
+    if SHADOW_LAYERS > 5u { m.layer_5 = mask_texel(5, pixel, p); }
+    if SHADOW_LAYERS > 6u { m.layer_6 = mask_texel(6, pixel, p); }
+    if SHADOW_LAYERS > 7u { m.layer_7 = mask_texel(7, pixel, p); }
+    return m;
+}
+
+// The share of the point in the shadow of mask slot `slot` (layer slot / 4, channel
+// slot % 4); 0 for -1 (no slot), which as a u32 lies past every layer.
+fn mask_share(m: MaskLayers, slot: i32) -> f32 {
+    let s = u32(slot);
+    let channel = s % 4u;
+    var share = 0.0;
+    if SHADOW_LAYERS > 0u && s / 4u == 0u { share = m.layer_0[channel]; }
+    if SHADOW_LAYERS > 1u && s / 4u == 1u { share = m.layer_1[channel]; }
+    if SHADOW_LAYERS > 2u && s / 4u == 2u { share = m.layer_2[channel]; }
+    if SHADOW_LAYERS > 3u && s / 4u == 3u { share = m.layer_3[channel]; }
+    if SHADOW_LAYERS > 4u && s / 4u == 4u { share = m.layer_4[channel]; }
+    if SHADOW_LAYERS > 5u && s / 4u == 5u { share = m.layer_5[channel]; }
+    if SHADOW_LAYERS > 6u && s / 4u == 6u { share = m.layer_6[channel]; }
+    if SHADOW_LAYERS > 7u && s / 4u == 7u { share = m.layer_7[channel]; }
+    return share;
+}
+
 // emission (unless an emissive texture adds it later) + global ambient * ambient + the
 // sum over the draw's lights; unclamped. On the shadow plane (`on_plane`) a light's
 // direct terms are scaled by the share of the pixel outside its shadow.
@@ -150,10 +196,10 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
     }
     var specular = vec3f(0.0);
     let to_eye = to_eye_at(p);
-    // One read per mask layer (four lights): the draw's lights come in slot order, so a
-    // layer is read when the first of its lights is reached and kept for the others.
-    var layer = vec4f(0.0);
-    var layer_held = -1;
+    var masks: MaskLayers;
+    if on_plane {
+        masks = read_mask_layers(pixel, p);
+    }
     // The test at the end: CPU drivers run a loop's body once more after a test at the
     // top fails (masked off, but computed).
     var k = 0u;
@@ -163,14 +209,8 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
         }
         let light = draw_light(k);
         var direct = 1.0;
-        // The share of the point in the light's shadow (a light without a slot casts none).
-        if on_plane && light.shadow_slot >= 0 {
-            let wanted = light.shadow_slot / 4;
-            if wanted != layer_held {
-                layer = mask_texel(wanted, pixel, p);
-                layer_held = wanted;
-            }
-            direct = 1.0 - layer[light.shadow_slot % 4];
+        if on_plane {
+            direct = 1.0 - mask_share(masks, light.shadow_slot);
         }
         let c = light_side(light, material, p, n, to_eye, direct);
         primary += c.primary;

@@ -50,6 +50,11 @@ fn near_outline(p: DVec3, inside: impl Fn(DVec3) -> bool) -> bool {
         .any(|(a, b)| inside(p + DVec3::new(*a, *b, 0.0) * (2.0 / f64::from(SIZE))) != inside(p))
 }
 
+/// Whether a step of up to `steps` pixels from `p` crosses the outline of `inside`.
+fn within_steps_of_outline(p: DVec3, steps: u32, inside: impl Fn(DVec3) -> bool) -> bool {
+    (1..=steps).any(|t| near_outline(p, |q| inside(p + (q - p) * f64::from(t))))
+}
+
 /// The shadow of a floating square equals its silhouette projected by phong-core's
 /// matrix; a caster above the light casts none; overlapping casters darken once.
 #[test]
@@ -195,6 +200,112 @@ fn shadows_match_the_cpu_projection() {
         shades.len() == 1,
         "overlap shades {shades:?}: overlapping casters darkened twice"
     );
+}
+
+/// Six lights fill two mask layers (the second half used), which the ground reads once
+/// each: every ground pixel away from a shadow outline is within 1/255 of the reference
+/// lit by each light whose projected square does not cover it, and by only the ambient
+/// term of each whose square does. A light read from the wrong layer or channel puts
+/// its shadow where another light's falls.
+#[test]
+fn each_of_six_lights_shadows_the_ground_where_its_projection_falls() {
+    let Some(ctx) = context() else { return };
+    let lights: Vec<Light> = (0..6)
+        .map(|k| {
+            let angle = f64::from(k) * std::f64::consts::TAU / 6.0;
+            Light {
+                position: Vec4::new(
+                    (0.6 * angle.cos()) as f32,
+                    (0.6 * angle.sin()) as f32,
+                    1.5 + 0.1 * k as f32,
+                    1.0,
+                ),
+                diffuse: Vec4::new(0.12, 0.12, 0.12, 1.0) * (1.0 + 0.1 * k as f32),
+                ambient: Vec4::new(0.01, 0.01, 0.01, 1.0),
+                ..Light::gl_default(1)
+            }
+        })
+        .collect();
+    let caster = (0.0, 0.0, 0.6, 0.15);
+    let mut q = quad(caster.2, caster.3, 1, 0);
+    for p in &mut q.positions {
+        p[0] += caster.0;
+        p[1] += caster.1;
+    }
+    let s = scene(vec![q], vec![material(plastic(), true)], lights.clone());
+    let mut off = Offscreen::with_context(ctx, &s).expect("upload");
+    let view = top_view(false);
+    let shadows: Vec<PlanarShadow> = lights
+        .iter()
+        .map(|l| {
+            PlanarShadow::new(DVec4::new(0.0, 0.0, 1.0, 0.0), l.position.as_dvec4())
+                .expect("light above the plane")
+        })
+        .collect();
+    for masks in [ShadowMasks::Screen, ShadowMasks::Plane] {
+        let ground_settings = RenderSettings {
+            shadows: true,
+            show_ground: true,
+            ground_scale: 40.0,
+            shadow_masks: masks,
+            ..settings(Shading::Fragment, LightModel::GL_DEFAULT)
+        };
+        let (image, report) = off
+            .render_view(&s, &view, &ground_settings, SIZE, SIZE)
+            .expect("render");
+        assert_eq!(report.shadow_lights, 6);
+        let (mut compared, mut wrong, mut shadowed) = (0, Vec::new(), [0; 6]);
+        for j in 0..SIZE {
+            for i in 0..SIZE {
+                let p = pixel_point(&view, i, j, 0.0);
+                let (x, y, _, half) = caster;
+                let inside = |k: usize, q: DVec3| in_projected_square(&shadows[k], q, caster);
+                // Plane-space masks are filtered over two texels of about a pixel each.
+                let steps = if masks == ShadowMasks::Screen { 1 } else { 2 };
+                let near = |k: usize| within_steps_of_outline(p, steps, |q| inside(k, q));
+                if under_caster(p, (x, y, half)) || (0..6).any(near) {
+                    continue;
+                }
+                let lit: Vec<Light> = (0..6)
+                    .map(|k| {
+                        let mut l = lights[k];
+                        if inside(k, p) {
+                            shadowed[k] += 1;
+                            l.diffuse = Vec4::new(0.0, 0.0, 0.0, 1.0);
+                            l.specular = Vec4::new(0.0, 0.0, 0.0, 1.0);
+                        }
+                        l
+                    })
+                    .collect();
+                let lighting = eye_lighting(
+                    &lit,
+                    Materials::both(phong_render::settings::GROUND_MATERIAL),
+                    LightModel::GL_DEFAULT,
+                    &view,
+                );
+                let expected = reference_at(&lighting, &view, p, DVec3::Z, false);
+                let observed = image.get_pixel(i, j).0;
+                compared += 1;
+                if (0..3).any(|c| (f64::from(observed[c]) - expected[c]).abs() > 1.0) {
+                    wrong.push((i, j, observed, expected));
+                }
+            }
+        }
+        assert!(
+            compared > 1000,
+            "{masks:?}: only {compared} pixels compared"
+        );
+        assert!(
+            shadowed.iter().all(|&n| n > 20),
+            "{masks:?}: pixels in each light's shadow: {shadowed:?}"
+        );
+        assert!(
+            wrong.is_empty(),
+            "{masks:?}: {} of {compared} ground pixels off the reference, e.g. {:?}",
+            wrong.len(),
+            &wrong[..wrong.len().min(4)]
+        );
+    }
 }
 
 /// A floor of the scene's own lying on the shadow plane (here 1e-4 above it, within the
