@@ -290,8 +290,22 @@ pub struct GpuDraw {
     pub normal_scale: f32,
     /// glTF `occlusionTexture.strength`.
     pub occlusion_strength: f32,
+    /// Where each of the list's [`light_group`]s ends (from the list's start): group g
+    /// is entries `ends[g - 1]..ends[g]`.
+    pub light_group_ends: [u32; LIGHT_GROUPS],
 }
-const _: () = assert!(size_of::<GpuDraw>() == 480);
+const _: () = assert!(size_of::<GpuDraw>() == 496);
+
+/// The groups of a draw's light list, in order: plain lights, lights with a specular
+/// colour, spots, spots with a specular colour (mesh.wgsl loops over each apart, with
+/// what its lights lack left out of the code).
+pub const LIGHT_GROUPS: usize = 4;
+
+/// Which of the [`LIGHT_GROUPS`] the light of `LIGHT_*` `flags` is in.
+#[must_use]
+pub fn light_group(flags: u32) -> usize {
+    usize::from(flags & LIGHT_SPOT != 0) * 2 + usize::from(flags & LIGHT_SPECULAR != 0)
+}
 
 /// Byte stride between draws in the dynamic uniform buffer (a multiple of 256, the
 /// largest `min_uniform_buffer_offset_alignment` wgpu allows).

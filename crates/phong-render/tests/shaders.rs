@@ -24,10 +24,24 @@ fn struct_size(module: &naga::Module, name: &str) -> u32 {
     layouter[handle].size
 }
 
+/// The mesh shader of every set of light groups validates (each writes its own loops),
+/// and its structs are the Rust ones byte for byte.
 #[test]
 fn mesh_shader_validates_and_matches_the_rust_structs() {
+    let all_groups = (1 << phong_render::gpu_types::LIGHT_GROUPS) - 1;
+    for groups in 0..all_groups {
+        let source = phong_render::renderer::mesh_shader_source(
+            phong_render::gpu_types::UniformLightCapacity::DEFAULT,
+            groups,
+        );
+        module(
+            &source,
+            &format!("mesh.wgsl for light groups {groups:#06b}"),
+        );
+    }
     let source = phong_render::renderer::mesh_shader_source(
         phong_render::gpu_types::UniformLightCapacity::DEFAULT,
+        all_groups,
     );
     let m = module(&source, "lighting.wgsl + mesh.wgsl");
     assert_eq!(struct_size(&m, "Light") as usize, size_of::<GpuLight>());

@@ -12,8 +12,8 @@ use crate::error::RenderError;
 use crate::gpu_types::{
     DRAW_ALPHA_BLEND, DRAW_ALPHA_MASK, DRAW_BASE_TEXTURE, DRAW_BOUNDED_SPECULAR,
     DRAW_EMISSIVE_TEXTURE, DRAW_MR_TEXTURE, DRAW_NORMAL_TEXTURE, DRAW_OCCLUSION_TEXTURE,
-    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuMaterial, IDENTITY_UV, mat3_columns,
-    mat4,
+    DRAW_ON_SHADOW_PLANE, DRAW_VERTEX_COLORS, GpuDraw, GpuLight, GpuMaterial, IDENTITY_UV,
+    LIGHT_GROUPS, light_group, mat3_columns, mat4,
 };
 use crate::settings::RenderSettings;
 
@@ -154,6 +154,48 @@ pub(super) fn plan_draws(
     })
 }
 
+/// The group of each of `lights` in the draws' lists: its [`light_group`] where the scene
+/// has at least [`MIN_GROUPED_LIGHTS`], else the last group (the one that keeps every
+/// flag), for all.
+pub(super) fn list_groups(lights: &[GpuLight]) -> Vec<usize> {
+    let grouped = lights.len() >= MIN_GROUPED_LIGHTS;
+    lights
+        .iter()
+        .map(|l| {
+            if grouped {
+                light_group(l.flags)
+            } else {
+                LIGHT_GROUPS - 1
+            }
+        })
+        .collect()
+}
+
+/// The fewest lights whose lists are split into groups. Each group the scene has is a
+/// loop of its own in the shaders, which lavapipe builds at the first frame: with the two
+/// default lights of 2CylinderEngine the split saved nothing and took its pipelines
+/// 64-81 ms against 39-45; with FlightHelmet's eight it saved a tenth of the CPU time
+/// (docs/PERFORMANCE.md).
+pub const MIN_GROUPED_LIGHTS: usize = 4;
+
+/// Orders the light list of `uniform` (its entries of `light_indices`, indices of the
+/// lights whose list `groups` are given) by group, each group in light order, and sets
+/// where each group ends: mesh.wgsl loops over each group apart.
+pub(super) fn group_light_list(light_indices: &mut [u32], groups: &[usize], uniform: &mut GpuDraw) {
+    let start = uniform.light_offset as usize;
+    let list = &mut light_indices[start..start + uniform.light_count as usize];
+    let group = |k: u32| groups.get(k as usize).copied().unwrap_or(LIGHT_GROUPS - 1);
+    list.sort_by_key(|&k| group(k));
+    let mut ends = [0; LIGHT_GROUPS];
+    for &k in list.iter() {
+        ends[group(k)] += 1;
+    }
+    for g in 1..LIGHT_GROUPS {
+        ends[g] += ends[g - 1];
+    }
+    uniform.light_group_ends = ends;
+}
+
 /// Does light `light` possibly contribute to points within `sphere`? `false` only where
 /// the model gives exactly 0 (beyond a glTF range, outside a spot cone), or, with a
 /// positive `threshold`, where the largest possible contribution is below it. `range` is
@@ -236,6 +278,7 @@ fn draw_uniform(
         light_count,
         normal_scale: 1.0,
         occlusion_strength: 1.0,
+        light_group_ends: [0; LIGHT_GROUPS],
     };
     let Some(m) = material else {
         return (uniform, false, false);
@@ -444,6 +487,7 @@ pub(super) fn ground_plan(
         light_count,
         normal_scale: 1.0,
         occlusion_strength: 1.0,
+        light_group_ends: [0; LIGHT_GROUPS],
     };
     GroundPlan {
         corners,
@@ -462,6 +506,50 @@ mod tests {
     /// The ground square's corners land on the corners of the mask's clip space and of
     /// its texture (v down), its foot in the middle; a projected point with w < 0 (behind
     /// the light) keeps its negative w, which the rasteriser clips.
+    /// Lists split into groups (plain, specular, spot, spot with specular), each in light
+    /// order, with where each ends; a scene of fewer than four lights keeps one group.
+    #[test]
+    fn light_lists_come_in_groups_from_four_lights() {
+        use crate::gpu_types::{LIGHT_SPECULAR, LIGHT_SPOT};
+        let light = |flags: u32| GpuLight {
+            flags,
+            ..GpuLight::new(&Light::gl_default(1), None)
+        };
+        let lights = [
+            light(LIGHT_SPOT),
+            light(0),
+            light(LIGHT_SPECULAR),
+            light(0),
+            light(LIGHT_SPOT | LIGHT_SPECULAR),
+        ];
+        let groups = list_groups(&lights);
+        assert_eq!(groups, [2, 0, 1, 0, 3]);
+        let mut indices = vec![9, 0, 1, 2, 3, 4];
+        let mut uniform = GpuDraw {
+            light_offset: 1,
+            light_count: 5,
+            ..bytemuck::Zeroable::zeroed()
+        };
+        group_light_list(&mut indices, &groups, &mut uniform);
+        assert_eq!(
+            indices,
+            [9, 1, 3, 2, 0, 4],
+            "the entry before the list stays"
+        );
+        assert_eq!(uniform.light_group_ends, [2, 3, 4, 5]);
+
+        let few = list_groups(&lights[..3]);
+        assert_eq!(few, [LIGHT_GROUPS - 1; 3]);
+        let mut indices = vec![0, 1, 2];
+        let mut uniform = GpuDraw {
+            light_count: 3,
+            ..bytemuck::Zeroable::zeroed()
+        };
+        group_light_list(&mut indices, &few, &mut uniform);
+        assert_eq!(indices, [0, 1, 2]);
+        assert_eq!(uniform.light_group_ends, [0, 0, 0, 3]);
+    }
+
     #[test]
     fn the_mask_space_maps_the_ground_square_onto_the_texture() {
         let plane = DVec4::new(0.0, 1.0, 0.0, 0.5);

@@ -18,7 +18,7 @@ mod draws;
 mod mask_side;
 mod shadows;
 
-pub use draws::{light_reaches, uv_rows};
+pub use draws::{MIN_GROUPED_LIGHTS, light_reaches, uv_rows};
 pub use mask_side::{MIN_PLANE_MASK_TEXELS, plane_mask_side};
 pub use shadows::plane_tolerance;
 
@@ -58,6 +58,10 @@ pub struct Specialization {
     /// The mask layers the frame's shadows fill (four each), which shading on the plane
     /// reads once per fragment (`SHADOW_LAYERS`; the same in the generic pipeline).
     pub shadow_layers: u32,
+    /// Bit g: some light's list group is g (`crate::gpu_types::light_group` where the
+    /// scene has at least [`MIN_GROUPED_LIGHTS`], else one group for all). The mesh
+    /// shader's module has one loop per group present (`mesh_shader_source`).
+    pub light_groups: u32,
 }
 
 /// mesh.wgsl's `MaskLayers` holds every layer.
@@ -76,6 +80,7 @@ impl Specialization {
             has_gltf_falloff: true,
             has_textures: true,
             plane_receivers: true,
+            light_groups: (1 << crate::gpu_types::LIGHT_GROUPS) - 1,
             ..self
         }
     }
@@ -412,13 +417,16 @@ pub fn plan_frame(
         has_textures: false,
         plane_receivers: false,
         shadow_layers: shadows.len().div_ceil(4) as u32,
+        light_groups: 0,
     };
+    let list_groups = draws::list_groups(&lights);
+    spec.light_groups = list_groups.iter().fold(0, |bits, g| bits | 1 << g);
     let any_light_specular = enabled
         .iter()
         .any(|(_, l)| l.specular.truncate() != Vec3::ZERO);
 
     let draws::Draws {
-        draws,
+        mut draws,
         mut light_indices,
         culled_light_draws,
     } = draws::plan_draws(
@@ -434,6 +442,9 @@ pub fn plan_frame(
         any_light_specular,
         &mut spec,
     )?;
+    for draw in &mut draws {
+        draws::group_light_list(&mut light_indices, &list_groups, &mut draw.uniform);
+    }
     let ground = if settings.show_ground {
         let offset = light_indices.len() as u32;
         light_indices.extend(0..enabled.len() as u32);
@@ -444,14 +455,16 @@ pub fn plan_frame(
             plane_receivers: false,
             ..spec
         };
-        Some(draws::ground_plan(
+        let mut ground = draws::ground_plan(
             &square,
             plane,
             settings,
             offset,
             enabled.len() as u32,
             ground_spec,
-        ))
+        );
+        draws::group_light_list(&mut light_indices, &list_groups, &mut ground.uniform);
+        Some(ground)
     } else {
         None
     };

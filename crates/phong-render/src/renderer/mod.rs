@@ -73,7 +73,11 @@ pub struct FrameReport {
 
 /// Pipelines, layouts and per-frame buffers; create once per device and output format.
 pub struct Renderer {
-    mesh_module: wgpu::ShaderModule,
+    /// The mesh shader, per set of light groups ([`mesh_shader_source`]), made on first
+    /// use.
+    mesh_modules: HashMap<u32, wgpu::ShaderModule>,
+    /// What the uniform light buffers hold on this device.
+    light_capacity: UniformLightCapacity,
     shadow_module: wgpu::ShaderModule,
     frame_layout: wgpu::BindGroupLayout,
     draw_layout: wgpu::BindGroupLayout,
@@ -106,10 +110,6 @@ impl Renderer {
     pub fn new(ctx: &GpuContext) -> Self {
         let device = &ctx.device;
         let capacity = UniformLightCapacity::for_limits(&device.limits());
-        let mesh_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("phong mesh.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(mesh_shader_source(capacity).into()),
-        });
         let shadow_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("phong shadow.wgsl"),
             source: wgpu::ShaderSource::Wgsl(shadow_shader_source().into()),
@@ -166,7 +166,8 @@ impl Renderer {
                 immediate_size: 0,
             });
         Self {
-            mesh_module,
+            mesh_modules: HashMap::new(),
+            light_capacity: capacity,
             shadow_module,
             frame_layout,
             draw_layout,

@@ -3,22 +3,55 @@
 
 use crate::context::GpuContext;
 use crate::gpu_types::DRAW_ON_SHADOW_PLANE;
-use crate::gpu_types::{GpuVertex, UniformLightCapacity};
+use crate::gpu_types::{GpuVertex, LIGHT_GROUPS, UniformLightCapacity};
 use crate::plan::{FramePlan, Specialization};
 use crate::settings::RenderSettings;
 
 use super::{COLOR_FORMAT, DEPTH_FORMAT, MASK_FORMAT, Renderer};
 
-/// WGSL of the lit geometry: the uniform light buffers' sizes, lighting.wgsl, mesh.wgsl.
+/// WGSL of the lit geometry: the uniform light buffers' sizes, lighting.wgsl, mesh.wgsl,
+/// and its `scene_light_groups` for a scene whose lights fill the list groups of
+/// `light_groups` (bit g: group g, [`crate::gpu_types::light_group`]): one `group_lights`
+/// loop per group present, in order. Only those are written: lavapipe works through every
+/// loop of the module while it builds a pipeline, before it drops the dead ones (four
+/// loops where one was live took 2CylinderEngine's pipelines 64-81 ms against 39-45).
 #[must_use]
-pub fn mesh_shader_source(capacity: UniformLightCapacity) -> String {
+pub fn mesh_shader_source(capacity: UniformLightCapacity, light_groups: u32) -> String {
+    use std::fmt::Write;
+    // The flags each group's lights lack, cleared.
+    const KEEP: [&str; LIGHT_GROUPS] = [
+        "~(LIGHT_SPOT | LIGHT_SPECULAR)",
+        "~LIGHT_SPOT",
+        "~LIGHT_SPECULAR",
+        "~0u",
+    ];
+    let mut groups = String::from(
+        "fn scene_light_groups(sum_in: Side, masks: MaskLayers, material: Material, \
+         p: vec3f, n: vec3f, to_eye: vec3f, on_plane: bool) -> Side {\n    var sum = sum_in;\n\
+         \x20   let ends = draw.light_group_ends;\n",
+    );
+    for (g, keep) in KEEP.iter().enumerate() {
+        if light_groups & 1 << g != 0 {
+            let first = if g == 0 {
+                "0u".to_owned()
+            } else {
+                format!("ends[{}]", g - 1)
+            };
+            let _ = writeln!(
+                groups,
+                "    sum = group_lights(sum, {first}, ends[{g}], {keep}, masks, material, p, n, \
+                 to_eye, on_plane);"
+            );
+        }
+    }
+    groups.push_str("    return sum;\n}\n");
     format!(
         "const UNIFORM_LIGHT_CAPACITY: u32 = {}u;\n\
-         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {}u;\n{}\n{}",
+         const UNIFORM_LIGHT_INDEX_CAPACITY: u32 = {}u;\n{}\n{}\n{groups}",
         capacity.lights,
         capacity.entries,
         include_str!("../shaders/lighting.wgsl"),
-        include_str!("../shaders/mesh.wgsl")
+        include_str!("../shaders/mesh.wgsl"),
     )
 }
 
@@ -66,6 +99,9 @@ impl Renderer {
             .collect();
         let mut seen = std::collections::HashSet::new();
         missing.retain(|k| seen.insert(*k));
+        for key in &missing {
+            self.ensure_mesh_module(ctx, key.spec.light_groups);
+        }
         let missing_channels: Vec<u32> = (0..channels)
             .filter(|c| !self.shadow_pipelines.contains_key(&(*c, 1)))
             .collect();
@@ -118,9 +154,25 @@ impl Renderer {
         if let Some(p) = self.mesh_pipelines.get(&key) {
             return p.clone();
         }
+        self.ensure_mesh_module(ctx, key.spec.light_groups);
         let pipeline = self.build_mesh_pipeline(ctx, key);
         self.mesh_pipelines.insert(key, pipeline.clone());
         pipeline
+    }
+
+    /// Makes the mesh shader module of scenes with the light groups `light_groups`
+    /// ([`mesh_shader_source`]) unless it exists.
+    fn ensure_mesh_module(&mut self, ctx: &GpuContext, light_groups: u32) {
+        let capacity = self.light_capacity;
+        self.mesh_modules.entry(light_groups).or_insert_with(|| {
+            ctx.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("phong mesh.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(
+                        mesh_shader_source(capacity, light_groups).into(),
+                    ),
+                })
+        });
     }
 
     pub(super) fn build_mesh_pipeline(
@@ -128,6 +180,7 @@ impl Renderer {
         ctx: &GpuContext,
         key: MeshPipelineKey,
     ) -> wgpu::RenderPipeline {
+        let module = &self.mesh_modules[&key.spec.light_groups];
         let mut constants = key.spec.constants(key.is_ground, key.alpha_mask);
         constants.push(("UNIFORM_LIGHTS", f64::from(u8::from(key.uniform_lights))));
         let options = wgpu::PipelineCompilationOptions {
@@ -140,7 +193,7 @@ impl Renderer {
                 label: Some("phong mesh"),
                 layout: Some(&self.mesh_pipeline_layout),
                 vertex: wgpu::VertexState {
-                    module: &self.mesh_module,
+                    module,
                     entry_point: Some("vs_main"),
                     compilation_options: options.clone(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
@@ -175,7 +228,7 @@ impl Renderer {
                     ..wgpu::MultisampleState::default()
                 },
                 fragment: Some(wgpu::FragmentState {
-                    module: &self.mesh_module,
+                    module,
                     entry_point: Some("fs_main"),
                     compilation_options: options,
                     targets: &[Some(wgpu::ColorTargetState {

@@ -108,19 +108,20 @@ struct Side {
 }
 
 // 1 / (a0 + a1 d + a2 d^2), or KHR's windowed inverse square; SATURATED where infinite.
-fn distance_factor(light: Light, d: f32) -> f32 {
-    if HAS_GLTF_FALLOFF && (light.flags & LIGHT_GLTF_FALLOFF) != 0u {
+// `flags` are the light's (a constant where the shader unrolls the scene's lights).
+fn distance_factor(light: Light, flags: u32, d: f32) -> f32 {
+    if HAS_GLTF_FALLOFF && (flags & LIGHT_GLTF_FALLOFF) != 0u {
         if d == 0.0 {
             return SATURATED;
         }
         var window = 1.0;
-        if (light.flags & LIGHT_HAS_RANGE) != 0u {
+        if (flags & LIGHT_HAS_RANGE) != 0u {
             let q = d / light.range;
             window = clamp(1.0 - q * q * q * q, 0.0, 1.0);
         }
         return window / (d * d);
     }
-    if HAS_ATTENUATION && (light.flags & LIGHT_ATTENUATED) != 0u {
+    if HAS_ATTENUATION && (flags & LIGHT_ATTENUATED) != 0u {
         let denominator = light.attenuation.x + d * (light.attenuation.y + d * light.attenuation.z);
         if denominator <= 0.0 {
             return SATURATED;
@@ -132,12 +133,12 @@ fn distance_factor(light: Light, d: f32) -> f32 {
 
 // The spot factor of a vertex in the unit direction `to_vertex` from the light (1
 // without a cone).
-fn spot_factor(light: Light, to_vertex: vec3f) -> f32 {
-    if !HAS_SPOT || (light.flags & LIGHT_SPOT) == 0u {
+fn spot_factor(light: Light, flags: u32, to_vertex: vec3f) -> f32 {
+    if !HAS_SPOT || (flags & LIGHT_SPOT) == 0u {
         return 1.0;
     }
     let c = dot(to_vertex, light.spot_direction);
-    if HAS_GLTF_FALLOFF && (light.flags & LIGHT_GLTF_FALLOFF) != 0u {
+    if HAS_GLTF_FALLOFF && (flags & LIGHT_GLTF_FALLOFF) != 0u {
         // KHR's t = (c - cos o) / (cos i - cos o) without subtracting cosines near 1
         // (narrow cones lose every digit that way in f32): with s2 = sin^2 of the angle,
         // c - cos o = (sin^2 o - s2) / (c + cos o). Outer angles are at most 90 degrees.
@@ -168,21 +169,22 @@ fn spot_factor(light: Light, to_vertex: vec3f) -> f32 {
 
 // One light's contribution to one side; `direct` scales its diffuse and specular terms
 // (1 - shadow coverage on the ground, 1 elsewhere). Returns ambient+diffuse in the
-// first, specular in the second field.
-fn light_side(light: Light, material: Material, p: vec3f, n: vec3f, to_eye: vec3f, direct: f32) -> Side {
+// first, specular in the second field. `flags` are the light's `LIGHT_*` flags, passed apart
+// so that an unrolled light's are constants and its code holds only its kind's terms.
+fn light_side(light: Light, flags: u32, material: Material, p: vec3f, n: vec3f, to_eye: vec3f, direct: f32) -> Side {
     var l = light.position.xyz;
     var distance = -1.0;
-    if HAS_POSITIONAL && (!HAS_DIRECTIONAL || (light.flags & LIGHT_DIRECTIONAL) == 0u) {
+    if HAS_POSITIONAL && (!HAS_DIRECTIONAL || (flags & LIGHT_DIRECTIONAL) == 0u) {
         let to_light = light.position.xyz - p;
         distance = length(to_light);
         l = select(vec3f(0.0), to_light / distance, distance > 0.0);
     }
     var factor = 1.0;
     if distance >= 0.0 {
-        factor = distance_factor(light, distance);
+        factor = distance_factor(light, flags, distance);
         // At the apex the direction is undefined: inside the cone with factor 1.
         if distance > 0.0 {
-            factor *= spot_factor(light, -l);
+            factor *= spot_factor(light, flags, -l);
         }
     }
     if factor == 0.0 {
@@ -192,7 +194,7 @@ fn light_side(light: Light, material: Material, p: vec3f, n: vec3f, to_eye: vec3
     let n_dot_l = dot(n, l);
     let diffuse = max(n_dot_l, 0.0) * light.diffuse.rgb * material.diffuse.rgb;
     var specular = vec3f(0.0);
-    if HAS_SPECULAR && (light.flags & LIGHT_SPECULAR) != 0u && n_dot_l > 0.0 {
+    if HAS_SPECULAR && (flags & LIGHT_SPECULAR) != 0u && n_dot_l > 0.0 {
         let h = l + to_eye;
         let h_length = length(h);
         // L + Obs = 0: the halfway vector is undefined, no specular.

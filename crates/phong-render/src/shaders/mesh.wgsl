@@ -34,6 +34,9 @@ struct Draw {
     light_count: u32,
     normal_scale: f32,
     occlusion_strength: f32,
+    // Where each light group of the list ends (see `group_lights`): group g is entries
+    // light_group_ends[g - 1] to light_group_ends[g] of the list.
+    light_group_ends: vec4u,
 }
 
 // The lights and the draws' light lists come from uniform buffers when they fit
@@ -194,17 +197,35 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
     if (draw.flags & DRAW_EMISSIVE_TEXTURE) == 0u {
         primary += material.emission.rgb;
     }
-    var specular = vec3f(0.0);
+    var sum = Side(primary, vec3f(0.0));
     let to_eye = to_eye_at(p);
     var masks: MaskLayers;
     if on_plane {
         masks = read_mask_layers(pixel, p);
     }
-    // The test at the end: CPU drivers run a loop's body once more after a test at the
-    // top fails (masked off, but computed).
-    var k = 0u;
+    sum = scene_light_groups(sum, masks, material, p, n, to_eye, on_plane);
+    if SEPARATE_SPECULAR {
+        return Side(finite_or_zero(sum.primary), finite_or_zero(sum.secondary));
+    }
+    return Side(finite_or_zero(sum.primary + sum.secondary), vec3f(0.0));
+}
+
+// A draw's list comes in up to four groups (`light_group` in Rust): plain lights, lights
+// with a specular colour, spots, spots with a specular colour. `scene_light_groups`,
+// which `mesh_shader_source` writes for the groups the scene has, calls `group_lights` on
+// each, with a `keep` (a constant) that clears the flags the group's lights lack, so that
+// the spot cone and the specular term leave the code of the groups without them: CPU
+// drivers run both sides of every branch, so one loop over mixed lights costs each light
+// the terms of every kind.
+
+// `sum` with entries first..end of the draw's list added, in order. The test comes at
+// the end: CPU drivers run a loop's body once more after a test at the top fails (masked
+// off, but computed).
+fn group_lights(sum_in: Side, first: u32, end: u32, keep: u32, masks: MaskLayers, material: Material, p: vec3f, n: vec3f, to_eye: vec3f, on_plane: bool) -> Side {
+    var sum = sum_in;
+    var k = first;
     loop {
-        if draw.light_count == 0u {
+        if k >= end {
             break;
         }
         let light = draw_light(k);
@@ -212,18 +233,14 @@ fn shade_side(material: Material, p: vec3f, n: vec3f, pixel: vec2u, on_plane: bo
         if on_plane {
             direct = 1.0 - mask_share(masks, light.shadow_slot);
         }
-        let c = light_side(light, material, p, n, to_eye, direct);
-        primary += c.primary;
-        specular += c.secondary;
+        let c = light_side(light, light.flags & keep, material, p, n, to_eye, direct);
+        sum = Side(sum.primary + c.primary, sum.secondary + c.secondary);
         k++;
-        if k >= draw.light_count {
+        if k >= end {
             break;
         }
     }
-    if SEPARATE_SPECULAR {
-        return Side(finite_or_zero(primary), finite_or_zero(specular));
-    }
-    return Side(finite_or_zero(primary + specular), vec3f(0.0));
+    return sum;
 }
 
 fn uv_for(slot: u32, uv0: vec2f, uv1: vec2f) -> vec2f {
