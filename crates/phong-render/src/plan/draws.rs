@@ -172,10 +172,9 @@ pub(super) fn list_groups(lights: &[GpuLight]) -> Vec<usize> {
 }
 
 /// The fewest lights whose lists are split into groups. Each group the scene has is a
-/// loop of its own in the shaders, which lavapipe builds at the first frame: with the two
-/// default lights of 2CylinderEngine the split saved nothing and took its pipelines
-/// 64-81 ms against 39-45; with FlightHelmet's eight it saved a tenth of the CPU time
-/// (docs/PERFORMANCE.md).
+/// loop of its own in the shaders, which lavapipe builds at the first frame: with two or
+/// three lights the split saved no measurable time and made the pipelines slower to
+/// build, with eight it paid (docs/PERFORMANCE.md, "What lavapipe's shader code costs").
 pub const MIN_GROUPED_LIGHTS: usize = 4;
 
 /// Orders the light list of `uniform` (its entries of `light_indices`, indices of the

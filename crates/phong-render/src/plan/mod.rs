@@ -400,6 +400,8 @@ pub fn plan_frame(
         .map(|((_, l), slot)| GpuLight::new(l, *slot))
         .collect();
 
+    // The groups of the draws' light lists (mesh.wgsl loops over each apart).
+    let list_groups = draws::list_groups(&lights);
     let mut spec = Specialization {
         per_fragment: settings.shading == Shading::Fragment,
         two_sided: settings.light_model.two_side,
@@ -417,10 +419,8 @@ pub fn plan_frame(
         has_textures: false,
         plane_receivers: false,
         shadow_layers: shadows.len().div_ceil(4) as u32,
-        light_groups: 0,
+        light_groups: list_groups.iter().fold(0, |bits, g| bits | 1 << g),
     };
-    let list_groups = draws::list_groups(&lights);
-    spec.light_groups = list_groups.iter().fold(0, |bits, g| bits | 1 << g);
     let any_light_specular = enabled
         .iter()
         .any(|(_, l)| l.specular.truncate() != Vec3::ZERO);

@@ -13,8 +13,8 @@ use super::{COLOR_FORMAT, DEPTH_FORMAT, MASK_FORMAT, Renderer};
 /// and its `scene_light_groups` for a scene whose lights fill the list groups of
 /// `light_groups` (bit g: group g, [`crate::gpu_types::light_group`]): one `group_lights`
 /// loop per group present, in order. Only those are written: lavapipe works through every
-/// loop of the module while it builds a pipeline, before it drops the dead ones (four
-/// loops where one was live took 2CylinderEngine's pipelines 64-81 ms against 39-45).
+/// loop of the module while it builds a pipeline, before it drops the dead ones
+/// (docs/PERFORMANCE.md, "What lavapipe's shader code costs").
 #[must_use]
 pub fn mesh_shader_source(capacity: UniformLightCapacity, light_groups: u32) -> String {
     use std::fmt::Write;

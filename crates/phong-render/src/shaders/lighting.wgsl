@@ -108,7 +108,7 @@ struct Side {
 }
 
 // 1 / (a0 + a1 d + a2 d^2), or KHR's windowed inverse square; SATURATED where infinite.
-// `flags` are the light's (a constant where the shader unrolls the scene's lights).
+// `flags` are the light's, less those its group clears (`group_lights` in mesh.wgsl).
 fn distance_factor(light: Light, flags: u32, d: f32) -> f32 {
     if HAS_GLTF_FALLOFF && (flags & LIGHT_GLTF_FALLOFF) != 0u {
         if d == 0.0 {
@@ -170,7 +170,8 @@ fn spot_factor(light: Light, flags: u32, to_vertex: vec3f) -> f32 {
 // One light's contribution to one side; `direct` scales its diffuse and specular terms
 // (1 - shadow coverage on the ground, 1 elsewhere). Returns ambient+diffuse in the
 // first, specular in the second field. `flags` are the light's `LIGHT_*` flags, passed apart
-// so that an unrolled light's are constants and its code holds only its kind's terms.
+// so that a group's loop can clear, as constants, those its lights lack, and its code
+// holds none of their terms.
 fn light_side(light: Light, flags: u32, material: Material, p: vec3f, n: vec3f, to_eye: vec3f, direct: f32) -> Side {
     var l = light.position.xyz;
     var distance = -1.0;
